@@ -1,0 +1,34 @@
+cmake_minimum_required(VERSION 3.22)
+project(tstsim VERSION 0.1.0 LANGUAGES C CXX)
+
+# Allocation and simulation of Task Specification Tree missions for teams of UAVs.
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+
+option(TSTSIM_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
+option(TSTSIM_BUILD_TESTS "Build the GoogleTest suites" ON)
+
+include(cmake/Sanitizers.cmake)
+include(cmake/Dependencies.cmake)
+
+# Warnings for project code only (third-party headers are included as SYSTEM).
+add_library(tstsim_warnings INTERFACE)
+target_compile_options(tstsim_warnings INTERFACE -Wall -Wextra)
+
+# Modules, in dependency order (see ARCHITECTURE.md). A folder joins the build once it has code.
+foreach(module common des tst world vehicles carrier delegation render scenarios)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
+    add_subdirectory(${module})
+  endif()
+endforeach()
+
+if(TSTSIM_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,26 @@
+# The two commands of the README. Both do all set-up (packages, configure, build) first.
+#   make demo   - run the main job on the case-study scenario
+#   make test   - build and run every test
+BUILD ?= build
+SCENARIO ?= scenarios/data/case-study.json
+OUT ?= out/case-study
+
+.PHONY: demo test build sanitize clean
+
+build:
+	scripts/setup.sh $(BUILD)
+
+demo: build
+	scripts/demo.sh $(BUILD) $(SCENARIO) $(OUT)
+
+test: build
+	cd $(BUILD) && ctest --output-on-failure -j2
+
+# Tests again under AddressSanitizer + UndefinedBehaviorSanitizer (used by .ci/run).
+sanitize:
+	scripts/setup.sh build-asan -DTSTSIM_SANITIZE=ON -DCMAKE_BUILD_TYPE=Debug
+	cd build-asan && ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 \
+	  UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 ctest --output-on-failure -j2
+
+clean:
+	rm -rf $(BUILD) build-asan out

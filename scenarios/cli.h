@@ -1,0 +1,26 @@
+#pragma once
+// The `tstsim` command: each subcommand lives in its own scenarios/cmd_*.cpp and is added to the
+// app by an add_*_command function; each module's benchmark is a bench_* function run by
+// `tstsim bench NAME [--json]`.
+
+#include <iosfwd>
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+namespace tstsim::cli {
+
+/// A benchmark: prints its human-readable figures to `out` as it goes and returns the same
+/// figures as one flat JSON object (the keys are an interface; see each issue).
+using BenchFn = nlohmann::json (*)(std::ostream& out);
+
+/// Exit with `code` from inside a subcommand callback (CLI11 turns it into the process exit code).
+[[noreturn]] void exit_with(int code);
+
+// Benchmarks (scenarios/bench_*.cpp).
+nlohmann::json bench_des(std::ostream& out);
+
+// Subcommands (scenarios/cmd_*.cpp).
+void add_bench_command(CLI::App& app);
+
+}  // namespace tstsim::cli

@@ -1,0 +1,54 @@
+// `tstsim bench NAME [--json]`: the one place every module's benchmark is run from.
+#include <iostream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "common/error.h"
+#include "scenarios/cli.h"
+
+namespace tstsim::cli {
+namespace {
+
+struct BenchEntry {
+  const char* name;
+  const char* help;
+  BenchFn fn;
+};
+
+// Add a row here when a module gains its benchmark.
+const std::vector<BenchEntry>& benches() {
+  static const std::vector<BenchEntry> kBenches = {
+      {"des", "event queue (hold model, 10k pending) and simulated network throughput",
+       &bench_des},
+  };
+  return kBenches;
+}
+
+}  // namespace
+
+void add_bench_command(CLI::App& app) {
+  auto* cmd = app.add_subcommand("bench", "run one module's benchmark and print its figures");
+  auto name = std::make_shared<std::string>();
+  auto json = std::make_shared<bool>(false);
+  std::string names;
+  for (const auto& b : benches()) names += std::string(names.empty() ? "" : ", ") + b.name;
+  cmd->add_option("name", *name, "benchmark to run: " + names)->required();
+  cmd->add_flag("--json", *json, "print one JSON object with the figures instead of text");
+  cmd->callback([name, json, names] {
+    for (const auto& b : benches()) {
+      if (*name != b.name) continue;
+      if (*json) {
+        std::ostringstream sink;
+        std::cout << b.fn(sink).dump() << '\n';
+      } else {
+        b.fn(std::cout);
+      }
+      return;
+    }
+    throw InputError("bench NAME", "unknown benchmark '" + *name + "' (expected one of: " +
+                                       names + ")");
+  });
+}
+
+}  // namespace tstsim::cli

@@ -1,0 +1,36 @@
+// Entry point of the `tstsim` command-line program.
+#include <cstdio>
+#include <exception>
+#include <iostream>
+
+#include "common/error.h"
+#include "scenarios/cli.h"
+
+#ifndef TSTSIM_VERSION
+#define TSTSIM_VERSION "unknown"
+#endif
+
+namespace tstsim::cli {
+void exit_with(int code) { throw CLI::RuntimeError(code); }
+}  // namespace tstsim::cli
+
+int main(int argc, char** argv) {
+  CLI::App app{
+      "tstsim: allocate Task Specification Tree missions to teams of unmanned helicopters and fly "
+      "them in a physics-backed discrete-event simulation"};
+  app.set_version_flag("--version", std::string("tstsim ") + TSTSIM_VERSION);
+  app.require_subcommand(1);
+  tstsim::cli::add_bench_command(app);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  } catch (const tstsim::InputError& e) {
+    std::cerr << "error: " << e.what() << '\n';
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "error: " << e.what() << '\n';
+    return 1;
+  }
+  return 0;
+}

@@ -1,0 +1,37 @@
+#!/usr/bin/env bash
+# Install every Debian package tstsim uses (when missing), then configure and build.
+# Idempotent: with everything present it only runs an incremental build.
+#   scripts/setup.sh [BUILD_DIR] [extra cmake args...]
+set -euo pipefail
+cd "$(dirname "$0")/.."
+build_dir=${1:-build}
+shift || true
+
+packages=(
+  build-essential cmake pkg-config git
+  libode-dev libeigen3-dev
+  libompl-dev libboost-serialization-dev libboost-filesystem-dev libboost-system-dev
+  liboctomap-dev libassimp-dev libosmesa6-dev
+  nlohmann-json3-dev libcli11-dev libpng-dev
+  libgtest-dev libgmock-dev libbenchmark-dev
+  ffmpeg
+)
+
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if ((${#missing[@]})); then
+  echo "setup: installing ${missing[*]}"
+  sudo=""
+  [ "$(id -u)" -eq 0 ] || sudo="sudo"
+  export DEBIAN_FRONTEND=noninteractive
+  $sudo apt-get update -qq
+  $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}"
+fi
+
+jobs=${TSTSIM_JOBS:-2}
+if [ ! -f "$build_dir/CMakeCache.txt" ] || [ "$#" -gt 0 ]; then
+  cmake -S . -B "$build_dir" -DCMAKE_BUILD_TYPE=RelWithDebInfo "$@"
+fi
+cmake --build "$build_dir" -j"$jobs"
