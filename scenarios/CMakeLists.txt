@@ -1,11 +1,31 @@
-# The `tstsim` command-line program: wires every module. Sources listed explicitly.
+# Scenario loading, the runner and the output writers (library), and the `tstsim` command-line
+# program that wires every module. Sources listed explicitly.
+if(TARGET tstsim_delegation AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/table_instance.cpp)
+add_library(tstsim_scenarios STATIC
+  scenario.cpp
+  runner.cpp
+  gantt.cpp
+  logistics.cpp
+  table_instance.cpp
+)
+add_library(tstsim::scenarios ALIAS tstsim_scenarios)
+target_include_directories(tstsim_scenarios PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(tstsim_scenarios
+  PUBLIC tstsim::common tstsim::des tstsim::tst tstsim::world tstsim::vehicles tstsim::delegation
+         nlohmann_json::nlohmann_json
+  PRIVATE tstsim_warnings)
+endif()
+
 add_executable(tstsim
   main.cpp
   cmd_bench.cpp
   bench_des.cpp
+  cmd_render.cpp
+  bench_render.cpp
 )
 target_compile_definitions(tstsim PRIVATE TSTSIM_VERSION="${PROJECT_VERSION}")
 target_link_libraries(tstsim PRIVATE
   tstsim_warnings tstsim::common tstsim::ext_cli11 nlohmann_json::nlohmann_json
   tstsim::des
+  tstsim::render
 )

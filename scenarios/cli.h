@@ -4,6 +4,7 @@
 // `tstsim bench NAME [--json]`.
 
 #include <iosfwd>
+#include <string>
 
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
@@ -19,8 +20,15 @@ using BenchFn = nlohmann::json (*)(std::ostream& out);
 
 // Benchmarks (scenarios/bench_*.cpp).
 nlohmann::json bench_des(std::ostream& out);
+nlohmann::json bench_physics(std::ostream& out);
+nlohmann::json bench_render(std::ostream& out);
+nlohmann::json bench_stn(std::ostream& out);
 
 // Subcommands (scenarios/cmd_*.cpp).
 void add_bench_command(CLI::App& app);
+void add_render_command(CLI::App& app);
+void add_validate_command(CLI::App& app);
+/// One-line summary of a TST file (nodes, constraints, consistent or not); throws InputError.
+std::string validate_tst_file(const std::string& path);
 
 }  // namespace tstsim::cli

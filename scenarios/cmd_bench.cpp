@@ -21,6 +21,7 @@ const std::vector<BenchEntry>& benches() {
   static const std::vector<BenchEntry> kBenches = {
       {"des", "event queue (hold model, 10k pending) and simulated network throughput",
        &bench_des},
+      {"render", "end-to-end render + encode fps at 1280x720 (case-study scene)", &bench_render},
   };
   return kBenches;
 }

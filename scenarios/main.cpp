@@ -21,6 +21,7 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", std::string("tstsim ") + TSTSIM_VERSION);
   app.require_subcommand(1);
   tstsim::cli::add_bench_command(app);
+  tstsim::cli::add_render_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -1,0 +1,232 @@
+#pragma once
+// Distributed allocation of a Task Specification Tree to a team of platforms (paper §5): one
+// agent per platform and per operator, talking only through des::Network messages; node
+// auctions with marginal-cost bids; AllocateTST / TryAllocateTST over the contract net; a
+// distributed consistency check (distributed Bellman-Ford with a hop bound and Dijkstra-Scholten
+// termination) over the constraints each platform owns; distributed backjumping (Search Upwards /
+// Search Downwards) or chronological backtracking; an operator that follows a script (approve,
+// add constraints and reject, borrow or withdraw platforms). See docs/delegation.md.
+
+#include <cstdint>
+#include <functional>
+#include <map>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "des/network.h"
+#include "des/simulator.h"
+#include "des/time.h"
+#include "tst/stn.h"
+#include "tst/tst.h"
+#include "vehicles/cost_model.h"
+#include "vehicles/platform_model.h"
+
+namespace tstsim::delegation {
+
+/// In which order an allocator tries the candidates of a node. kAuction: the paper's node
+/// auctions (marginal-cost bids, lowest first); kRandom: a seeded shuffle (the paper's R rows);
+/// kExhaustive: auction order, but the operator keeps rejecting with a tighter makespan bound
+/// (branch and bound over the same sound and complete search) until no better allocation
+/// exists: the optimum.
+enum class Strategy { kAuction, kRandom, kExhaustive };
+/// What a dead end does: kBackjump (Search Upwards / Search Downwards to the backjump point) or
+/// kChronological (retry the previous decision).
+enum class Backtracking { kBackjump, kChronological };
+
+[[nodiscard]] std::string_view to_string(Strategy s);
+[[nodiscard]] std::string_view to_string(Backtracking b);
+/// "auction" | "random" | "exhaustive"; throws InputError(where, ...) otherwise.
+[[nodiscard]] Strategy strategy_from_string(std::string_view text, const std::string& where);
+/// "backjump" | "chronological"; throws InputError(where, ...) otherwise.
+[[nodiscard]] Backtracking backtracking_from_string(std::string_view text,
+                                                   const std::string& where);
+
+/// One platform of the fleet as the allocation sees it.
+struct TeamMember {
+  vehicles::PlatformModel model;  ///< name, capabilities, speeds, optional home place
+  vehicles::PlatformState start;  ///< where it is at mission time 0 (or `now` for reallocate)
+  /// Operator that controls it at the start (defaults to model.operator_name when empty).
+  std::string operator_name;
+  /// False: busy with another mission; never allocated, cannot be borrowed.
+  bool available = true;
+};
+
+/// One step of an operator's script, applied when the operator receives a proposal (in order;
+/// each proposal consumes steps up to and including an approve or a reject; a proposal that
+/// finds the script exhausted is approved).
+struct OperatorScriptStep {
+  enum class Kind {
+    kApprove,        ///< accept-proposal: the mission is allocated
+    kReject,         ///< reject-proposal: re-allocate under the current constraints and team
+    kAddDeadline,    ///< the whole mission (every platform's completion) within deadline_ns
+    kAddConstraint,  ///< an extra temporal constraint between node time points
+    kBorrow,         ///< borrow `platform` from operator `from`: it joins the team
+    kWithdraw,       ///< withdraw `platform` from the team
+  };
+  Kind kind = Kind::kApprove;
+  std::int64_t deadline_ns = 0;       ///< kAddDeadline (ns since mission start)
+  tst::TemporalConstraint constraint; ///< kAddConstraint
+  std::string text;                   ///< kAddConstraint: its text, for reasons and the trace
+  std::string platform;               ///< kBorrow, kWithdraw
+  std::string from;                   ///< kBorrow: the lending operator
+};
+
+/// An operator agent and its script.
+struct OperatorSpec {
+  std::string name;
+  std::vector<OperatorScriptStep> script;
+};
+
+/// What one consistency check saw, for the test hook (instrumentation, not protocol): the
+/// union of all agents' active constraints as an Stn, the distributed verdict, and the
+/// distributed earliest times (index = Stn VarId; valid when consistent).
+struct CheckObservation {
+  const tst::Stn* network = nullptr;
+  bool consistent = true;
+  std::vector<std::int64_t> earliest;
+};
+
+/// Settings of one allocation run.
+struct AllocationConfig {
+  Strategy strategy = Strategy::kAuction;
+  Backtracking backtracking = Backtracking::kBackjump;
+  std::uint64_t seed = 1;
+  /// Link model of the team's network. The protocol assumes reliable links: loss and
+  /// duplication must be 0 (InputError otherwise); latency, bandwidth and jitter are free.
+  des::LinkModel link;
+  /// The operator that invokes AllocateTST (empty: the first operator given).
+  std::string mission_operator;
+  /// Stop after this many consistency checks (0: unlimited); the result then says
+  /// search_limit_reached (for exhaustive: the best allocation found so far).
+  std::uint64_t max_checks = 0;
+  /// Keep the protocol trace lines in the result.
+  bool record_trace = true;
+  /// Called after every distributed consistency check with the global network (tests re-check
+  /// it with tst::oracle_check). Slow: builds an Stn per check. Empty: not called.
+  std::function<void(const CheckObservation&)> on_check;
+};
+
+/// A node already done (or running) when re-allocating during execution: pinned to its platform
+/// and times.
+struct FixedNode {
+  std::string platform;
+  std::int64_t start_ns = 0;
+  std::int64_t end_ns = 0;
+};
+
+/// One node of the instantiated schedule (earliest consistent times, ns since mission start).
+struct ScheduledNode {
+  tst::NodeId node = tst::kNoNode;
+  std::string name;
+  std::string platform;  ///< who was allocated the node (the one in charge for composites)
+  bool primitive = false;
+  std::int64_t start_ns = 0;
+  std::int64_t end_ns = 0;
+};
+
+/// Counts of one message category.
+struct CategoryStats {
+  std::uint64_t messages = 0;
+  std::uint64_t bytes = 0;
+};
+
+/// Every proposal the operator received.
+struct ProposalRecord {
+  int index = 0;                 ///< 0, 1, ... in arrival order
+  bool found = false;            ///< false: the team reported that no allocation exists
+  std::int64_t makespan_ns = 0;  ///< when found
+  bool approved = false;
+  std::string reason;            ///< why approved / rejected
+  des::Time received;            ///< simulated time it reached the operator
+};
+
+/// How an allocation run ended.
+enum class AllocationStatus {
+  kAllocated,     ///< the operator approved a valid allocation
+  kNoAllocation,  ///< no valid allocation exists for the last problem the operator posed
+  kSearchLimit,   ///< max_checks reached before the search finished
+};
+[[nodiscard]] std::string_view to_string(AllocationStatus s);
+
+/// The outcome of allocate_mission.
+struct AllocationResult {
+  AllocationStatus status = AllocationStatus::kNoAllocation;
+  /// Node -> platform (all nodes when allocated; composite nodes: the platform in charge).
+  std::map<tst::NodeId, std::string> allocation;
+  /// Platform -> its primitive actions in execution order.
+  std::map<std::string, std::vector<tst::NodeId>> timelines;
+  /// Earliest consistent times of every node, in TST pre-order.
+  std::vector<ScheduledNode> schedule;
+  /// Platform -> its completion time (end of its last action, or arrival home) (ns).
+  std::map<std::string, std::int64_t> platform_completion_ns;
+  std::int64_t makespan_ns = 0;
+
+  CategoryStats auction, delegation, constraint;  ///< A, D, C of Table 1
+  std::uint64_t total_bytes = 0;
+  std::uint64_t backtracks = 0;          ///< chronological retries of a previous decision
+  std::uint64_t backjumps = 0;           ///< dead ends resolved by Search Upwards/Downwards
+  std::uint64_t nodes_skipped = 0;       ///< allocated nodes discarded by backjumps
+  std::uint64_t consistency_checks = 0;  ///< distributed checks run
+  std::uint64_t full_checks = 0;         ///< of which from scratch (after removals)
+  des::Time protocol_time;  ///< when the operator received the final proposal
+  double cpu_time_s = 0.0;  ///< thread cpu time of the whole run (not deterministic)
+  std::uint64_t seed = 0;
+  Strategy strategy = Strategy::kAuction;
+  Backtracking backtracking = Backtracking::kBackjump;
+  std::vector<ProposalRecord> proposals;
+  /// Protocol trace, SimGrid style, one line per message sent:
+  /// "[   12.345678s] P1 -> P2 cfp delegation 213B N3".
+  std::vector<std::string> trace;
+  /// Team at the end (after borrows / withdrawals), in join order.
+  std::vector<std::string> team;
+  /// The operator's deadline in force at the end, if any (ns).
+  std::optional<std::int64_t> deadline_ns;
+};
+
+/// report.json part: keys allocation, schedule, makespan_s, messages {auction, delegation,
+/// constraint, bytes}, backjumps, protocol_time_s, cpu_time_s, seed, strategy, proposals (plus
+/// status, backtracks, consistency_checks, timelines, backtracking, completion_s).
+[[nodiscard]] nlohmann::json to_json(const AllocationResult& r, const tst::Tst& tst);
+/// Same without node names (node ids as names).
+[[nodiscard]] nlohmann::json to_json(const AllocationResult& r);
+
+/// Allocates `tst` (fully expanded) to the team: creates its own Simulator and Network, one
+/// agent per member and per operator, runs the protocol and the operators' scripts to the end.
+/// Throws InputError on bad input (unknown mission operator, unknown platform in a script,
+/// unreliable link, goal nodes left). "No allocation" is a status, not an exception.
+[[nodiscard]] AllocationResult allocate_mission(const tst::Tst& tst,
+                                                const std::vector<TeamMember>& team,
+                                                const std::vector<OperatorSpec>& operators,
+                                                const vehicles::CostModel& cost,
+                                                const AllocationConfig& config);
+
+/// Same on a caller's simulator and network (endpoints named after the agents are created or
+/// reused; their receivers are reset to empty afterwards). The run starts at sim.now().
+[[nodiscard]] AllocationResult allocate_mission(des::Simulator& sim, des::Network& net,
+                                                const tst::Tst& tst,
+                                                const std::vector<TeamMember>& team,
+                                                const std::vector<OperatorSpec>& operators,
+                                                const vehicles::CostModel& cost,
+                                                const AllocationConfig& config);
+
+/// Re-allocation during execution: nodes in `fixed` keep their platform and times (done or
+/// running); every other primitive node starts at or after `now`; `team` holds the platforms'
+/// current states (their `start`). Operators' scripts are applied as in allocate_mission.
+[[nodiscard]] AllocationResult reallocate(des::Simulator& sim, des::Network& net,
+                                          const tst::Tst& tst,
+                                          const std::map<tst::NodeId, FixedNode>& fixed,
+                                          des::Time now, const std::vector<TeamMember>& team,
+                                          const std::vector<OperatorSpec>& operators,
+                                          const vehicles::CostModel& cost,
+                                          const AllocationConfig& config);
+
+/// The cost-model request of a primitive node from its parameters ("from", "to", "area",
+/// "place", "box", "carrier", "speed", "altitude"; a point "to" gives to_position, a polygon
+/// "area" the scan polygon).
+[[nodiscard]] vehicles::ActionRequest action_request(const tst::Node& node);
+
+}  // namespace tstsim::delegation

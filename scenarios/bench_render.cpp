@@ -1,0 +1,79 @@
+// `tstsim bench render`: end-to-end frames per second (render + ffmpeg encode) at 1280x720 for
+// the case-study scene (case-study heightmap when present, synthetic 3-helicopter mission).
+#include <chrono>
+#include <filesystem>
+#include <ostream>
+
+#include "render/mission_log.h"
+#include "render/renderer.h"
+#include "render/synthetic_log.h"
+#include "render/video.h"
+#include "scenarios/cli.h"
+
+namespace tstsim::cli {
+
+nlohmann::json bench_render(std::ostream& out) {
+  namespace fs = std::filesystem;
+  using Clock = std::chrono::steady_clock;
+  const fs::path dir = fs::temp_directory_path() / "tstsim-bench-render";
+  fs::create_directories(dir);
+  render::SyntheticLogOptions opts;
+  const std::string case_study = render::case_study_heightmap_path();
+  if (!case_study.empty()) {
+    opts.heightmap = case_study;
+    opts.metres_per_pixel = 4.0;
+    opts.height_scale = 0.01;
+    opts.scenario = "case-study (synthetic flights)";
+  }
+  const std::string log = (dir / "mission.jsonl").string();
+  render::write_synthetic_log(log, opts);
+  const render::Timeline timeline = render::read_mission_log(log);
+  out << "scene: " << (case_study.empty() ? std::string("procedural terrain") : case_study)
+      << ", 3 helicopters, carrier, 5 boxes\n";
+
+  render::RenderJob job;
+  job.render.width = 1280;
+  job.render.height = 720;
+  job.fps = 30;
+  // 300 frames (10 s of video) spread over the whole mission.
+  constexpr int kFrames = 300;
+  job.render.speed = static_cast<double>(timeline.end_ns() - timeline.start_ns()) / 1e9 /
+                     ((kFrames - 1) / 30.0);
+  nlohmann::json result;
+
+  // Render only (no encode), for reference.
+  {
+    render::SceneRenderer r(timeline, render::scene_terrain(timeline), job.render);
+    const render::PlaybackClock clock{timeline.start_ns(), job.render.speed, job.fps};
+    std::vector<std::uint8_t> buf;
+    r.render(clock.frame_time_ns(0), 0.0);  // warm-up (shader JIT)
+    constexpr int kRenderFrames = 90;
+    const auto t0 = Clock::now();
+    for (int k = 0; k < kRenderFrames; ++k) {
+      r.render(clock.frame_time_ns(k * 3), k * 3 / 30.0);
+      r.read_rgb_bottom_up(buf);
+    }
+    const double s = std::chrono::duration<double>(Clock::now() - t0).count();
+    result["render_only_fps_720p"] = kRenderFrames / s;
+    result["terrain_triangles"] = r.stats().terrain_triangles;
+    result["helicopter_triangles"] = r.stats().helicopter_triangles;
+    out << "GL: " << r.stats().gl << '\n';
+    out << "terrain triangles: " << r.stats().terrain_triangles
+        << ", helicopter triangles: " << r.stats().helicopter_triangles << '\n';
+    out << "render + glReadPixels only: " << kRenderFrames / s << " fps at 1280x720\n";
+  }
+
+  job.out = (dir / "bench.mp4").string();
+  const auto t0 = Clock::now();
+  const auto r = render::render_mission(timeline, job);
+  const double s = std::chrono::duration<double>(Clock::now() - t0).count();
+  result["fps_720p"] = static_cast<double>(r.frames) / s;
+  result["frames"] = r.frames;
+  out << "end to end (render + libx264 encode via pipe): " << r.frames << " frames in " << s
+      << " s = " << static_cast<double>(r.frames) / s << " fps at 1280x720 (target >= 30)\n";
+  std::error_code ec;
+  fs::remove_all(dir, ec);
+  return result;
+}
+
+}  // namespace tstsim::cli

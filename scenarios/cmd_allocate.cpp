@@ -1,0 +1,51 @@
+// `tstsim allocate SCENARIO [--strategy auction|random|exhaustive] [--seed N]
+//  [--backtracking backjump|chronological] [--out DIR] [--json]`
+#include <iostream>
+#include <memory>
+
+#include "scenarios/cli.h"
+#include "scenarios/runner.h"
+#include "scenarios/scenario.h"
+
+namespace tstsim::cli {
+
+void add_allocate_command(CLI::App& app) {
+  struct Opts {
+    std::string scenario, strategy, backtracking, out;
+    std::uint64_t seed = 0;
+    bool json = false;
+  };
+  auto o = std::make_shared<Opts>();
+  auto* cmd = app.add_subcommand(
+      "allocate", "allocate a scenario's TST to its team with the distributed search and print "
+                  "the schedule");
+  cmd->add_option("scenario", o->scenario, "scenario file (docs/scenario-format.md)")->required();
+  auto* strategy = cmd->add_option("--strategy", o->strategy, "auction | random | exhaustive")
+                       ->check(CLI::IsMember({"auction", "random", "exhaustive"}));
+  auto* seed = cmd->add_option("--seed", o->seed, "run seed (default: the scenario's)");
+  auto* bt = cmd->add_option("--backtracking", o->backtracking, "backjump | chronological")
+                 ->check(CLI::IsMember({"backjump", "chronological"}));
+  cmd->add_option("--out", o->out, "write report.json and gantt.svg into this directory");
+  cmd->add_flag("--json", o->json, "print the report (JSON) instead of the table");
+  cmd->callback([o, strategy, seed, bt] {
+    auto s = scenarios::load_scenario(o->scenario);
+    scenarios::AllocateOverrides ov;
+    if (*strategy) ov.strategy = o->strategy;
+    if (*bt) ov.backtracking = o->backtracking;
+    if (*seed) ov.seed = o->seed;
+    const auto config = scenarios::make_config(*s, ov);
+    const auto result = scenarios::run_allocation(*s, config);
+    const auto report = scenarios::allocation_report(*s, result);
+    if (!o->out.empty())
+      scenarios::write_allocation_outputs(o->out, report, scenarios::allocation_gantt(*s, result));
+    if (o->json) {
+      std::cout << report.dump(2) << '\n';
+    } else {
+      std::cout << scenarios::allocation_summary(*s, result);
+      if (!o->out.empty()) std::cout << "wrote " << o->out << "/report.json, " << o->out << "/gantt.svg\n";
+    }
+    if (result.status != delegation::AllocationStatus::kAllocated) exit_with(1);
+  });
+}
+
+}  // namespace tstsim::cli

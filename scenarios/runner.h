@@ -1,0 +1,52 @@
+#pragma once
+// Wiring of a scenario into the allocation stage: the team, the operators and the settings
+// delegation::allocate_mission needs, and the outputs a user gets (report.json, gantt.svg, the
+// summary table on stdout).
+
+#include <cstdint>
+#include <optional>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "delegation/allocator.h"
+#include "scenarios/gantt.h"
+#include "scenarios/scenario.h"
+
+namespace tstsim::scenarios {
+
+/// Command-line overrides of the scenario's own settings.
+struct AllocateOverrides {
+  std::optional<std::string> strategy;
+  std::optional<std::string> backtracking;
+  std::optional<std::uint64_t> seed;
+};
+
+/// Team members (fleet + start states) as delegation sees them.
+[[nodiscard]] std::vector<delegation::TeamMember> make_team(const Scenario& s);
+/// Operators and their scripts.
+[[nodiscard]] std::vector<delegation::OperatorSpec> make_operators(const Scenario& s);
+/// Allocation settings from the scenario and the overrides (InputError on bad values).
+[[nodiscard]] delegation::AllocationConfig make_config(const Scenario& s,
+                                                       const AllocateOverrides& o);
+
+/// Run the allocation stage of a scenario.
+[[nodiscard]] delegation::AllocationResult run_allocation(const Scenario& s,
+                                                          const delegation::AllocationConfig& c);
+
+/// report.json of the allocation stage: scenario, seed, strategy, allocation, schedule,
+/// makespan_s, messages, backjumps, protocol_time_s, cpu_time_s, proposals, ...
+[[nodiscard]] nlohmann::json allocation_report(const Scenario& s,
+                                               const delegation::AllocationResult& r);
+/// The Gantt chart of the allocation.
+[[nodiscard]] GanttChart allocation_gantt(const Scenario& s, const delegation::AllocationResult& r);
+/// The readable summary: status, makespan, a table of nodes (node, action, platform, start, end)
+/// and the message counts.
+[[nodiscard]] std::string allocation_summary(const Scenario& s,
+                                             const delegation::AllocationResult& r);
+
+/// Write report.json and gantt.svg into `dir` (created if missing), atomically.
+void write_allocation_outputs(const std::string& dir, const nlohmann::json& report,
+                              const GanttChart& gantt);
+
+}  // namespace tstsim::scenarios

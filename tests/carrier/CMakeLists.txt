@@ -1,0 +1,6 @@
+tstsim_add_test(carrier_tests
+  SOURCES
+    custody_test.cpp
+    carrier_test.cpp
+  LIBS tstsim::carrier
+)

@@ -1,0 +1,8 @@
+tstsim_add_test(des_tests
+  SOURCES
+    time_test.cpp
+    simulator_test.cpp
+    random_test.cpp
+    network_test.cpp
+  LIBS tstsim::des
+)

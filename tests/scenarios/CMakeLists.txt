@@ -1,0 +1,5 @@
+if(TARGET tstsim_scenarios)
+  tstsim_add_test(scenarios_tests
+    SOURCES scenario_test.cpp gantt_test.cpp
+    LIBS tstsim::scenarios)
+endif()

@@ -1,0 +1,47 @@
+#include "vehicles/cost_model.h"
+
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+namespace tstsim::vehicles {
+
+const char* to_string(EstimateStatus s) {
+  switch (s) {
+    case EstimateStatus::kOk: return "ok";
+    case EstimateStatus::kIncapable: return "incapable";
+    case EstimateStatus::kUnknownPlace: return "unknown-place";
+    case EstimateStatus::kNoPath: return "no-path";
+    case EstimateStatus::kOverPayload: return "over-payload";
+    case EstimateStatus::kBadState: return "bad-state";
+    case EstimateStatus::kOutOfEnergy: return "out-of-energy";
+    case EstimateStatus::kUnknownAction: return "unknown-action";
+  }
+  return "?";
+}
+
+TravelEstimate CostModel::return_home(const PlatformModel& model,
+                                      const PlatformState& from) const {
+  if (!model.home_place) {
+    TravelEstimate t;
+    t.after = from;
+    return t;
+  }
+  TravelEstimate t = travel(model, from, *model.home_place);
+  if (t.status != EstimateStatus::kOk) return t;
+  if (t.after.airborne) {
+    t.duration_ns += seconds_to_ns_ceil(model.landing_s);
+    t.energy_j += model.power_hover_w * model.landing_s;
+    t.after.airborne = false;
+  }
+  return t;
+}
+
+std::int64_t seconds_to_ns_ceil(double seconds) {
+  if (!std::isfinite(seconds) || seconds < 0.0 || seconds > 9.2e9) {
+    throw std::overflow_error("duration out of range: " + std::to_string(seconds) + " s");
+  }
+  return static_cast<std::int64_t>(std::ceil(seconds * 1e9 - 1e-3));
+}
+
+}  // namespace tstsim::vehicles

@@ -1,0 +1,114 @@
+#pragma once
+// The cost model interface: how long an action takes a platform, what it uses, where it ends.
+// Implementations: PhysicsCostModel (terrain paths + speed profiles, vehicles/physics_cost_model.h)
+// and TableCostModel (tables given in a scenario, vehicles/table_cost_model.h).
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "vehicles/platform_model.h"
+#include "world/geometry.h"
+
+namespace tstsim::vehicles {
+
+/// Action type names of the logistics domain.
+namespace action {
+inline constexpr std::string_view kFlyTo = "fly-to";
+inline constexpr std::string_view kScanArea = "scan-area";
+inline constexpr std::string_view kLoadBox = "load-box";
+inline constexpr std::string_view kFlyCarrier = "fly-carrier";
+inline constexpr std::string_view kUnloadDeliver = "unload-deliver";
+inline constexpr std::string_view kDeliverBox = "deliver-box";
+}  // namespace action
+
+/// The action's parameters (a node's task parameters). Which fields matter per type:
+///  fly-to:         to (place) or to_position
+///  scan-area:      area (place of kind area) or polygon
+///  load-box:       from (depot, where the box is), to (carrier location), box, carrier
+///  fly-carrier:    from (carrier location), to (destination), carrier
+///  unload-deliver: from (carrier location), to (survivor), box, carrier
+///  deliver-box:    from (depot), to (survivor), box
+struct ActionRequest {
+  std::string type;                     ///< One of action::k*.
+  std::string from;                     ///< Start place name (empty = where the platform is).
+  std::string to;                       ///< End/destination place name.
+  std::optional<Vec3> to_position;      ///< Destination when not a named place (fly-to).
+  std::string area;                     ///< Scan area place name.
+  world::Polygon polygon;               ///< Scan polygon when not a named area.
+  std::string box;                      ///< Box id.
+  std::string carrier;                  ///< Carrier id.
+  int boxes_in_carrier = 0;             ///< Boxes inside the carrier (fly-carrier payload).
+  std::optional<double> speed_mps;      ///< Requested speed (capped by the model).
+  std::optional<double> altitude_agl_m; ///< Requested height above ground.
+};
+
+enum class EstimateStatus {
+  kOk,
+  kIncapable,      ///< Lacks a capability the action needs.
+  kUnknownPlace,   ///< A place name the model does not know.
+  kNoPath,         ///< No collision-free flight path.
+  kOverPayload,    ///< Payload over capacity.
+  kBadState,       ///< State does not allow it (e.g. unload without a carrier at hand).
+  kOutOfEnergy,    ///< Would exceed the energy capacity.
+  kUnknownAction,  ///< Action type not modelled.
+};
+
+[[nodiscard]] const char* to_string(EstimateStatus s);
+
+/// Travel from a state to a place/position (repositioning between actions).
+struct TravelEstimate {
+  EstimateStatus status = EstimateStatus::kOk;
+  std::int64_t duration_ns = 0;  ///< Flight time (ns), incl. take-off if landed.
+  double distance_m = 0.0;       ///< Path length flown (m).
+  double energy_j = 0.0;         ///< Energy used (J).
+  PlatformState after;           ///< Hovering at the destination.
+};
+
+/// Estimate of one action (the parameterized constraints of paper Fig. 3).
+struct ActionEstimate {
+  EstimateStatus status = EstimateStatus::kOk;
+  std::string reason;                ///< Human-readable detail when status != kOk.
+  TravelEstimate travel;             ///< Reaching the action's start place from `before`.
+  std::int64_t duration_ns = 0;      ///< Minimum duration te - ts of the action itself (ns).
+  std::optional<std::int64_t> max_duration_ns;  ///< Upper bound on te - ts, if any (ns).
+  double energy_j = 0.0;             ///< Energy used by the action itself (J), travel excluded.
+  std::string start_place;           ///< Where the action starts (may be empty: here).
+  std::string end_place;             ///< Where it ends (may be empty: a position).
+  PlatformState after;               ///< State at te.
+  double distance_m = 0.0;           ///< Distance flown during the action (m).
+
+  [[nodiscard]] bool ok() const { return status == EstimateStatus::kOk; }
+};
+
+/// Answers cost questions for any platform; implementations are thread-safe for concurrent
+/// const calls (caches are internally synchronized).
+class CostModel {
+ public:
+  virtual ~CostModel() = default;
+  /// Travel from `from` to the named place (hovering there on arrival).
+  [[nodiscard]] virtual TravelEstimate travel(const PlatformModel& model,
+                                              const PlatformState& from,
+                                              const std::string& place) const = 0;
+  /// Travel from `from` to a position (hovering there on arrival).
+  [[nodiscard]] virtual TravelEstimate travel_to(const PlatformModel& model,
+                                                 const PlatformState& from,
+                                                 const Vec3& position) const = 0;
+  /// Estimate the action `req` taken by `model` in state `before` (travel to its start
+  /// included in `travel`, not in `duration_ns`).
+  [[nodiscard]] virtual ActionEstimate estimate(const PlatformModel& model,
+                                                const PlatformState& before,
+                                                const ActionRequest& req) const = 0;
+  /// Where the named place is, if the model knows it (table models may not know positions).
+  [[nodiscard]] virtual std::optional<Vec3> place_position(const std::string& place) const = 0;
+  /// After the last action: fly to the model's home place and land (zero, state unchanged,
+  /// when the model has no home place).
+  [[nodiscard]] virtual TravelEstimate return_home(const PlatformModel& model,
+                                                   const PlatformState& from) const;
+};
+
+/// Seconds -> ns, rounded up (a duration lower bound stays a lower bound).
+[[nodiscard]] std::int64_t seconds_to_ns_ceil(double seconds);
+
+}  // namespace tstsim::vehicles

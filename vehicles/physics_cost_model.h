@@ -1,0 +1,73 @@
+#pragma once
+// Cost model backed by the world: flight legs planned over the terrain (cached per platform
+// type), timed with each model's speed profile, and the action models of action_models.h.
+
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "vehicles/action_models.h"
+#include "vehicles/cost_model.h"
+#include "world/leg_cache.h"
+#include "world/path_planner.h"
+#include "world/places.h"
+#include "world/terrain.h"
+
+namespace tstsim::vehicles {
+
+/// Settings shared by every platform's planner.
+struct PhysicsCostOptions {
+  std::uint32_t seed = 1;              ///< OMPL seed (see world::PlannerOptions).
+  unsigned max_iterations = 20000;     ///< RRTConnect iteration bound.
+  double world_max_altitude_m = 1e9;   ///< World ceiling (m above datum); min with the model's.
+  double margin_xy_m = 0.0;            ///< Keep this far inside the terrain's xy bounds (m).
+};
+
+/// Thread-safe for concurrent const calls. Terrain and places must outlive it.
+class PhysicsCostModel final : public CostModel, private FlightContext {
+ public:
+  PhysicsCostModel(const world::Terrain& terrain, const world::Places& places,
+                   PhysicsCostOptions options = {});
+  ~PhysicsCostModel() override;
+  PhysicsCostModel(const PhysicsCostModel&) = delete;
+  PhysicsCostModel& operator=(const PhysicsCostModel&) = delete;
+
+  [[nodiscard]] TravelEstimate travel(const PlatformModel& model, const PlatformState& from,
+                                      const std::string& place) const override;
+  [[nodiscard]] TravelEstimate travel_to(const PlatformModel& model, const PlatformState& from,
+                                         const Vec3& position) const override;
+  [[nodiscard]] ActionEstimate estimate(const PlatformModel& model, const PlatformState& before,
+                                        const ActionRequest& req) const override;
+  [[nodiscard]] std::optional<Vec3> place_position(const std::string& place) const override;
+  [[nodiscard]] TravelEstimate return_home(const PlatformModel& model,
+                                           const PlatformState& from) const override;
+
+  /// The planned leg between the hover points above two places for a model (cached).
+  [[nodiscard]] const world::FlightPath& leg(const PlatformModel& model, const std::string& from,
+                                             const std::string& to) const;
+  /// The hover point `agl_m` above ground point `ground` for a model: raised until clear of
+  /// the terrain; nullopt when that is above the model's ceiling.
+  [[nodiscard]] std::optional<Vec3> hover_point(const PlatformModel& model, const Vec3& ground,
+                                                double agl_m) const;
+  /// The planner options used for a model.
+  [[nodiscard]] world::PlannerOptions planner_options(const PlatformModel& model) const;
+  [[nodiscard]] const world::LegCache& leg_cache() const { return *cache_; }
+  /// The state of `model` at mission start: landed at its start place.
+  [[nodiscard]] PlatformState initial_state(const PlatformModel& model) const;
+
+ private:
+  // FlightContext
+  [[nodiscard]] std::optional<Vec3> place_ground(const std::string& name) const override;
+  [[nodiscard]] const world::Polygon* area(const std::string& name) const override;
+  [[nodiscard]] TravelEstimate fly(const PlatformModel& m, const PlatformState& from,
+                                   const Vec3& target, double agl_m,
+                                   const std::optional<std::string>& place) const override;
+  [[nodiscard]] int profile_for(const PlatformModel& m) const;
+
+  const world::Terrain& terrain_;
+  const world::Places& places_;
+  PhysicsCostOptions options_;
+  std::unique_ptr<world::LegCache> cache_;
+};
+
+}  // namespace tstsim::vehicles
