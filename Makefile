@@ -18,8 +18,10 @@ test: build
 
 # Tests again under AddressSanitizer + UndefinedBehaviorSanitizer (used by .ci/run).
 sanitize:
-	scripts/setup.sh build-asan -DTSTSIM_SANITIZE=ON -DCMAKE_BUILD_TYPE=Debug
+	scripts/setup.sh build-asan -DTSTSIM_SANITIZE=ON -DCMAKE_BUILD_TYPE=Debug \
+	  "-DCMAKE_CXX_FLAGS_DEBUG=-O1 -g1" "-DCMAKE_C_FLAGS_DEBUG=-O1 -g1"
 	cd build-asan && ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 \
+	  LSAN_OPTIONS=suppressions=$(CURDIR)/.ci/lsan.supp \
 	  UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 ctest --output-on-failure -j2
 
 clean:

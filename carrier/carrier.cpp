@@ -9,12 +9,18 @@ namespace tstsim::carrier {
 
 const char* to_string(CargoStatus s) noexcept {
   switch (s) {
-    case CargoStatus::kOk: return "ok";
-    case CargoStatus::kUnknownPlatform: return "unknown platform";
-    case CargoStatus::kUnknownItem: return "unknown item";
-    case CargoStatus::kPlatformFailed: return "platform failed";
-    case CargoStatus::kOutOfReach: return "out of reach";
-    case CargoStatus::kRejected: return "rejected by custody ledger";
+    case CargoStatus::kOk:
+      return "ok";
+    case CargoStatus::kUnknownPlatform:
+      return "unknown platform";
+    case CargoStatus::kUnknownItem:
+      return "unknown item";
+    case CargoStatus::kPlatformFailed:
+      return "platform failed";
+    case CargoStatus::kOutOfReach:
+      return "out of reach";
+    case CargoStatus::kRejected:
+      return "rejected by custody ledger";
   }
   return "?";
 }
@@ -74,7 +80,10 @@ void Carrier::sync(const vehicles::GroundHeightFn& ground) {
   if (host_ != nullptr) {
     const Eigen::Quaterniond q = host_->orientation();
     Eigen::Vector3d c = host_->position() + q * params_.hang_offset_m;
-    c.z() = std::max(c.z(), ground(c.x(), c.y()) + 0.5 * params_.size_m.z());
+    // Resting on the ground under a landed (or very low) host; the terrain is only looked up
+    // when the host is close to it.
+    if (host_->ground_clearance_m() < 5.0)
+      c.z() = std::max(c.z(), ground(c.x(), c.y()) + 0.5 * params_.size_m.z());
     set_pose(c, q);
   }
   const Eigen::Vector3d c = position();
@@ -104,8 +113,8 @@ Eigen::Vector3d CargoSystem::on_ground(const Eigen::Vector2d& xy, double half_he
   return {xy.x(), xy.y(), ground_(xy.x(), xy.y()) + half_height};
 }
 
-Box& CargoSystem::add_box(const std::string& id, const BoxParams& params,
-                          const std::string& place, const Eigen::Vector2d& xy) {
+Box& CargoSystem::add_box(const std::string& id, const BoxParams& params, const std::string& place,
+                          const Eigen::Vector2d& xy) {
   const CustodyStatus s = ledger_.add_box(id, place, world_.now_ns());
   if (s != CustodyStatus::kOk)
     throw InputError("box '" + id + "'", std::string("cannot add box: ") + to_string(s));
@@ -221,8 +230,8 @@ CargoResult CargoSystem::deliver_box(const std::string& id, const std::string& p
   h->detach_payload(box_keys_.at(id));
   box_host_.erase(bh);
   b->set_pose(on_ground(h->position().head<2>(), 0.5 * b->params().size_m.z()),
-              Eigen::Quaterniond(Eigen::AngleAxisd(vehicles::yaw_of(h->orientation()),
-                                                   Eigen::Vector3d::UnitZ())));
+              Eigen::Quaterniond(
+                  Eigen::AngleAxisd(vehicles::yaw_of(h->orientation()), Eigen::Vector3d::UnitZ())));
   return {};
 }
 
@@ -254,8 +263,8 @@ CargoResult CargoSystem::detach_carrier(const std::string& carrier_id, const std
   h->detach_payload(c->payload_key_);
   c->host_ = nullptr;
   c->set_pose(on_ground(h->position().head<2>(), 0.5 * c->params().size_m.z()),
-              Eigen::Quaterniond(Eigen::AngleAxisd(vehicles::yaw_of(h->orientation()),
-                                                   Eigen::Vector3d::UnitZ())));
+              Eigen::Quaterniond(
+                  Eigen::AngleAxisd(vehicles::yaw_of(h->orientation()), Eigen::Vector3d::UnitZ())));
   c->sync(ground_);
   return {};
 }
@@ -281,8 +290,7 @@ std::vector<std::string> CargoSystem::platform_lost(const std::string& platform)
     if (c->host_ != h) continue;
     h->detach_payload(c->payload_key_);
     c->host_ = nullptr;
-    c->set_pose(on_ground(h->position().head<2>(), 0.5 * c->params().size_m.z()),
-                c->orientation());
+    c->set_pose(on_ground(h->position().head<2>(), 0.5 * c->params().size_m.z()), c->orientation());
     // The ledger no longer has its boxes in the slots; the bodies lie with the carrier.
     c->sync(ground_);
     for (Box*& b : c->slots_) b = nullptr;
@@ -311,8 +319,48 @@ bool CargoSystem::after_step(std::int64_t, double) {
     event = true;
   }
   sync_all();
-  if (check_every_step_) ledger_.demand_consistent();
+  if (check_every_step_ && ledger_.version() != checked_version_) {
+    std::string why;
+    const bool ok = check_consistent(&why);
+    TSTSIM_DEMAND_MSG(ok, why.c_str());
+    checked_version_ = ledger_.version();
+  }
   return event;
+}
+
+bool CargoSystem::check_consistent(std::string* why) const {
+  if (!ledger_.check(why)) return false;
+  auto bad = [why](std::string msg) {
+    if (why != nullptr) *why = std::move(msg);
+    return false;
+  };
+  for (const auto& [id, b] : boxes_) {
+    const Location l = *ledger_.where(id);
+    auto bh = box_host_.find(id);
+    const bool hooked = bh != box_host_.end();
+    if ((l.kind == Location::Kind::kPlatform) != hooked)
+      return bad("box " + id + " is " + to_string(l) +
+                 " in the ledger but hooked: " + (hooked ? "yes" : "no"));
+    if (hooked && (bh->second->name() != l.holder || !bh->second->has_payload(box_keys_.at(id))))
+      return bad("box " + id + " hangs on the wrong helicopter");
+    if (l.kind == Location::Kind::kSlot && carrier(l.holder)->box_in(l.slot) != b.get())
+      return bad("box " + id + " is not physically in " + to_string(l));
+  }
+  for (const auto& [cid, c] : carriers_) {
+    const Location l = *ledger_.where_carrier(cid);
+    const bool on_platform = l.kind == Location::Kind::kPlatform;
+    if (on_platform != (c->host_ != nullptr))
+      return bad("carrier " + cid + " attachment disagrees with the ledger");
+    if (on_platform && (c->host_->name() != l.holder || !c->host_->has_payload(c->payload_key_)))
+      return bad("carrier " + cid + " hangs on the wrong helicopter");
+    for (int s = 0; s < c->slot_count(); ++s) {
+      const Box* b = c->box_in(s);
+      const auto in_ledger = ledger_.box_in_slot(cid, s);
+      if ((b == nullptr) != !in_ledger || (b != nullptr && b->id() != *in_ledger))
+        return bad("slot " + cid + "#" + std::to_string(s) + " disagrees with the ledger");
+    }
+  }
+  return true;
 }
 
 }  // namespace tstsim::carrier

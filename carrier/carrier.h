@@ -129,8 +129,8 @@ class CargoSystem final : public vehicles::StepParticipant {
   Box& add_box(const std::string& id, const BoxParams& params, const std::string& place,
                const Eigen::Vector2d& xy_m);
   /// A carrier on the ground at `place`. Throws InputError like add_box.
-  Carrier& add_carrier(const std::string& id, const CarrierParams& params,
-                       const std::string& place, const Eigen::Vector2d& xy_m);
+  Carrier& add_carrier(const std::string& id, const CarrierParams& params, const std::string& place,
+                       const Eigen::Vector2d& xy_m);
   /// Registers a helicopter under its name(). Throws InputError on a duplicate name.
   void add_platform(vehicles::Helicopter& heli);
 
@@ -157,8 +157,16 @@ class CargoSystem final : public vehicles::StepParticipant {
   [[nodiscard]] const CustodyLedger& ledger() const noexcept { return ledger_; }
   [[nodiscard]] Box* box(const std::string& id) const;
   [[nodiscard]] Carrier* carrier(const std::string& id) const;
-  /// When true (default false), the ledger invariant is checked after every physics step.
+  /// When true (default false), the custody invariant (CustodyLedger::check) and the agreement
+  /// of the physical state with the ledger (check_consistent) are verified after every physics
+  /// step in which the ledger changed; since both change only through this class's operations
+  /// (each of which already re-checks the ledger), that covers every step. Aborts
+  /// (TSTSIM_DEMAND) on a violation.
   void set_check_every_step(bool on) noexcept { check_every_step_ = on; }
+  /// The ledger invariant plus: every box the ledger puts on a platform hangs on that
+  /// helicopter, every box in a slot is in that carrier's slot, every carrier on a platform is
+  /// attached to it (and the helicopter carries the payload mass). False with a reason otherwise.
+  [[nodiscard]] bool check_consistent(std::string* why = nullptr) const;
 
   // StepParticipant
   void before_step(std::int64_t t_ns, double dt_s) override;
@@ -181,6 +189,7 @@ class CargoSystem final : public vehicles::StepParticipant {
   std::map<std::string, int> box_keys_;                    // payload keys of boxes
   int next_key_ = 1;
   bool check_every_step_ = false;
+  std::size_t checked_version_ = static_cast<std::size_t>(-1);
 };
 
 }  // namespace tstsim::carrier

@@ -1,7 +1,6 @@
 #include "carrier/custody.h"
 
 #include <algorithm>
-#include <set>
 #include <utility>
 
 #include "common/error.h"
@@ -10,27 +9,42 @@ namespace tstsim::carrier {
 
 std::string to_string(const Location& l) {
   switch (l.kind) {
-    case Location::Kind::kPlace: return "place:" + l.holder;
-    case Location::Kind::kSlot: return "slot:" + l.holder + "#" + std::to_string(l.slot);
-    case Location::Kind::kPlatform: return "platform:" + l.holder;
-    case Location::Kind::kLost: return "lost";
+    case Location::Kind::kPlace:
+      return "place:" + l.holder;
+    case Location::Kind::kSlot:
+      return "slot:" + l.holder + "#" + std::to_string(l.slot);
+    case Location::Kind::kPlatform:
+      return "platform:" + l.holder;
+    case Location::Kind::kLost:
+      return "lost";
   }
   return "?";
 }
 
 const char* to_string(CustodyStatus s) noexcept {
   switch (s) {
-    case CustodyStatus::kOk: return "ok";
-    case CustodyStatus::kUnknownItem: return "unknown item";
-    case CustodyStatus::kDuplicateItem: return "duplicate item";
-    case CustodyStatus::kWrongSource: return "item is not where the transition starts";
-    case CustodyStatus::kBadName: return "empty name";
-    case CustodyStatus::kSlotOutOfRange: return "slot out of range";
-    case CustodyStatus::kSlotOccupied: return "slot occupied";
-    case CustodyStatus::kPlatformFull: return "platform full";
-    case CustodyStatus::kCarrierNotGrounded: return "carrier not at a place";
-    case CustodyStatus::kLostIsFinal: return "item is lost";
-    case CustodyStatus::kTimeWentBackwards: return "time went backwards";
+    case CustodyStatus::kOk:
+      return "ok";
+    case CustodyStatus::kUnknownItem:
+      return "unknown item";
+    case CustodyStatus::kDuplicateItem:
+      return "duplicate item";
+    case CustodyStatus::kWrongSource:
+      return "item is not where the transition starts";
+    case CustodyStatus::kBadName:
+      return "empty name";
+    case CustodyStatus::kSlotOutOfRange:
+      return "slot out of range";
+    case CustodyStatus::kSlotOccupied:
+      return "slot occupied";
+    case CustodyStatus::kPlatformFull:
+      return "platform full";
+    case CustodyStatus::kCarrierNotGrounded:
+      return "carrier not at a place";
+    case CustodyStatus::kLostIsFinal:
+      return "item is lost";
+    case CustodyStatus::kTimeWentBackwards:
+      return "time went backwards";
   }
   return "?";
 }
@@ -46,6 +60,7 @@ CustodyStatus CustodyLedger::precheck_time(std::int64_t t_ns) const {
 
 void CustodyLedger::record(std::int64_t t_ns, const std::string& item, bool is_carrier,
                            const Location& from, const Location& to, std::string reason) {
+  last_change_[item] = history_.size();
   history_.push_back({t_ns, item, is_carrier, from, to, std::move(reason)});
   demand_consistent();
 }
@@ -270,14 +285,20 @@ bool CustodyLedger::check(std::string* why) const {
     if (why != nullptr) *why = std::move(msg);
     return false;
   };
-  std::map<std::string, int> per_platform;
-  std::set<std::pair<std::string, int>> used_slots;
+  // Boxes per platform, counted without allocating in the common case (few platforms).
+  std::vector<std::pair<const std::string*, int>> per_platform;
+  per_platform.reserve(8);
+  auto platform_count = [&per_platform](const std::string& p) -> int& {
+    for (auto& [name, n] : per_platform)
+      if (*name == p) return n;
+    return per_platform.emplace_back(&p, 0).second;
+  };
   for (const auto& [id, l] : boxes_) {
     switch (l.kind) {
       case Location::Kind::kPlace:
       case Location::Kind::kPlatform:
         if (l.holder.empty() || l.slot != -1) return bad("box " + id + " has a malformed location");
-        if (l.kind == Location::Kind::kPlatform && ++per_platform[l.holder] > boxes_per_platform_)
+        if (l.kind == Location::Kind::kPlatform && ++platform_count(l.holder) > boxes_per_platform_)
           return bad("platform " + l.holder + " holds too many boxes");
         break;
       case Location::Kind::kSlot: {
@@ -285,10 +306,10 @@ bool CustodyLedger::check(std::string* why) const {
         if (ct == carriers_.end()) return bad("box " + id + " in unknown carrier " + l.holder);
         if (l.slot < 0 || l.slot >= static_cast<int>(ct->second.slots.size()))
           return bad("box " + id + " in a slot out of range");
+        // The slot table names one box per slot, so agreeing with it rules out two boxes in
+        // one slot.
         if (ct->second.slots[static_cast<std::size_t>(l.slot)] != id)
           return bad("slot table disagrees with box " + id);
-        if (!used_slots.insert({l.holder, l.slot}).second)
-          return bad("two boxes in " + to_string(l));
         break;
       }
       case Location::Kind::kLost:
@@ -296,13 +317,16 @@ bool CustodyLedger::check(std::string* why) const {
         break;
     }
   }
-  std::set<std::string> carrying;
+  std::vector<const std::string*> carrying;
   for (const auto& [cid, c] : carriers_) {
     if (c.at.kind == Location::Kind::kSlot) return bad("carrier " + cid + " is in a slot");
     if (c.at.kind != Location::Kind::kLost && c.at.holder.empty())
       return bad("carrier " + cid + " has a malformed location");
-    if (c.at.kind == Location::Kind::kPlatform && !carrying.insert(c.at.holder).second)
-      return bad("platform " + c.at.holder + " holds two carriers");
+    if (c.at.kind == Location::Kind::kPlatform) {
+      for (const std::string* h : carrying)
+        if (*h == c.at.holder) return bad("platform " + c.at.holder + " holds two carriers");
+      carrying.push_back(&c.at.holder);
+    }
     for (std::size_t s = 0; s < c.slots.size(); ++s) {
       const std::string& b = c.slots[s];
       if (b.empty()) continue;
@@ -312,17 +336,18 @@ bool CustodyLedger::check(std::string* why) const {
                    " which is elsewhere");
     }
   }
-  // The history replays to the current state: each item's last change ends where it is.
-  std::map<std::string, const CustodyChange*> last;
-  for (const CustodyChange& ch : history_) last[ch.item] = &ch;
+  // Each item's last history entry ends where the item is (the history replays to the state;
+  // the full replay is checked in the tests).
+  if (last_change_.size() != boxes_.size() + carriers_.size()) return bad("history index size");
   for (const auto& [id, l] : boxes_) {
-    auto it = last.find(id);
-    if (it == last.end() || it->second->is_carrier || it->second->to != l)
+    auto it = last_change_.find(id);
+    if (it == last_change_.end() || history_[it->second].is_carrier || history_[it->second].to != l)
       return bad("history of box " + id + " does not end at " + to_string(l));
   }
   for (const auto& [cid, c] : carriers_) {
-    auto it = last.find(cid);
-    if (it == last.end() || !it->second->is_carrier || it->second->to != c.at)
+    auto it = last_change_.find(cid);
+    if (it == last_change_.end() || !history_[it->second].is_carrier ||
+        history_[it->second].to != c.at)
       return bad("history of carrier " + cid + " does not end at " + to_string(c.at));
   }
   return true;

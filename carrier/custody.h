@@ -25,7 +25,9 @@ struct Location {
   std::string holder;  ///< Place name, carrier id (kSlot) or platform name; empty when lost.
   int slot = -1;       ///< Slot index for kSlot, else -1.
 
-  [[nodiscard]] static Location place(std::string name) { return {Kind::kPlace, std::move(name), -1}; }
+  [[nodiscard]] static Location place(std::string name) {
+    return {Kind::kPlace, std::move(name), -1};
+  }
   [[nodiscard]] static Location in_slot(std::string carrier, int slot) {
     return {Kind::kSlot, std::move(carrier), slot};
   }
@@ -43,16 +45,16 @@ struct Location {
 /// Outcome of a ledger operation. Everything but kOk leaves the ledger unchanged.
 enum class CustodyStatus {
   kOk,
-  kUnknownItem,          ///< No such box / carrier.
-  kDuplicateItem,        ///< add_box / add_carrier with an id already used (by a box or carrier).
-  kWrongSource,          ///< The item is not where this transition starts from.
-  kBadName,              ///< Empty place / platform / carrier name.
+  kUnknownItem,    ///< No such box / carrier.
+  kDuplicateItem,  ///< add_box / add_carrier with an id already used (by a box or carrier).
+  kWrongSource,    ///< The item is not where this transition starts from.
+  kBadName,        ///< Empty place / platform / carrier name.
   kSlotOutOfRange,
   kSlotOccupied,
-  kPlatformFull,         ///< The platform already holds as many boxes / carriers as it can.
-  kCarrierNotGrounded,   ///< Slots are loaded and unloaded only while the carrier is at a place.
-  kLostIsFinal,          ///< A lost item never comes back.
-  kTimeWentBackwards,    ///< t_ns earlier than the last recorded change.
+  kPlatformFull,        ///< The platform already holds as many boxes / carriers as it can.
+  kCarrierNotGrounded,  ///< Slots are loaded and unloaded only while the carrier is at a place.
+  kLostIsFinal,         ///< A lost item never comes back.
+  kTimeWentBackwards,   ///< t_ns earlier than the last recorded change.
 };
 [[nodiscard]] const char* to_string(CustodyStatus s) noexcept;
 
@@ -125,6 +127,9 @@ class CustodyLedger final {
   /// Number of boxes whose where() has this kind (and this holder, if non-empty).
   [[nodiscard]] int count(Location::Kind kind, const std::string& holder = {}) const;
   [[nodiscard]] const std::vector<CustodyChange>& history() const noexcept { return history_; }
+  /// Number of accepted changes so far (grows by one per change): the ledger, and so its
+  /// invariant, can only change when this does.
+  [[nodiscard]] std::size_t version() const noexcept { return history_.size(); }
 
   /// The full invariant: every item at exactly one valid location (non-empty holder for places
   /// and platforms, an existing carrier and an in-range slot for slots), each slot holding at most
@@ -148,6 +153,7 @@ class CustodyLedger final {
   std::map<std::string, Location> boxes_;
   std::map<std::string, CarrierEntry> carriers_;
   std::vector<CustodyChange> history_;
+  std::map<std::string, std::size_t> last_change_;  // item -> index of its last history entry
 };
 
 }  // namespace tstsim::carrier

@@ -43,7 +43,7 @@ enum class Backtracking { kBackjump, kChronological };
 [[nodiscard]] Strategy strategy_from_string(std::string_view text, const std::string& where);
 /// "backjump" | "chronological"; throws InputError(where, ...) otherwise.
 [[nodiscard]] Backtracking backtracking_from_string(std::string_view text,
-                                                   const std::string& where);
+                                                    const std::string& where);
 
 /// One platform of the fleet as the allocation sees it.
 struct TeamMember {
@@ -68,11 +68,11 @@ struct OperatorScriptStep {
     kWithdraw,       ///< withdraw `platform` from the team
   };
   Kind kind = Kind::kApprove;
-  std::int64_t deadline_ns = 0;       ///< kAddDeadline (ns since mission start)
-  tst::TemporalConstraint constraint; ///< kAddConstraint
-  std::string text;                   ///< kAddConstraint: its text, for reasons and the trace
-  std::string platform;               ///< kBorrow, kWithdraw
-  std::string from;                   ///< kBorrow: the lending operator
+  std::int64_t deadline_ns = 0;        ///< kAddDeadline (ns since mission start)
+  tst::TemporalConstraint constraint;  ///< kAddConstraint
+  std::string text;                    ///< kAddConstraint: its text, for reasons and the trace
+  std::string platform;                ///< kBorrow, kWithdraw
+  std::string from;                    ///< kBorrow: the lending operator
 };
 
 /// An operator agent and its script.
@@ -140,8 +140,8 @@ struct ProposalRecord {
   bool found = false;            ///< false: the team reported that no allocation exists
   std::int64_t makespan_ns = 0;  ///< when found
   bool approved = false;
-  std::string reason;            ///< why approved / rejected
-  des::Time received;            ///< simulated time it reached the operator
+  std::string reason;  ///< why approved / rejected
+  des::Time received;  ///< simulated time it reached the operator
 };
 
 /// How an allocation run ended.
@@ -172,8 +172,8 @@ struct AllocationResult {
   std::uint64_t nodes_skipped = 0;       ///< allocated nodes discarded by backjumps
   std::uint64_t consistency_checks = 0;  ///< distributed checks run
   std::uint64_t full_checks = 0;         ///< of which from scratch (after removals)
-  des::Time protocol_time;  ///< when the operator received the final proposal
-  double cpu_time_s = 0.0;  ///< thread cpu time of the whole run (not deterministic)
+  des::Time protocol_time;               ///< when the operator received the final proposal
+  double cpu_time_s = 0.0;               ///< thread cpu time of the whole run (not deterministic)
   std::uint64_t seed = 0;
   Strategy strategy = Strategy::kAuction;
   Backtracking backtracking = Backtracking::kBackjump;

@@ -43,39 +43,72 @@ struct Reader {
 
 std::string_view perf_name(Perf p) {
   switch (p) {
-    case Perf::kCfpBid: return "cfp";
-    case Perf::kBid: return "propose";
-    case Perf::kRefuseBid: return "refuse";
-    case Perf::kQueryIf: return "query-if";
-    case Perf::kConfirm: return "confirm";
-    case Perf::kDisconfirm: return "disconfirm";
-    case Perf::kCfp: return "cfp";
-    case Perf::kPropose: return "propose";
-    case Perf::kRefuse: return "refuse";
-    case Perf::kAcceptProposal: return "accept-proposal";
-    case Perf::kRejectProposal: return "reject-proposal";
-    case Perf::kActivation: return "activation";
-    case Perf::kAllocationSucceeded: return "allocation-succeeded";
-    case Perf::kAllocationFailed: return "allocation-failed";
-    case Perf::kBackjumpSearch: return "backjump-search";
-    case Perf::kRequestSchedule: return "request-schedule";
-    case Perf::kInformSchedule: return "inform-schedule";
-    case Perf::kRequestBorrow: return "request-borrow";
-    case Perf::kAgreeBorrow: return "agree";
-    case Perf::kRefuseBorrow: return "refuse-borrow";
-    case Perf::kInformJoin: return "inform-join";
-    case Perf::kInformWithdraw: return "inform-withdraw";
-    case Perf::kValues: return "values";
-    case Perf::kCheckReset: return "check-reset";
-    case Perf::kCheckAck: return "check-ack";
-    case Perf::kInconsistent: return "inconsistent";
-    case Perf::kRetract: return "retract";
-    case Perf::kDisconnect: return "disconnect";
-    case Perf::kReconnect: return "reconnect";
-    case Perf::kRemove: return "remove";
-    case Perf::kChangeAck: return "ack";
-    case Perf::kInformConstraint: return "inform-constraint";
-    case Perf::kCount: break;
+    case Perf::kCfpBid:
+      return "cfp";
+    case Perf::kBid:
+      return "propose";
+    case Perf::kRefuseBid:
+      return "refuse";
+    case Perf::kQueryIf:
+      return "query-if";
+    case Perf::kConfirm:
+      return "confirm";
+    case Perf::kDisconfirm:
+      return "disconfirm";
+    case Perf::kCfp:
+      return "cfp";
+    case Perf::kPropose:
+      return "propose";
+    case Perf::kRefuse:
+      return "refuse";
+    case Perf::kAcceptProposal:
+      return "accept-proposal";
+    case Perf::kRejectProposal:
+      return "reject-proposal";
+    case Perf::kActivation:
+      return "activation";
+    case Perf::kAllocationSucceeded:
+      return "allocation-succeeded";
+    case Perf::kAllocationFailed:
+      return "allocation-failed";
+    case Perf::kBackjumpSearch:
+      return "backjump-search";
+    case Perf::kRequestSchedule:
+      return "request-schedule";
+    case Perf::kInformSchedule:
+      return "inform-schedule";
+    case Perf::kRequestBorrow:
+      return "request-borrow";
+    case Perf::kAgreeBorrow:
+      return "agree";
+    case Perf::kRefuseBorrow:
+      return "refuse-borrow";
+    case Perf::kInformJoin:
+      return "inform-join";
+    case Perf::kInformWithdraw:
+      return "inform-withdraw";
+    case Perf::kValues:
+      return "values";
+    case Perf::kCheckReset:
+      return "check-reset";
+    case Perf::kCheckAck:
+      return "check-ack";
+    case Perf::kInconsistent:
+      return "inconsistent";
+    case Perf::kRetract:
+      return "retract";
+    case Perf::kDisconnect:
+      return "disconnect";
+    case Perf::kReconnect:
+      return "reconnect";
+    case Perf::kRemove:
+      return "remove";
+    case Perf::kChangeAck:
+      return "ack";
+    case Perf::kInformConstraint:
+      return "inform-constraint";
+    case Perf::kCount:
+      break;
   }
   return "?";
 }

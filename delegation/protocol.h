@@ -17,18 +17,18 @@ enum class Perf : std::uint8_t {
   kBid,        ///< "propose": the marginal cost
   kRefuseBid,  ///< "refuse": not capable or no feasible timeline position
   // delegation (D)
-  kQueryIf,           ///< candidate discovery without auction (random strategy)
-  kConfirm,           ///< capable
-  kDisconfirm,        ///< not capable
-  kCfp,               ///< TryAllocateTST: the sub-TST (and the token)
-  kPropose,           ///< sub-TST allocated (or trial succeeded)
-  kRefuse,            ///< no (more) allocation of the sub-TST
-  kAcceptProposal,    ///< operator approves
-  kRejectProposal,    ///< next alternative / resume after a backjump / operator rejects
-  kActivation,        ///< failure point allocator: try the failure point now
+  kQueryIf,         ///< candidate discovery without auction (random strategy)
+  kConfirm,         ///< capable
+  kDisconfirm,      ///< not capable
+  kCfp,             ///< TryAllocateTST: the sub-TST (and the token)
+  kPropose,         ///< sub-TST allocated (or trial succeeded)
+  kRefuse,          ///< no (more) allocation of the sub-TST
+  kAcceptProposal,  ///< operator approves
+  kRejectProposal,  ///< next alternative / resume after a backjump / operator rejects
+  kActivation,      ///< failure point allocator: try the failure point now
   kAllocationSucceeded,
   kAllocationFailed,
-  kBackjumpSearch,    ///< continue Search Upwards / Search Downwards at the receiver
+  kBackjumpSearch,  ///< continue Search Upwards / Search Downwards at the receiver
   kRequestSchedule,
   kInformSchedule,
   kRequestBorrow,
@@ -37,15 +37,15 @@ enum class Perf : std::uint8_t {
   kInformJoin,
   kInformWithdraw,
   // constraint (C)
-  kValues,        ///< distributed Bellman-Ford: lower bounds (and posted constraints)
-  kCheckReset,    ///< start a check from scratch
-  kCheckAck,      ///< Dijkstra-Scholten acknowledgement
-  kInconsistent,  ///< negative cycle detected (to the initiator)
-  kRetract,       ///< drop the constraints of a node
-  kDisconnect,    ///< disconnect branches (backjumping)
-  kReconnect,     ///< reconnect branches
-  kRemove,        ///< remove allocations permanently
-  kChangeAck,     ///< acknowledges retract / disconnect / reconnect / remove / constraints
+  kValues,            ///< distributed Bellman-Ford: lower bounds (and posted constraints)
+  kCheckReset,        ///< start a check from scratch
+  kCheckAck,          ///< Dijkstra-Scholten acknowledgement
+  kInconsistent,      ///< negative cycle detected (to the initiator)
+  kRetract,           ///< drop the constraints of a node
+  kDisconnect,        ///< disconnect branches (backjumping)
+  kReconnect,         ///< reconnect branches
+  kRemove,            ///< remove allocations permanently
+  kChangeAck,         ///< acknowledges retract / disconnect / reconnect / remove / constraints
   kInformConstraint,  ///< operator adds constraints (deadline, node constraints)
   kCount
 };
@@ -57,22 +57,22 @@ enum class Perf : std::uint8_t {
 
 /// The token of the (sequential) search: travels with every control message and reply.
 struct Token {
-  std::uint32_t next_check = 1;      ///< id of the next consistency check
-  bool dirty = false;                ///< labels may be stale: next check from scratch
-  std::vector<std::int16_t> owner;   ///< per pre-order index: platform id, -1 unallocated
-  std::vector<std::uint8_t> disc;    ///< per pre-order index: disconnected
-  std::vector<std::int16_t> team;    ///< platform ids in the team, join order
+  std::uint32_t next_check = 1;     ///< id of the next consistency check
+  bool dirty = false;               ///< labels may be stale: next check from scratch
+  std::vector<std::int16_t> owner;  ///< per pre-order index: platform id, -1 unallocated
+  std::vector<std::uint8_t> disc;   ///< per pre-order index: disconnected
+  std::vector<std::int16_t> team;   ///< platform ids in the team, join order
   std::vector<std::int16_t> hint_pid, hint_pos;  ///< replay hints per index (-1: none)
 };
 
 /// One protocol message.
 struct Msg {
   Perf perf = Perf::kCfp;
-  std::uint8_t sub = 0;       ///< qualifier (kind of cfp / reject / search step)
-  std::uint32_t conv = 0;     ///< conversation id (replies carry the request's)
-  std::int32_t node = -1;     ///< pre-order index concerned (-1: none)
-  std::int32_t a = 0, b = 0;  ///< small arguments (position, level, pid)
-  std::int64_t value = 0;     ///< bid, check id, deadline
+  std::uint8_t sub = 0;            ///< qualifier (kind of cfp / reject / search step)
+  std::uint32_t conv = 0;          ///< conversation id (replies carry the request's)
+  std::int32_t node = -1;          ///< pre-order index concerned (-1: none)
+  std::int32_t a = 0, b = 0;       ///< small arguments (position, level, pid)
+  std::int64_t value = 0;          ///< bid, check id, deadline
   std::vector<std::int64_t> ints;  ///< payload
   std::string blob;                ///< sub-TST text carried by a cfp
   bool has_token = false;

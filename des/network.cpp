@@ -31,8 +31,7 @@ std::uint64_t link_key(EndpointId from, EndpointId to) {
 bool probability(double p) { return p >= 0.0 && p <= 1.0; }  // false for NaN
 }  // namespace
 
-Network::Network(Simulator& sim, RandomStream rng, LinkModel default_link)
-    : sim_(sim), rng_(rng) {
+Network::Network(Simulator& sim, RandomStream rng, LinkModel default_link) : sim_(sim), rng_(rng) {
   set_default_link(default_link);
 }
 

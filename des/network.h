@@ -5,8 +5,8 @@
 
 #include <cstddef>
 #include <cstdint>
-#include <functional>
 #include <deque>
+#include <functional>
 #include <limits>
 #include <map>
 #include <optional>
@@ -47,9 +47,9 @@ using ReceiveFn = std::function<void(const Delivery&)>;
 /// t + base_latency + ceil(n / bandwidth seconds, in ns) + a jitter uniform in [0, jitter] ns,
 /// unless lost. Defaults: an ideal link (no delay, infinite bandwidth, nothing lost).
 struct LinkModel {
-  Time base_latency;                                                  ///< fixed propagation delay
+  Time base_latency;  ///< fixed propagation delay
   double bandwidth_bytes_per_s = std::numeric_limits<double>::infinity();  ///< > 0
-  Time jitter;                                                        ///< max extra delay (>= 0)
+  Time jitter;               ///< max extra delay (>= 0)
   double loss = 0.0;         ///< probability a message is dropped
   double duplication = 0.0;  ///< probability a second copy is delivered (own delay)
   double reorder = 0.0;      ///< probability a message may overtake / be overtaken (see fifo)
@@ -78,8 +78,8 @@ struct TraceEvent {
   Time time;  ///< simulated time of the happening
   EndpointId from = -1;
   EndpointId to = -1;
-  std::string_view category;  ///< valid only during the hook call
-  std::size_t size = 0;       ///< payload bytes
+  std::string_view category;     ///< valid only during the hook call
+  std::size_t size = 0;          ///< payload bytes
   std::uint64_t message_id = 0;  ///< 1, 2, ... per send(); copies share their original's id
   bool duplicate = false;        ///< this is the extra copy made by duplication
   DropReason reason = DropReason::kNone;
@@ -199,8 +199,8 @@ class Network final {
   CategoryCounters& counters_for(const std::string& category);
   void trace(TraceEvent::Kind kind, EndpointId from, EndpointId to, const Message& m,
              std::uint64_t id, bool duplicate, DropReason reason);
-  void schedule_copy(EndpointId from, EndpointId to, Message m, std::uint64_t id,
-                     bool duplicate, LinkState& link);
+  void schedule_copy(EndpointId from, EndpointId to, Message m, std::uint64_t id, bool duplicate,
+                     LinkState& link);
   void deliver(std::uint32_t slot);
   static bool is_down(const std::vector<std::pair<Time, Time>>& down, Time t) noexcept;
 

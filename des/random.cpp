@@ -63,7 +63,7 @@ std::int64_t RandomStream::uniform_int(std::int64_t lo, std::int64_t hi) {
     }
   }
   return static_cast<std::int64_t>(static_cast<std::uint64_t>(lo) +
-                                    static_cast<std::uint64_t>(m >> 64));
+                                   static_cast<std::uint64_t>(m >> 64));
 }
 
 double RandomStream::normal(double mean, double sd) {
@@ -110,9 +110,8 @@ double portable_log(double x) noexcept {
   const double s2 = s * s;
   // log(1+f) = 2s + s R with R = 2 s^2 (1/3 + s^2/5 + s^4/7 + ...), evaluated as in fdlibm:
   // log(1+f) = f - (f^2/2 - s (f^2/2 + R)). Terms up to s^24/25: the rest is below 2^-60.
-  static constexpr double kInvOdd[] = {1.0 / 3,  1.0 / 5,  1.0 / 7,  1.0 / 9,  1.0 / 11,
-                                       1.0 / 13, 1.0 / 15, 1.0 / 17, 1.0 / 19, 1.0 / 21,
-                                       1.0 / 23, 1.0 / 25};
+  static constexpr double kInvOdd[] = {1.0 / 3,  1.0 / 5,  1.0 / 7,  1.0 / 9,  1.0 / 11, 1.0 / 13,
+                                       1.0 / 15, 1.0 / 17, 1.0 / 19, 1.0 / 21, 1.0 / 23, 1.0 / 25};
   double p = kInvOdd[11];
   for (int k = 10; k >= 0; --k) p = p * s2 + kInvOdd[k];
   const double big_r = 2.0 * s2 * p;

@@ -118,8 +118,7 @@ void Simulator::heap_pop() {
       const std::size_t a = g[1].time < g[0].time ? 1 : 0;
       const std::size_t b = g[3].time < g[2].time ? 3 : 2;
       std::size_t best = g[b].time < g[a].time ? b : a;
-      if (g[0].time == g[1].time || g[2].time == g[3].time || g[a].time == g[b].time)
-          [[unlikely]] {
+      if (g[0].time == g[1].time || g[2].time == g[3].time || g[a].time == g[b].time) [[unlikely]] {
         const std::size_t x = less(g[1], g[0]) ? 1 : 0;
         const std::size_t y = less(g[3], g[2]) ? 3 : 2;
         best = less(g[y], g[x]) ? y : x;
@@ -280,7 +279,8 @@ TimerHandle Simulator::every_from(Time first, Time period, Handler h, int priori
   t.active = true;
   t.running = false;
   const std::uint32_t gen = t.generation;
-  t.event = schedule_at(first, [this, index, gen] { fire_timer(index, gen); }, priority);
+  t.event = schedule_at(
+      first, [this, index, gen] { fire_timer(index, gen); }, priority);
   return {index, gen};
 }
 
@@ -298,8 +298,8 @@ void Simulator::fire_timer(std::uint32_t index, std::uint32_t generation) {
     return;
   }
   t.next = t.next + t.period;  // throws std::overflow_error past Time::max()
-  t.event = schedule_at(t.next, [this, index, generation] { fire_timer(index, generation); },
-                        t.priority);
+  t.event = schedule_at(
+      t.next, [this, index, generation] { fire_timer(index, generation); }, t.priority);
 }
 
 bool Simulator::cancel(TimerHandle h) noexcept {

@@ -92,8 +92,8 @@ class Handler final {
   using Manage = void (*)(void* self, void* dst);
 
   template <class D>
-  static constexpr bool kFitsInline = sizeof(D) <= kInlineSize && alignof(D) <= 16 &&
-                                      std::is_nothrow_move_constructible_v<D>;
+  static constexpr bool kFitsInline = sizeof(D) <= kInlineSize &&
+                                      alignof(D) <= 16 && std::is_nothrow_move_constructible_v<D>;
 
   // Copying the whole buffer may read bytes a small callable never wrote: harmless for
   // unsigned char, but GCC warns.
@@ -208,7 +208,7 @@ class Simulator final {
 
  private:
   struct Key {
-    std::int64_t time;     // ns
+    std::int64_t time;  // ns
     std::int32_t priority;
     std::uint32_t slot;
   };
@@ -242,7 +242,8 @@ class Simulator final {
    private:
     void grow() {
       const std::size_t cap = capacity_ == 0 ? 1024 : capacity_ * 2;
-      auto* raw = static_cast<Key*>(::operator new[]((cap + 3) * sizeof(Key), std::align_val_t{64}));
+      auto* raw =
+          static_cast<Key*>(::operator new[]((cap + 3) * sizeof(Key), std::align_val_t{64}));
       Key* keys = raw + 3;  // keys[1] starts a cache line
       if (size_ != 0) std::memcpy(keys, keys_, size_ * sizeof(Key));
       if (raw_ != nullptr) ::operator delete[](raw_, std::align_val_t{64});

@@ -21,9 +21,7 @@ Time from_scaled_double(double value, double ns_per_unit, const char* what) {
 }
 }  // namespace
 
-Time Time::from_seconds(double seconds) {
-  return from_scaled_double(seconds, 1e9, "from_seconds");
-}
+Time Time::from_seconds(double seconds) { return from_scaled_double(seconds, 1e9, "from_seconds"); }
 
 Time Time::from_milliseconds(double milliseconds) {
   return from_scaled_double(milliseconds, 1e6, "from_milliseconds");

@@ -28,8 +28,7 @@ Eigen::Vector3d above_ground(Eigen::Vector3d eye, const HeightGrid& g, double cl
 }
 
 Eigen::Vector3d read_vec3(const nlohmann::json& v, const std::string& where) {
-  if (!v.is_array() || v.size() != 3 || !v[0].is_number() || !v[1].is_number() ||
-      !v[2].is_number())
+  if (!v.is_array() || v.size() != 3 || !v[0].is_number() || !v[1].is_number() || !v[2].is_number())
     throw InputError(where, "expected [x, y, z]");
   return {v[0].get<double>(), v[1].get<double>(), v[2].get<double>()};
 }
@@ -77,8 +76,10 @@ CameraSpec parse_camera_spec(const std::string& text, const std::string& option)
     }
     return spec;
   }
-  throw InputError(option, "expected overview, chase:PLATFORM, scripted or scripted:FILE.json, "
-                           "got '" + text + "'");
+  throw InputError(option,
+                   "expected overview, chase:PLATFORM, scripted or scripted:FILE.json, "
+                   "got '" +
+                       text + "'");
 }
 
 std::vector<CameraKey> default_camera_path(const HeightGrid& g) {
@@ -109,14 +110,15 @@ CameraPose camera_at(const CameraSpec& spec, const Timeline& timeline, const Hei
     case CameraMode::kOverview: {
       // From the south, 50 degrees up, far enough to see the whole area.
       const double elev = 50.0 * std::numbers::pi / 180.0;
-      const double dist = 0.95 * e / std::tan(pose.fov_y_deg * std::numbers::pi / 360.0);
-      pose.target = c + Eigen::Vector3d(0.0, 0.06 * e, 0.0);
+      const double dist = 0.5 * e / std::tan(pose.fov_y_deg * std::numbers::pi / 360.0);
+      pose.target = c + Eigen::Vector3d(0.0, 0.04 * e, 0.0);
       pose.eye = pose.target + dist * Eigen::Vector3d(0.0, -std::cos(elev), std::sin(elev));
       break;
     }
     case CameraMode::kChase: {
       const auto p = timeline.platform_pose(spec.platform, t_ns);
-      if (!p) throw InputError("--camera", "no poses of platform '" + spec.platform + "' in the log");
+      if (!p)
+        throw InputError("--camera", "no poses of platform '" + spec.platform + "' in the log");
       Eigen::Vector3d fwd = p->quat * Eigen::Vector3d::UnitX();
       fwd.z() = 0.0;
       if (fwd.norm() < 1e-3) fwd = Eigen::Vector3d::UnitX();
@@ -127,8 +129,8 @@ CameraPose camera_at(const CameraSpec& spec, const Timeline& timeline, const Hei
     }
     case CameraMode::kScripted: {
       const std::vector<CameraKey> keys = spec.keys.empty() ? default_camera_path(g) : spec.keys;
-      const double span = static_cast<double>(std::max<std::int64_t>(
-          timeline.end_ns() - timeline.start_ns(), 1));
+      const double span =
+          static_cast<double>(std::max<std::int64_t>(timeline.end_ns() - timeline.start_ns(), 1));
       const double u = std::clamp(static_cast<double>(t_ns - timeline.start_ns()) / span, 0.0, 1.0);
       auto it = std::upper_bound(keys.begin(), keys.end(), u,
                                  [](double v, const CameraKey& k) { return v < k.u; });

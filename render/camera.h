@@ -35,8 +35,8 @@ enum class CameraMode { kOverview, kChase, kScripted };
 /// What --camera selected.
 struct CameraSpec {
   CameraMode mode = CameraMode::kOverview;
-  std::string platform;          ///< kChase: the platform followed.
-  std::vector<CameraKey> keys;   ///< kScripted: empty = a built-in orbit of the area.
+  std::string platform;         ///< kChase: the platform followed.
+  std::vector<CameraKey> keys;  ///< kScripted: empty = a built-in orbit of the area.
 };
 
 /// Parses "overview", "chase:P1", "scripted" or "scripted:FILE.json" (a JSON array of

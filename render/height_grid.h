@@ -16,9 +16,9 @@ struct TerrainRef;
 struct HeightGrid {
   int nx = 0;
   int ny = 0;
-  double cell_m = 1.0;                ///< Sample spacing (m).
-  Eigen::Vector2d origin{0.0, 0.0};   ///< World x, y of sample (0, 0) (m).
-  std::vector<float> heights;         ///< nx * ny heights (m), index j * nx + i.
+  double cell_m = 1.0;               ///< Sample spacing (m).
+  Eigen::Vector2d origin{0.0, 0.0};  ///< World x, y of sample (0, 0) (m).
+  std::vector<float> heights;        ///< nx * ny heights (m), index j * nx + i.
 
   [[nodiscard]] float at(int i, int j) const {
     return heights[static_cast<std::size_t>(j) * static_cast<std::size_t>(nx) +

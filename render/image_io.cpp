@@ -102,8 +102,8 @@ ReadResult read_rows(const std::string& path, bool want_rgb8) {
 }  // namespace
 
 void write_png(const std::string& path, const Image& image) {
-  TSTSIM_DEMAND(image.rgb.size() == static_cast<std::size_t>(image.width) *
-                                        static_cast<std::size_t>(image.height) * 3);
+  TSTSIM_DEMAND(image.rgb.size() ==
+                static_cast<std::size_t>(image.width) * static_cast<std::size_t>(image.height) * 3);
   std::vector<const std::uint8_t*> rows;
   for (int y = 0; y < image.height; ++y) rows.push_back(image.pixel(0, y));
   write_rows(path, image.width, image.height, PNG_COLOR_TYPE_RGB, 8, rows);
@@ -116,13 +116,12 @@ Image read_png(const std::string& path) {
 }
 
 void write_png_gray16(const std::string& path, const Gray16Image& image) {
-  TSTSIM_DEMAND(image.values.size() == static_cast<std::size_t>(image.width) *
-                                           static_cast<std::size_t>(image.height));
+  TSTSIM_DEMAND(image.values.size() ==
+                static_cast<std::size_t>(image.width) * static_cast<std::size_t>(image.height));
   std::vector<const std::uint8_t*> rows;
   for (int y = 0; y < image.height; ++y)
-    rows.push_back(reinterpret_cast<const std::uint8_t*>(image.values.data() +
-                                                         static_cast<std::size_t>(y) *
-                                                             static_cast<std::size_t>(image.width)));
+    rows.push_back(reinterpret_cast<const std::uint8_t*>(
+        image.values.data() + static_cast<std::size_t>(y) * static_cast<std::size_t>(image.width)));
   write_rows(path, image.width, image.height, PNG_COLOR_TYPE_GRAY, 16, rows);
 }
 

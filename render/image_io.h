@@ -15,7 +15,8 @@ struct Image {
 
   [[nodiscard]] const std::uint8_t* pixel(int x, int y) const {
     return rgb.data() + (static_cast<std::size_t>(y) * static_cast<std::size_t>(width) +
-                         static_cast<std::size_t>(x)) * 3;
+                         static_cast<std::size_t>(x)) *
+                            3;
   }
 };
 

@@ -1,8 +1,8 @@
 #include "render/meshes.h"
 
-#include <assimp/Importer.hpp>
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
+#include <assimp/Importer.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -48,8 +48,7 @@ bool inside_polygon(const std::vector<Eigen::Vector2d>& poly, double x, double y
   for (std::size_t i = 0, j = poly.size() - 1; i < poly.size(); j = i++) {
     const auto& a = poly[i];
     const auto& b = poly[j];
-    if ((a.y() > y) != (b.y() > y) &&
-        x < (b.x() - a.x()) * (y - a.y()) / (b.y() - a.y()) + a.x())
+    if ((a.y() > y) != (b.y() > y) && x < (b.x() - a.x()) * (y - a.y()) / (b.y() - a.y()) + a.x())
       in = !in;
   }
   return in;
@@ -71,8 +70,8 @@ void collect(const aiScene* scene, const aiNode* node, const aiMatrix4x4& parent
     // Default colours by part; the material's diffuse colour wins when the .mtl was found.
     Eigen::Vector3f color(0.25f, 0.25f, 0.27f);
     float tint = 0.f;
-    const bool body = part == "fuselage" || part == "tail_boom" || part == "tail_fin" ||
-                      part == "stabilizer";
+    const bool body =
+        part == "fuselage" || part == "tail_boom" || part == "tail_fin" || part == "stabilizer";
     if (body) {
       color = {0.9f, 0.9f, 0.9f};
       tint = 1.f;
@@ -99,8 +98,7 @@ void collect(const aiScene* scene, const aiNode* node, const aiMatrix4x4& parent
       const aiVector3D p = tf * mesh->mVertices[v];
       aiVector3D n = mesh->HasNormals() ? ntf * mesh->mNormals[v] : aiVector3D(0, 0, 1);
       n.Normalize();
-      target->vertices.push_back(
-          make_vertex({p.x, p.y, p.z}, {n.x, n.y, n.z}, color, tint));
+      target->vertices.push_back(make_vertex({p.x, p.y, p.z}, {n.x, n.y, n.z}, color, tint));
     }
     for (unsigned f = 0; f < mesh->mNumFaces; ++f) {
       const aiFace& face = mesh->mFaces[f];
@@ -229,9 +227,9 @@ MeshData make_terrain_mesh(const HeightGrid& g, const std::vector<AreaInfo>& are
       const double x = g.origin.x() + i * g.cell_m;
       const double y = g.origin.y() + j * g.cell_m;
       for (const AreaInfo& a : areas)
-        if (a.polygon.size() >= 3 && inside_polygon(a.polygon, x, y)) col = lerp3(col, kArea, 0.35f);
-      m.vertices.push_back(make_vertex(
-          {static_cast<float>(x), static_cast<float>(y), h}, n, col));
+        if (a.polygon.size() >= 3 && inside_polygon(a.polygon, x, y))
+          col = lerp3(col, kArea, 0.35f);
+      m.vertices.push_back(make_vertex({static_cast<float>(x), static_cast<float>(y), h}, n, col));
     }
   }
   m.indices.reserve(static_cast<std::size_t>(g.nx - 1) * (g.ny - 1) * 6);
@@ -251,20 +249,22 @@ HelicopterModel load_helicopter_model(const std::string& path) {
   Assimp::Importer importer;
   const aiScene* scene = importer.ReadFile(path, kImportFlags);
   if (scene == nullptr || scene->mRootNode == nullptr)
-    throw InputError(path, std::string("cannot load the helicopter model: ") +
-                               importer.GetErrorString());
+    throw InputError(path,
+                     std::string("cannot load the helicopter model: ") + importer.GetErrorString());
   return model_from_scene(scene, path, true);
 }
 
 HelicopterModel load_default_helicopter_model() {
-  const std::filesystem::path file = std::filesystem::path(TSTSIM_RENDER_ASSET_DIR) / "helicopter.obj";
+  const std::filesystem::path file =
+      std::filesystem::path(TSTSIM_RENDER_ASSET_DIR) / "helicopter.obj";
   std::error_code ec;
   if (!std::string(TSTSIM_RENDER_ASSET_DIR).empty() && std::filesystem::exists(file, ec))
     return load_helicopter_model(file.string());
   for (const auto& f : embedded::kFiles) {
     if (f.name != "helicopter.obj") continue;
     Assimp::Importer importer;
-    const aiScene* scene = importer.ReadFileFromMemory(f.text.data(), f.text.size(), kImportFlags, "obj");
+    const aiScene* scene =
+        importer.ReadFileFromMemory(f.text.data(), f.text.size(), kImportFlags, "obj");
     if (scene == nullptr || scene->mRootNode == nullptr)
       throw InputError("embedded helicopter.obj", importer.GetErrorString());
     return model_from_scene(scene, "embedded", false);

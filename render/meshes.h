@@ -44,7 +44,8 @@ struct MeshData {
 
 /// The terrain as a smooth-shaded grid mesh (2 triangles per cell) coloured by height and
 /// slope; vertices inside a scan area are tinted.
-[[nodiscard]] MeshData make_terrain_mesh(const HeightGrid& grid, const std::vector<AreaInfo>& areas);
+[[nodiscard]] MeshData make_terrain_mesh(const HeightGrid& grid,
+                                         const std::vector<AreaInfo>& areas);
 
 /// The helicopter split into its rigid body and the two rotors, each with the point and axis it
 /// spins about (model frame: x forward, y left, z up, metres).

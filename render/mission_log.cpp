@@ -197,9 +197,8 @@ std::ptrdiff_t last_at_or_before(const std::vector<Sample>& v, std::int64_t t) {
 
 PoseSample interpolate(const PoseSample& a, const PoseSample& b, std::int64_t t_ns) {
   if (b.t_ns <= a.t_ns) return b;
-  const double u =
-      std::clamp(static_cast<double>(t_ns - a.t_ns) / static_cast<double>(b.t_ns - a.t_ns), 0.0,
-                 1.0);
+  const double u = std::clamp(
+      static_cast<double>(t_ns - a.t_ns) / static_cast<double>(b.t_ns - a.t_ns), 0.0, 1.0);
   PoseSample out;
   out.t_ns = t_ns;
   out.pos = a.pos + u * (b.pos - a.pos);
@@ -219,8 +218,8 @@ void Timeline::append(const json& line, const std::string& where, const std::str
   const std::string type = get_string(line, "type", where);
 
   if (!has_header_) {
-    if (type != "header") throw InputError(where, "expected the 'header' line first, got '" +
-                                                       type + "'");
+    if (type != "header")
+      throw InputError(where, "expected the 'header' line first, got '" + type + "'");
     header_ = parse_header(line, where, base_dir);
     has_header_ = true;
   } else if (type == "header") {
@@ -391,8 +390,7 @@ const PlatformInfo* Timeline::find_platform(const std::string& name) const {
   return nullptr;
 }
 
-Timeline parse_mission_log(std::istream& in, const std::string& name,
-                           const std::string& base_dir) {
+Timeline parse_mission_log(std::istream& in, const std::string& name, const std::string& base_dir) {
   Timeline timeline;
   std::string text;
   int line_no = 0;

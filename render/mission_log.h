@@ -19,11 +19,11 @@ namespace tstsim::render {
 /// Terrain reference of the header, read as world::Heightmap does (docs/world.md): metres =
 /// height_offset + raw pixel value * height_scale; the top image row is the northern edge.
 struct TerrainRef {
-  std::string heightmap;  ///< Path as resolved against the log's folder ("" = flat ground).
-  double metres_per_pixel = 4.0;       ///< Sample spacing (m).
-  double height_scale = 0.01;          ///< Metres per raw pixel unit.
-  double height_offset = 0.0;          ///< Metres of raw value 0 (optional field).
-  Eigen::Vector2d origin{0.0, 0.0};    ///< World position of the lower-left pixel (m).
+  std::string heightmap;          ///< Path as resolved against the log's folder ("" = flat ground).
+  double metres_per_pixel = 4.0;  ///< Sample spacing (m).
+  double height_scale = 0.01;     ///< Metres per raw pixel unit.
+  double height_offset = 0.0;     ///< Metres of raw value 0 (optional field).
+  Eigen::Vector2d origin{0.0, 0.0};  ///< World position of the lower-left pixel (m).
 };
 
 struct PlaceInfo {
@@ -66,11 +66,11 @@ struct LogHeader {
 /// One `pose` line (or an interpolated pose).
 struct PoseSample {
   std::int64_t t_ns = 0;
-  Eigen::Vector3d pos{0.0, 0.0, 0.0};                    ///< World position (m).
+  Eigen::Vector3d pos{0.0, 0.0, 0.0};                       ///< World position (m).
   Eigen::Quaterniond quat{Eigen::Quaterniond::Identity()};  ///< Body to world attitude.
-  Eigen::Vector3d vel{0.0, 0.0, 0.0};                    ///< m/s.
-  double rotor = 0.0;                                    ///< Main rotor angle (rad).
-  std::string node;                                      ///< Current node ("" = none).
+  Eigen::Vector3d vel{0.0, 0.0, 0.0};                       ///< m/s.
+  double rotor = 0.0;                                       ///< Main rotor angle (rad).
+  std::string node;                                         ///< Current node ("" = none).
 };
 
 /// One `carrier_pose` line (or an interpolated one).
@@ -156,9 +156,7 @@ class Timeline {
     return carrier_poses_;
   }
   [[nodiscard]] const std::vector<CustodyChange>& custody() const { return custody_; }
-  [[nodiscard]] const std::vector<NodeTransition>& node_transitions() const {
-    return transitions_;
-  }
+  [[nodiscard]] const std::vector<NodeTransition>& node_transitions() const { return transitions_; }
   [[nodiscard]] const std::vector<LogEvent>& events() const { return events_; }
   [[nodiscard]] const std::vector<PathRecord>& paths() const { return paths_; }
   /// "name action" of a node from the latest `schedule` line ("" when not scheduled).

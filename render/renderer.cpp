@@ -333,10 +333,12 @@ struct SceneRenderer::Impl {
 
   static void add_line(std::vector<LineVertex>& out, const Eigen::Vector3d& a,
                        const Eigen::Vector3d& b, const Eigen::Vector4f& c) {
-    out.push_back({{static_cast<float>(a.x()), static_cast<float>(a.y()), static_cast<float>(a.z())},
-                   {c[0], c[1], c[2], c[3]}});
-    out.push_back({{static_cast<float>(b.x()), static_cast<float>(b.y()), static_cast<float>(b.z())},
-                   {c[0], c[1], c[2], c[3]}});
+    out.push_back(
+        {{static_cast<float>(a.x()), static_cast<float>(a.y()), static_cast<float>(a.z())},
+         {c[0], c[1], c[2], c[3]}});
+    out.push_back(
+        {{static_cast<float>(b.x()), static_cast<float>(b.y()), static_cast<float>(b.z())},
+         {c[0], c[1], c[2], c[3]}});
   }
 
   void set_camera(std::int64_t t_ns) {
@@ -344,9 +346,9 @@ struct SceneRenderer::Impl {
     const double dist_to_target = (cam.target - cam.eye).norm();
     const double far_m = std::max(4.0 * extent, 4.0 * dist_to_target);
     const double near_m = std::clamp(far_m / 20000.0, 0.3, 10.0);
-    view_proj = perspective(cam.fov_y_deg, static_cast<double>(opt.width) / opt.height, near_m,
-                            far_m) *
-                view_matrix(cam);
+    view_proj =
+        perspective(cam.fov_y_deg, static_cast<double>(opt.width) / opt.height, near_m, far_m) *
+        view_matrix(cam);
   }
 
   // Scale making a `size_m` object at `p` at least min_object_fraction of the frame tall.
@@ -367,7 +369,7 @@ struct SceneRenderer::Impl {
     std::string name;
     Eigen::Vector3d pos;  // true position
     float scale;
-    Eigen::Affine3f tf;   // model transform as drawn
+    Eigen::Affine3f tf;  // model transform as drawn
     Eigen::Vector3f color;
   };
 
@@ -408,8 +410,10 @@ struct SceneRenderer::Impl {
         top.scale(2.5f * s);
         draw_lit(diamond, top, col);
       } else {
+        // Landing pads: the depot's is the biggest, platform starts are small.
+        const float r = place.kind == "depot" ? 7.f : place.kind == "start" ? 2.5f : 4.f;
         Eigen::Affine3f tf{Eigen::Translation3f(base)};
-        tf.scale(Eigen::Vector3f(8.f * s, 8.f * s, s));
+        tf.scale(Eigen::Vector3f(r * s, r * s, s));
         draw_lit(pad, tf, col);
         if (place.kind == "depot") {
           Eigen::Affine3f hut(Eigen::Translation3f(base + Eigen::Vector3f(0, 0, 2.5f * s)));
@@ -464,7 +468,8 @@ struct SceneRenderer::Impl {
         pos = host->pos + static_cast<double>(s) * (cp->pos - host->pos);
         const Eigen::Vector3d hook = host->pos - Eigen::Vector3d(0, 0, 1.3 * s);
         const Eigen::Vector3d top = pos + Eigen::Vector3d(0, 0, 0.7 * s);
-        if ((hook - top).norm() > 0.5 * s) add_line(frame_lines, hook, top, {0.1f, 0.1f, 0.1f, 1.f});
+        if ((hook - top).norm() > 0.5 * s)
+          add_line(frame_lines, hook, top, {0.1f, 0.1f, 0.1f, 1.f});
       }
       Eigen::Affine3f tf(Eigen::Translation3f(pos.cast<float>()));
       tf.rotate(cp->quat.cast<float>());
@@ -488,7 +493,8 @@ struct SceneRenderer::Impl {
       } else if (custody->kind == "slot") {
         const auto colon = custody->where.rfind(':');
         const std::string carrier = custody->where.substr(0, colon);
-        const int slot = colon == std::string::npos ? 0 : std::atoi(custody->where.c_str() + colon + 1);
+        const int slot =
+            colon == std::string::npos ? 0 : std::atoi(custody->where.c_str() + colon + 1);
         for (const auto& c : carriers) {
           if (c.name != carrier) continue;
           tf = c.tf * Eigen::Translation3f(-0.9f + 0.6f * static_cast<float>(slot % 4),
@@ -542,7 +548,8 @@ struct SceneRenderer::Impl {
           add_line(frame_lines, prev, v[i].pos, c);
           prev = v[i].pos;
         }
-        if (auto now = timeline.platform_pose(info.name, t_ns)) add_line(frame_lines, prev, now->pos, c);
+        if (auto now = timeline.platform_pose(info.name, t_ns))
+          add_line(frame_lines, prev, now->pos, c);
       }
     }
     line.use();
@@ -604,8 +611,8 @@ struct SceneRenderer::Impl {
       for (const PlaceInfo& place : timeline.header().places) {
         if (place.kind != "depot" && place.kind != "survivor" && place.kind != "operator") continue;
         if (auto px = project_point(place.pos + Eigen::Vector3d(0, 0, 2.0)))
-          hud_text(static_cast<float>(px->x()) + 6.f * s, static_cast<float>(px->y()),
-                   place.name, std::max(1, s - 1), {0.95f, 0.95f, 0.95f, 1.f});
+          hud_text(static_cast<float>(px->x()) + 6.f * s, static_cast<float>(px->y()), place.name,
+                   std::max(1, s - 1), {0.95f, 0.95f, 0.95f, 1.f});
       }
       for (const DrawnPlatform& d : drawn) {
         if (auto px = project_point(d.pos)) {
@@ -691,9 +698,9 @@ struct SceneRenderer::Impl {
   }
 
   [[nodiscard]] std::optional<Eigen::Vector2d> project_point(const Eigen::Vector3d& p) const {
-    const Eigen::Vector4f clip = view_proj * Eigen::Vector4f(static_cast<float>(p.x()),
-                                                             static_cast<float>(p.y()),
-                                                             static_cast<float>(p.z()), 1.f);
+    const Eigen::Vector4f clip =
+        view_proj * Eigen::Vector4f(static_cast<float>(p.x()), static_cast<float>(p.y()),
+                                    static_cast<float>(p.z()), 1.f);
     if (clip.w() <= 1e-6f) return std::nullopt;
     const double nx = clip.x() / clip.w();
     const double ny = clip.y() / clip.w();
@@ -705,13 +712,14 @@ SceneRenderer::SceneRenderer(const Timeline& timeline, HeightGrid terrain, Rende
                              std::unique_ptr<GlContext> context) {
   if (options.width < 16 || options.height < 16 || options.width > 8192 || options.height > 8192)
     throw InputError("--size", "frame size must be 16..8192 pixels per side");
-  if (options.camera.mode == CameraMode::kChase && !timeline.platform_pose(options.camera.platform, 0))
-    throw InputError("--camera", "no poses of platform '" + options.camera.platform +
-                                     "' in the log");
+  if (options.camera.mode == CameraMode::kChase &&
+      !timeline.platform_pose(options.camera.platform, 0))
+    throw InputError("--camera",
+                     "no poses of platform '" + options.camera.platform + "' in the log");
   if (!context) context = create_offscreen_context(options.width, options.height);
   TSTSIM_DEMAND(context->width() == options.width && context->height() == options.height);
-  impl_ = std::make_unique<Impl>(timeline, std::move(terrain), std::move(options),
-                                 std::move(context));
+  impl_ =
+      std::make_unique<Impl>(timeline, std::move(terrain), std::move(options), std::move(context));
   impl_->init();
 }
 

@@ -23,9 +23,9 @@ class Timeline;
 
 /// What and how to draw.
 struct RenderOptions {
-  int width = 1280;   ///< Frame size (pixels).
+  int width = 1280;  ///< Frame size (pixels).
   int height = 720;
-  CameraSpec camera;  ///< overview / chase / scripted.
+  CameraSpec camera;    ///< overview / chase / scripted.
   double speed = 60.0;  ///< Playback speed (mission seconds per video second): HUD + fades.
   bool hud = true;      ///< Mission time, nodes, boxes delivered, events.
   bool labels = true;   ///< Platform and place names next to them.
@@ -33,7 +33,7 @@ struct RenderOptions {
   bool planned_paths = true;
   /// Objects are drawn at least this fraction of the frame height tall (0 = true scale), so a
   /// 13 m helicopter stays visible over a 3 km area.
-  double min_object_fraction = 0.05;
+  double min_object_fraction = 0.07;
   int terrain_max_samples = 128;  ///< Terrain mesh samples per side (~2 * n^2 triangles).
   std::string model_path;         ///< Helicopter model file ("" = the shipped one).
 };

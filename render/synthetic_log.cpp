@@ -28,9 +28,9 @@ using Json = nlohmann::ordered_json;
 constexpr double kRef = 1024.0;  // positions below are metres on a 1024 m reference square
 
 struct Key {
-  double t;       // mission time (s)
-  double x, y;    // reference metres
-  double agl;     // height above ground (m)
+  double t;     // mission time (s)
+  double x, y;  // reference metres
+  double agl;   // height above ground (m)
   std::string node;
 };
 
@@ -43,7 +43,9 @@ struct Line {
 std::int64_t ns(double s) { return static_cast<std::int64_t>(std::llround(s * 1e9)); }
 double round_mm(double v) { return std::round(v * 1000.0) / 1000.0; }
 
-Json vec(const Eigen::Vector3d& v) { return Json::array({round_mm(v.x()), round_mm(v.y()), round_mm(v.z())}); }
+Json vec(const Eigen::Vector3d& v) {
+  return Json::array({round_mm(v.x()), round_mm(v.y()), round_mm(v.z())});
+}
 
 // Procedural rolling hills with a hill in the north-east, up to 150 m; raw = metres / scale.
 Gray16Image procedural_heightmap(int n, double height_scale) {
@@ -54,10 +56,11 @@ Gray16Image procedural_heightmap(int n, double height_scale) {
     for (int col = 0; col < n; ++col) {
       const double x = col * kRef / (n - 1);
       const double y = (n - 1 - row) * kRef / (n - 1);
-      double h = 0.25 + 0.12 * std::sin(x / 140.0) * std::cos(y / 190.0) +
-                 0.06 * std::sin((x + 2.0 * y) / 75.0) +
-                 0.5 * std::exp(-((x - 880) * (x - 880) + (y - 900) * (y - 900)) / (2 * 160.0 * 160.0)) +
-                 0.2 * std::exp(-((x - 150) * (x - 150) + (y - 850) * (y - 850)) / (2 * 120.0 * 120.0));
+      double h =
+          0.25 + 0.12 * std::sin(x / 140.0) * std::cos(y / 190.0) +
+          0.06 * std::sin((x + 2.0 * y) / 75.0) +
+          0.5 * std::exp(-((x - 880) * (x - 880) + (y - 900) * (y - 900)) / (2 * 160.0 * 160.0)) +
+          0.2 * std::exp(-((x - 150) * (x - 150) + (y - 850) * (y - 850)) / (2 * 120.0 * 120.0));
       const double raw = std::clamp(h, 0.0, 1.0) * 150.0 / height_scale;
       img.values[static_cast<std::size_t>(row) * n + col] =
           static_cast<std::uint16_t>(std::lround(std::min(raw, 65535.0)));
@@ -149,10 +152,12 @@ void write_synthetic_log(const std::string& path, const SyntheticLogOptions& opt
     double x, y;
   };
   const std::vector<PlaceDef> places = {
-      {"depot", "depot", 200, 220},  {"LZ", "other", 600, 560},     {"S1", "survivor", 700, 650},
-      {"S2", "survivor", 540, 700},  {"S3", "survivor", 760, 500},  {"S4", "survivor", 640, 470},
-      {"S5", "survivor", 900, 160},  {"operator", "operator", 110, 120},
-      {"P1-home", "start", 160, 260}, {"P2-home", "start", 175, 300}, {"P3-home", "start", 215, 290},
+      {"depot", "depot", 200, 220},   {"LZ", "other", 600, 560},
+      {"S1", "survivor", 700, 650},   {"S2", "survivor", 540, 700},
+      {"S3", "survivor", 760, 500},   {"S4", "survivor", 640, 470},
+      {"S5", "survivor", 900, 160},   {"operator", "operator", 110, 120},
+      {"P1-home", "start", 160, 260}, {"P2-home", "start", 175, 300},
+      {"P3-home", "start", 215, 290},
   };
   auto place_xy = [&](const std::string& name) {
     for (const auto& p : places)
@@ -163,7 +168,8 @@ void write_synthetic_log(const std::string& path, const SyntheticLogOptions& opt
 
   constexpr double kCruise = 40.0;  // m above ground
   const Eigen::Vector2d depot = place_xy("depot"), lz = place_xy("LZ");
-  const Eigen::Vector2d h1 = place_xy("P1-home"), h2 = place_xy("P2-home"), h3 = place_xy("P3-home");
+  const Eigen::Vector2d h1 = place_xy("P1-home"), h2 = place_xy("P2-home"),
+                        h3 = place_xy("P3-home");
 
   // P1: load 4 boxes at the depot, fly the carrier slung to LZ, deliver the boxes, fly home.
   Plan p1({0, h1.x(), h1.y(), 0, ""});
@@ -181,7 +187,8 @@ void write_synthetic_log(const std::string& path, const SyntheticLogOptions& opt
     p1.to(t + 6, lz.x(), lz.y(), 4, deliver_nodes[k]);
     pick_t.push_back(t + 10);
     p1.hold(t + 12, deliver_nodes[k]).to(t + 16, lz.x(), lz.y(), 25, deliver_nodes[k]);
-    p1.to(t + 16 + leg, s.x(), s.y(), 25, deliver_nodes[k]).to(t + 22 + leg, s.x(), s.y(), 3, deliver_nodes[k]);
+    p1.to(t + 16 + leg, s.x(), s.y(), 25, deliver_nodes[k])
+        .to(t + 22 + leg, s.x(), s.y(), 3, deliver_nodes[k]);
     drop_t.push_back(t + 24 + leg);
     p1.hold(t + 26 + leg, deliver_nodes[k]).to(t + 30 + leg, s.x(), s.y(), 25, deliver_nodes[k]);
     p1.to(t + 30 + 2 * leg - 6, lz.x(), lz.y(), 25, deliver_nodes[k]);
@@ -211,12 +218,17 @@ void write_synthetic_log(const std::string& path, const SyntheticLogOptions& opt
   const Eigen::Vector2d s5 = place_xy("S5");
   Plan p3({0, h3.x(), h3.y(), 0, ""});
   p3.hold(15, "").to(20, h3.x(), h3.y(), 15, "N8").to(32, depot.x(), depot.y(), 15, "N8");
-  p3.to(36, depot.x(), depot.y(), 3, "N8").hold(44, "N8").to(50, depot.x(), depot.y(), kCruise, "N8");
+  p3.to(36, depot.x(), depot.y(), 3, "N8")
+      .hold(44, "N8")
+      .to(50, depot.x(), depot.y(), kCruise, "N8");
   p3.to(120, s5.x(), s5.y(), kCruise, "N8").to(128, s5.x(), s5.y(), 3, "N8").hold(136, "N8");
-  p3.to(142, s5.x(), s5.y(), kCruise, "").to(212, h3.x(), h3.y(), kCruise, "").to(222, h3.x(), h3.y(), 0, "");
+  p3.to(142, s5.x(), s5.y(), kCruise, "")
+      .to(212, h3.x(), h3.y(), kCruise, "")
+      .to(222, h3.x(), h3.y(), 0, "");
   p3.hold(640, "");
 
-  const std::vector<std::pair<std::string, const Plan*>> plans = {{"P1", &p1}, {"P2", &p2}, {"P3", &p3}};
+  const std::vector<std::pair<std::string, const Plan*>> plans = {
+      {"P1", &p1}, {"P2", &p2}, {"P3", &p3}};
   const double duration = 640.0;
 
   std::vector<Line> lines;
@@ -234,7 +246,8 @@ void write_synthetic_log(const std::string& path, const SyntheticLogOptions& opt
   header["format"] = "tstsim-mission/1";
   header["scenario"] = options.scenario;
   header["seed"] = 1;
-  header["terrain"] = {{"heightmap", header_heightmap}, {"metres_per_pixel", terrain.metres_per_pixel},
+  header["terrain"] = {{"heightmap", header_heightmap},
+                       {"metres_per_pixel", terrain.metres_per_pixel},
                        {"height_scale", terrain.height_scale},
                        {"origin", Json::array({grid.origin.x(), grid.origin.y()})}};
   Json jplaces = Json::array();
@@ -247,10 +260,19 @@ void write_synthetic_log(const std::string& path, const SyntheticLogOptions& opt
     poly.push_back(Json::array({round_mm(w.x()), round_mm(w.y())}));
   }
   header["areas"] = Json::array({{{"name", "A1"}, {"polygon", poly}}});
-  header["platforms"] = Json::array(
-      {{{"name", "P1"}, {"operator", "OP1"}, {"capabilities", {"fly-carrier", "load-box", "unload-deliver"}}, {"color", {0.90, 0.20, 0.15}}},
-       {{"name", "P2"}, {"operator", "OP1"}, {"capabilities", {"scan-area", "fly-to"}}, {"color", {0.15, 0.45, 0.95}}},
-       {{"name", "P3"}, {"operator", "OP1"}, {"capabilities", {"deliver-box", "fly-to"}}, {"color", {0.95, 0.80, 0.10}}}});
+  header["platforms"] =
+      Json::array({{{"name", "P1"},
+                    {"operator", "OP1"},
+                    {"capabilities", {"fly-carrier", "load-box", "unload-deliver"}},
+                    {"color", {0.90, 0.20, 0.15}}},
+                   {{"name", "P2"},
+                    {"operator", "OP1"},
+                    {"capabilities", {"scan-area", "fly-to"}},
+                    {"color", {0.15, 0.45, 0.95}}},
+                   {{"name", "P3"},
+                    {"operator", "OP1"},
+                    {"capabilities", {"deliver-box", "fly-to"}},
+                    {"color", {0.95, 0.80, 0.10}}}});
   header["boxes"] = Json::array();
   for (int b = 1; b <= 5; ++b) header["boxes"].push_back({{"name", "B" + std::to_string(b)}});
   header["carriers"] = Json::array({{{"name", "C1"}, {"slots", 4}}});
@@ -264,16 +286,22 @@ void write_synthetic_log(const std::string& path, const SyntheticLogOptions& opt
     const char* platform;
     const char* action;
   };
-  const std::vector<NodeDef> nodes = {
-      {"N2", "to-depot", "P1", "fly-to"},       {"N3", "load-boxes", "P1", "load-box"},
-      {"N4", "to-area", "P2", "fly-to"},         {"N5", "scan-A1", "P2", "scan-area"},
-      {"N7", "carrier-to-LZ", "P1", "fly-carrier"}, {"N8", "B5-to-S5", "P3", "deliver-box"},
-      {"N9", "B1-to-S1", "P1", "unload-deliver"}, {"N10", "B2-to-S2", "P1", "unload-deliver"},
-      {"N11", "B3-to-S3", "P1", "unload-deliver"}, {"N12", "B4-to-S4", "P1", "unload-deliver"}};
+  const std::vector<NodeDef> nodes = {{"N2", "to-depot", "P1", "fly-to"},
+                                      {"N3", "load-boxes", "P1", "load-box"},
+                                      {"N4", "to-area", "P2", "fly-to"},
+                                      {"N5", "scan-A1", "P2", "scan-area"},
+                                      {"N7", "carrier-to-LZ", "P1", "fly-carrier"},
+                                      {"N8", "B5-to-S5", "P3", "deliver-box"},
+                                      {"N9", "B1-to-S1", "P1", "unload-deliver"},
+                                      {"N10", "B2-to-S2", "P1", "unload-deliver"},
+                                      {"N11", "B3-to-S3", "P1", "unload-deliver"},
+                                      {"N12", "B4-to-S4", "P1", "unload-deliver"}};
   Json sched = Json::array();
   for (const auto& n : nodes) {
-    sched.push_back({{"node", n.id}, {"name", n.name}, {"platform", n.platform}, {"action", n.action}});
-    emit(0, {{"type", "event"}, {"kind", "allocation"},
+    sched.push_back(
+        {{"node", n.id}, {"name", n.name}, {"platform", n.platform}, {"action", n.action}});
+    emit(0, {{"type", "event"},
+             {"kind", "allocation"},
              {"text", std::string(n.id) + " " + n.action + " allocated to " + n.platform}});
   }
   emit(0, {{"type", "schedule"}, {"nodes", sched}});
@@ -288,14 +316,23 @@ void write_synthetic_log(const std::string& path, const SyntheticLogOptions& opt
       if (keys[i - 1].node != node || i == 1)
         emit(keys[i - 1].t, {{"type", "node_start"}, {"node", node}, {"platform", name}});
       if (i + 1 == keys.size() || keys[i + 1].node != node)
-        emit(keys[i].t, {{"type", "node_end"}, {"node", node}, {"platform", name}, {"status", "succeeded"}});
+        emit(keys[i].t,
+             {{"type", "node_end"}, {"node", node}, {"platform", name}, {"status", "succeeded"}});
     }
   }
   // Planned paths.
-  emit(0, {{"type", "path"}, {"platform", "P3"}, {"node", "N8"}, {"kind", "planned"},
-           {"points", Json::array({vec(world(depot.x(), depot.y(), kCruise)), vec(world(s5.x(), s5.y(), kCruise))})}});
-  emit(0, {{"type", "path"}, {"platform", "P1"}, {"node", "N7"}, {"kind", "planned"},
-           {"points", Json::array({vec(world(depot.x(), depot.y(), kCruise)), vec(world(lz.x(), lz.y(), kCruise))})}});
+  emit(0, {{"type", "path"},
+           {"platform", "P3"},
+           {"node", "N8"},
+           {"kind", "planned"},
+           {"points", Json::array({vec(world(depot.x(), depot.y(), kCruise)),
+                                   vec(world(s5.x(), s5.y(), kCruise))})}});
+  emit(0, {{"type", "path"},
+           {"platform", "P1"},
+           {"node", "N7"},
+           {"kind", "planned"},
+           {"points", Json::array({vec(world(depot.x(), depot.y(), kCruise)),
+                                   vec(world(lz.x(), lz.y(), kCruise))})}});
 
   // Poses, sampled on a common clock.
   const double dt = 1.0 / options.pose_rate_hz;
@@ -318,9 +355,13 @@ void write_synthetic_log(const std::string& path, const SyntheticLogOptions& opt
                                    Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitY());
       const bool powered = agl > 0.05 || speed > 0.05;
       rotor[name] = std::fmod(rotor[name] + (powered ? 40.0 * dt : 0.0), 2 * std::numbers::pi);
-      emit(ts, {{"type", "pose"}, {"platform", name}, {"pos", vec(p)},
-                {"quat", Json::array({round_mm(q.w()), round_mm(q.x()), round_mm(q.y()), round_mm(q.z())})},
-                {"vel", vec(v)}, {"rotor", round_mm(rotor[name])},
+      emit(ts, {{"type", "pose"},
+                {"platform", name},
+                {"pos", vec(p)},
+                {"quat",
+                 Json::array({round_mm(q.w()), round_mm(q.x()), round_mm(q.y()), round_mm(q.z())})},
+                {"vel", vec(v)},
+                {"rotor", round_mm(rotor[name])},
                 {"node", node.empty() ? Json(nullptr) : Json(node)}});
     }
     // The carrier: on the ground at the depot, slung 12 m under P1 from 100 s to 256 s, then at LZ.
@@ -339,33 +380,70 @@ void write_synthetic_log(const std::string& path, const SyntheticLogOptions& opt
     } else {
       cpos = world(lz.x(), lz.y(), 0.6);
     }
-    emit(ts, {{"type", "carrier_pose"}, {"carrier", "C1"}, {"pos", vec(cpos)},
-              {"quat", Json::array({1.0, 0.0, 0.0, 0.0})}, {"attached_to", attached}});
+    emit(ts, {{"type", "carrier_pose"},
+              {"carrier", "C1"},
+              {"pos", vec(cpos)},
+              {"quat", Json::array({1.0, 0.0, 0.0, 0.0})},
+              {"attached_to", attached}});
   }
 
   // Box custody.
   for (int b = 1; b <= 4; ++b)
-    emit(0, {{"type", "custody"}, {"box", "B" + std::to_string(b)}, {"kind", "place"}, {"where", "depot"}, {"pos", nullptr}});
-  emit(0, {{"type", "custody"}, {"box", "B5"}, {"kind", "place"}, {"where", "depot"}, {"pos", nullptr}});
+    emit(0, {{"type", "custody"},
+             {"box", "B" + std::to_string(b)},
+             {"kind", "place"},
+             {"where", "depot"},
+             {"pos", nullptr}});
+  emit(0, {{"type", "custody"},
+           {"box", "B5"},
+           {"kind", "place"},
+           {"where", "depot"},
+           {"pos", nullptr}});
   for (int b = 1; b <= 4; ++b)
-    emit(30 + 15.0 * b, {{"type", "custody"}, {"box", "B" + std::to_string(b)}, {"kind", "slot"},
-                         {"where", "C1:" + std::to_string(b - 1)}, {"pos", nullptr}});
-  emit(40, {{"type", "custody"}, {"box", "B5"}, {"kind", "platform"}, {"where", "P3"}, {"pos", nullptr}});
-  emit(132, {{"type", "custody"}, {"box", "B5"}, {"kind", "place"}, {"where", "S5"}, {"pos", vec(world(s5.x(), s5.y(), 0))}});
+    emit(30 + 15.0 * b, {{"type", "custody"},
+                         {"box", "B" + std::to_string(b)},
+                         {"kind", "slot"},
+                         {"where", "C1:" + std::to_string(b - 1)},
+                         {"pos", nullptr}});
+  emit(40, {{"type", "custody"},
+            {"box", "B5"},
+            {"kind", "platform"},
+            {"where", "P3"},
+            {"pos", nullptr}});
+  emit(132, {{"type", "custody"},
+             {"box", "B5"},
+             {"kind", "place"},
+             {"where", "S5"},
+             {"pos", vec(world(s5.x(), s5.y(), 0))}});
   emit(133, {{"type", "event"}, {"kind", "info"}, {"text", "B5 delivered to S5 by P3"}});
   for (int k = 0; k < 4; ++k) {
     const std::string box = "B" + std::to_string(k + 1);
-    emit(pick_t[k], {{"type", "custody"}, {"box", box}, {"kind", "platform"}, {"where", "P1"}, {"pos", nullptr}});
+    emit(pick_t[k], {{"type", "custody"},
+                     {"box", box},
+                     {"kind", "platform"},
+                     {"where", "P1"},
+                     {"pos", nullptr}});
     const Eigen::Vector2d s = place_xy(survivors[k]);
-    emit(drop_t[k], {{"type", "custody"}, {"box", box}, {"kind", "place"}, {"where", survivors[k]},
+    emit(drop_t[k], {{"type", "custody"},
+                     {"box", box},
+                     {"kind", "place"},
+                     {"where", survivors[k]},
                      {"pos", vec(world(s.x(), s.y(), 0))}});
-    emit(drop_t[k] + 0.5, {{"type", "event"}, {"kind", "info"}, {"text", box + " delivered to " + survivors[k] + " by P1"}});
+    emit(drop_t[k] + 0.5, {{"type", "event"},
+                           {"kind", "info"},
+                           {"text", box + " delivered to " + survivors[k] + " by P1"}});
   }
   // A gust slows P2 during the scan, a repair keeps the schedule.
   emit(150, {{"type", "fault"}, {"kind", "gust"}, {"target", "P2"}, {"text", "gust 12 m/s"}});
   emit(150, {{"type", "event"}, {"kind", "failure"}, {"text", "gust hits P2 during N5 scan-A1"}});
-  emit(158, {{"type", "repair"}, {"failed_node", "N5"}, {"reallocated", Json::array()}, {"lost_boxes", Json::array()}, {"text", "N5 delayed 8 s, schedule still consistent"}});
-  emit(158, {{"type", "event"}, {"kind", "repair"}, {"text", "N5 delayed 8 s; schedule still consistent"}});
+  emit(158, {{"type", "repair"},
+             {"failed_node", "N5"},
+             {"reallocated", Json::array()},
+             {"lost_boxes", Json::array()},
+             {"text", "N5 delayed 8 s, schedule still consistent"}});
+  emit(158, {{"type", "event"},
+             {"kind", "repair"},
+             {"text", "N5 delayed 8 s; schedule still consistent"}});
   emit(duration, {{"type", "summary"}, {"boxes_delivered", 5}, {"success", true}});
 
   std::stable_sort(lines.begin(), lines.end(), [](const Line& a, const Line& b) {

@@ -101,8 +101,10 @@ struct FfmpegVideoWriter::Impl {
       while (ok && done < frame.size()) {
         const ssize_t n = ::write(pipe_fd, frame.data() + done, frame.size() - done);
         if (n < 0 && errno == EINTR) continue;
-        if (n <= 0) ok = false;
-        else done += static_cast<std::size_t>(n);
+        if (n <= 0)
+          ok = false;
+        else
+          done += static_cast<std::size_t>(n);
       }
       std::lock_guard lock(mu);
       if (!ok) failed = true;
@@ -158,8 +160,9 @@ FfmpegVideoWriter::FfmpegVideoWriter(const std::string& out_path, int width, int
     : impl_(std::make_unique<Impl>()) {
   const auto ffmpeg = find_ffmpeg();
   if (!ffmpeg)
-    throw InputError("--out", "ffmpeg not found (install the ffmpeg package, set TSTSIM_FFMPEG, "
-                              "or write PNG frames with --frames DIR)");
+    throw InputError("--out",
+                     "ffmpeg not found (install the ffmpeg package, set TSTSIM_FFMPEG, "
+                     "or write PNG frames with --frames DIR)");
   const fs::path out(out_path);
   const fs::path parent = out.parent_path().empty() ? fs::path(".") : out.parent_path();
   std::error_code ec;
@@ -173,11 +176,12 @@ FfmpegVideoWriter::FfmpegVideoWriter(const std::string& out_path, int width, int
 
   const std::string size = std::to_string(width) + "x" + std::to_string(height);
   const std::string rate = std::to_string(fps);
-  std::vector<std::string> args = {*ffmpeg, "-hide_banner", "-loglevel", "error", "-y",
-                                   "-f", "rawvideo", "-pixel_format", "rgb24", "-video_size",
-                                   size, "-framerate", rate, "-i", "-", "-vf", "vflip",
-                                   "-c:v", "libx264", "-preset", "veryfast", "-pix_fmt",
-                                   "yuv420p"};
+  std::vector<std::string> args = {*ffmpeg,    "-hide_banner", "-loglevel", "error",
+                                   "-y",       "-f",           "rawvideo",  "-pixel_format",
+                                   "rgb24",    "-video_size",  size,        "-framerate",
+                                   rate,       "-i",           "-",         "-vf",
+                                   "vflip",    "-c:v",         "libx264",   "-preset",
+                                   "veryfast", "-pix_fmt",     "yuv420p"};
   if (!out.has_extension()) args.insert(args.end(), {"-f", "mp4"});
   args.push_back(impl_->tmp);
   std::vector<char*> argv;
@@ -241,10 +245,10 @@ void FfmpegVideoWriter::finish() {
   std::error_code ec;
   if (failed || !WIFEXITED(status) || WEXITSTATUS(status) != 0) {
     fs::remove(impl_->tmp, ec);
-    throw std::runtime_error("ffmpeg failed (" +
-                             std::string(WIFEXITED(status) ? "exit " + std::to_string(WEXITSTATUS(status))
-                                                           : "killed") +
-                             "): " + impl_->ffmpeg_messages());
+    throw std::runtime_error(
+        "ffmpeg failed (" +
+        std::string(WIFEXITED(status) ? "exit " + std::to_string(WEXITSTATUS(status)) : "killed") +
+        "): " + impl_->ffmpeg_messages());
   }
   fs::rename(impl_->tmp, impl_->out, ec);
   if (ec) {
@@ -259,7 +263,8 @@ PngFrameWriter::PngFrameWriter(std::string dir, int width, int height)
     : dir_(std::move(dir)), width_(width), height_(height) {
   std::error_code ec;
   fs::create_directories(dir_, ec);
-  if (!fs::is_directory(dir_, ec)) throw InputError("--frames", "cannot create folder '" + dir_ + "'");
+  if (!fs::is_directory(dir_, ec))
+    throw InputError("--frames", "cannot create folder '" + dir_ + "'");
 }
 
 void PngFrameWriter::write_frame(const std::vector<std::uint8_t>& rgb) {
@@ -275,14 +280,18 @@ void PngFrameWriter::write_frame(const std::vector<std::uint8_t>& rgb) {
 // --- timing and drivers -----------------------------------------------------------------------
 
 std::int64_t PlaybackClock::frame_time_ns(std::int64_t frame) const {
-  return start_ns + static_cast<std::int64_t>(
-                        std::llround(static_cast<double>(frame) * speed / fps * 1e9));
+  return start_ns +
+         static_cast<std::int64_t>(std::llround(static_cast<double>(frame) * speed / fps * 1e9));
 }
 
 std::int64_t PlaybackClock::frames_until(std::int64_t end_ns) const {
   if (end_ns < start_ns) return 0;
+  // Estimate, then settle on exactly the frames whose frame_time_ns is <= end_ns.
   const double video_s = static_cast<double>(end_ns - start_ns) / 1e9 / speed;
-  return static_cast<std::int64_t>(std::floor(video_s * fps + 1e-9)) + 1;
+  auto k = static_cast<std::int64_t>(std::floor(video_s * fps));
+  while (frame_time_ns(k + 1) <= end_ns) ++k;
+  while (k > 0 && frame_time_ns(k) > end_ns) --k;
+  return k + 1;
 }
 
 namespace {
@@ -324,8 +333,10 @@ void VideoRecorder::open() {
   clock_ = PlaybackClock{timeline_.start_ns(), job_.render.speed, job_.fps};
   const int w = job_.render.width, h = job_.render.height;
   // Sinks first: a missing ffmpeg is reported before any GL work.
-  if (!job_.out.empty()) sinks_.push_back(std::make_unique<FfmpegVideoWriter>(job_.out, w, h, job_.fps));
-  if (!job_.frames_dir.empty()) sinks_.push_back(std::make_unique<PngFrameWriter>(job_.frames_dir, w, h));
+  if (!job_.out.empty())
+    sinks_.push_back(std::make_unique<FfmpegVideoWriter>(job_.out, w, h, job_.fps));
+  if (!job_.frames_dir.empty())
+    sinks_.push_back(std::make_unique<PngFrameWriter>(job_.frames_dir, w, h));
   renderer_ = std::make_unique<SceneRenderer>(timeline_, scene_terrain(timeline_), job_.render);
 }
 
@@ -333,7 +344,8 @@ void VideoRecorder::advance_to(std::int64_t t_ns) {
   TSTSIM_DEMAND(!finished_);
   if (!renderer_) open();
   while (clock_.frame_time_ns(next_frame_) <= t_ns) {
-    renderer_->render(clock_.frame_time_ns(next_frame_), static_cast<double>(next_frame_) / job_.fps);
+    renderer_->render(clock_.frame_time_ns(next_frame_),
+                      static_cast<double>(next_frame_) / job_.fps);
     renderer_->read_rgb_bottom_up(buffer_);
     for (auto& s : sinks_) s->write_frame(buffer_);
     ++next_frame_;

@@ -7,12 +7,15 @@ add_library(tstsim_scenarios STATIC
   gantt.cpp
   logistics.cpp
   table_instance.cpp
+  execution.cpp
+  mission_log.cpp
+  mission_run.cpp
 )
 add_library(tstsim::scenarios ALIAS tstsim_scenarios)
 target_include_directories(tstsim_scenarios PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(tstsim_scenarios
   PUBLIC tstsim::common tstsim::des tstsim::tst tstsim::world tstsim::vehicles tstsim::delegation
-         nlohmann_json::nlohmann_json
+         tstsim::carrier nlohmann_json::nlohmann_json
   PRIVATE tstsim_warnings)
 endif()
 
@@ -20,12 +23,27 @@ add_executable(tstsim
   main.cpp
   cmd_bench.cpp
   bench_des.cpp
+  bench_legs.cpp
   cmd_render.cpp
   bench_render.cpp
+  cmd_validate.cpp
+  bench_stn.cpp
+  cmd_allocate.cpp
+  cmd_generate.cpp
+  cmd_table1.cpp
+  bench_allocate.cpp
+  bench_physics.cpp
+  cmd_run.cpp
+  cmd_replay.cpp
 )
-target_compile_definitions(tstsim PRIVATE TSTSIM_VERSION="${PROJECT_VERSION}")
+target_compile_definitions(tstsim PRIVATE TSTSIM_VERSION="${PROJECT_VERSION}"
+  TSTSIM_DATA_DIR="${PROJECT_SOURCE_DIR}/scenarios/data")
 target_link_libraries(tstsim PRIVATE
   tstsim_warnings tstsim::common tstsim::ext_cli11 nlohmann_json::nlohmann_json
   tstsim::des
+  tstsim::world tstsim::vehicles
   tstsim::render
+  tstsim::tst
+  tstsim::scenarios
+  tstsim::carrier
 )

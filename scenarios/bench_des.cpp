@@ -108,9 +108,9 @@ nlohmann::json bench_des(std::ostream& out) {
     events.per_cpu_second = std::max(events.per_cpu_second, r.per_cpu_second);
     events.per_wall_second = std::max(events.per_wall_second, r.per_wall_second);
   }
-  out << "des hold model, " << kPending << " pending events, " << kEvents << " events per run, best of "
-      << kReps << ": " << events.per_cpu_second / 1e6 << " M events per CPU second ("
-      << events.per_wall_second / 1e6 << " M per wall second)\n";
+  out << "des hold model, " << kPending << " pending events, " << kEvents
+      << " events per run, best of " << kReps << ": " << events.per_cpu_second / 1e6
+      << " M events per CPU second (" << events.per_wall_second / 1e6 << " M per wall second)\n";
   Rate messages;
   for (int rep = 0; rep < kReps; ++rep) {
     const Rate r = network_messages_per_second(kMessages);

@@ -1,5 +1,7 @@
 // `tstsim bench render`: end-to-end frames per second (render + ffmpeg encode) at 1280x720 for
 // the case-study scene (case-study heightmap when present, synthetic 3-helicopter mission).
+#include <sys/resource.h>
+
 #include <chrono>
 #include <filesystem>
 #include <ostream>
@@ -11,6 +13,18 @@
 #include "scenarios/cli.h"
 
 namespace tstsim::cli {
+namespace {
+
+// CPU seconds used so far by this process (all threads, llvmpipe's included) and by reaped
+// children (ffmpeg).
+double cpu_seconds(int who) {
+  rusage u{};
+  getrusage(who, &u);
+  return static_cast<double>(u.ru_utime.tv_sec + u.ru_stime.tv_sec) +
+         static_cast<double>(u.ru_utime.tv_usec + u.ru_stime.tv_usec) * 1e-6;
+}
+
+}  // namespace
 
 nlohmann::json bench_render(std::ostream& out) {
   namespace fs = std::filesystem;
@@ -37,8 +51,8 @@ nlohmann::json bench_render(std::ostream& out) {
   job.fps = 30;
   // 300 frames (10 s of video) spread over the whole mission.
   constexpr int kFrames = 300;
-  job.render.speed = static_cast<double>(timeline.end_ns() - timeline.start_ns()) / 1e9 /
-                     ((kFrames - 1) / 30.0);
+  job.render.speed =
+      static_cast<double>(timeline.end_ns() - timeline.start_ns()) / 1e9 / ((kFrames - 1) / 30.0);
   nlohmann::json result;
 
   // Render only (no encode), for reference.
@@ -64,13 +78,25 @@ nlohmann::json bench_render(std::ostream& out) {
   }
 
   job.out = (dir / "bench.mp4").string();
+  const double self0 = cpu_seconds(RUSAGE_SELF), child0 = cpu_seconds(RUSAGE_CHILDREN);
   const auto t0 = Clock::now();
   const auto r = render::render_mission(timeline, job);
   const double s = std::chrono::duration<double>(Clock::now() - t0).count();
-  result["fps_720p"] = static_cast<double>(r.frames) / s;
+  const double self_cpu = cpu_seconds(RUSAGE_SELF) - self0;
+  const double ffmpeg_cpu = cpu_seconds(RUSAGE_CHILDREN) - child0;
+  const double frames = static_cast<double>(r.frames);
+  result["fps_720p"] = frames / s;
   result["frames"] = r.frames;
+  result["render_cpu_ms_per_frame"] = 1e3 * self_cpu / frames;
+  result["encode_cpu_ms_per_frame"] = 1e3 * ffmpeg_cpu / frames;
+  // What 2 otherwise idle cores could reach if the work were spread perfectly over them: an
+  // upper bound that is independent of how busy the machine was during the run.
+  result["fps_720p_cpu_bound_2_cores"] = 2.0 * frames / (self_cpu + ffmpeg_cpu);
   out << "end to end (render + libx264 encode via pipe): " << r.frames << " frames in " << s
-      << " s = " << static_cast<double>(r.frames) / s << " fps at 1280x720 (target >= 30)\n";
+      << " s = " << frames / s << " fps at 1280x720 (target >= 30)\n";
+  out << "CPU per frame: render " << 1e3 * self_cpu / frames << " ms + encode "
+      << 1e3 * ffmpeg_cpu / frames << " ms => at most " << 2.0 * frames / (self_cpu + ffmpeg_cpu)
+      << " fps on 2 idle cores\n";
   std::error_code ec;
   fs::remove_all(dir, ec);
   return result;

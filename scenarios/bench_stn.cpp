@@ -99,8 +99,9 @@ nlohmann::json bench_stn(std::ostream& out) {
   for (int op = 0; op < kOps; ++op) {
     const auto u = static_cast<tst::VarId>(rng.uniform(1, 199));
     const auto v = static_cast<tst::VarId>(rng.uniform(1, 199));
-    // Mostly tightening constraints that move part of the solution; some are rejected.
-    const std::int64_t slack = rng.uniform(-120 * kSecond, 300 * kSecond);
+    // Tight constraints (up to 5 min tighter than the hidden schedule allows): many move part
+    // of the current solution, some are rejected with a witness.
+    const std::int64_t slack = rng.uniform(-300 * kSecond, 60 * kSecond);
     const std::int64_t w = small.hidden[v] - small.hidden[u] + slack;
     const auto t0 = Clock::now();
     const tst::AddResult r = small.stn.add_and_check(u, v, w);
@@ -112,6 +113,9 @@ nlohmann::json bench_stn(std::ostream& out) {
     }
   }
   const double add_check_us = median(add_us);
+  std::vector<double> sorted = add_us;
+  std::sort(sorted.begin(), sorted.end());
+  const double add_p90_us = sorted[sorted.size() * 9 / 10];
   std::vector<double> small_full_us;
   for (int rep = 0; rep < 21; ++rep) {
     const auto t0 = Clock::now();
@@ -119,16 +123,14 @@ nlohmann::json bench_stn(std::ostream& out) {
     small_full_us.push_back(elapsed_us(t0, Clock::now()));
   }
   const double small_full = median(small_full_us);
-  out << "add-and-check, 200 variables / 1000 constraints: " << add_check_us
-      << " us median of " << kOps << " (target <= 20 us); " << accepted << " accepted, "
-      << (kOps - accepted) << " rejected with a witness\n";
+  out << "add-and-check, 200 variables / 1000 constraints: " << add_check_us << " us median of "
+      << kOps << " (target <= 20 us); " << accepted << " accepted, " << (kOps - accepted)
+      << " rejected with a witness; p90 " << add_p90_us << " us\n";
   out << "full check of the same small network: " << small_full << " us median (incremental is "
       << (add_check_us > 0 ? small_full / add_check_us : 0.0) << "x faster)\n";
-  return {{"full_check_ms", full_check_ms},
-          {"add_check_us", add_check_us},
-          {"full_check_small_us", small_full},
-          {"add_accepted", accepted},
-          {"add_rejected", kOps - accepted}};
+  return {{"full_check_ms", full_check_ms}, {"add_check_us", add_check_us},
+          {"add_check_p90_us", add_p90_us}, {"full_check_small_us", small_full},
+          {"add_accepted", accepted},       {"add_rejected", kOps - accepted}};
 }
 
 }  // namespace tstsim::cli

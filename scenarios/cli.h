@@ -19,7 +19,9 @@ using BenchFn = nlohmann::json (*)(std::ostream& out);
 [[noreturn]] void exit_with(int code);
 
 // Benchmarks (scenarios/bench_*.cpp).
+nlohmann::json bench_allocate(std::ostream& out);
 nlohmann::json bench_des(std::ostream& out);
+nlohmann::json bench_legs(std::ostream& out);
 nlohmann::json bench_physics(std::ostream& out);
 nlohmann::json bench_render(std::ostream& out);
 nlohmann::json bench_stn(std::ostream& out);
@@ -28,6 +30,11 @@ nlohmann::json bench_stn(std::ostream& out);
 void add_bench_command(CLI::App& app);
 void add_render_command(CLI::App& app);
 void add_validate_command(CLI::App& app);
+void add_allocate_command(CLI::App& app);
+void add_generate_command(CLI::App& app);
+void add_table1_command(CLI::App& app);
+void add_run_command(CLI::App& app);
+void add_replay_command(CLI::App& app);
 /// One-line summary of a TST file (nodes, constraints, consistent or not); throws InputError.
 std::string validate_tst_file(const std::string& path);
 

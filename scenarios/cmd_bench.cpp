@@ -19,9 +19,16 @@ struct BenchEntry {
 // Add a row here when a module gains its benchmark.
 const std::vector<BenchEntry>& benches() {
   static const std::vector<BenchEntry> kBenches = {
+      {"allocate", "distributed allocation: Log5/Log17 x 2P/4P, scaling to 200 nodes x 10 platforms",
+       &bench_allocate},
       {"des", "event queue (hold model, 10k pending) and simulated network throughput",
        &bench_des},
       {"render", "end-to-end render + encode fps at 1280x720 (case-study scene)", &bench_render},
+      {"legs", "flight legs on the case-study world: one query, cached repeat, 20x4 table, OcTree",
+       &bench_legs},
+      {"stn", "STN full check (10k vars, 50k constraints) and add-and-check", &bench_stn},
+      {"physics", "ODE physics real-time factor (3 helicopters + carrier) and peak RSS",
+       &bench_physics},
   };
   return kBenches;
 }

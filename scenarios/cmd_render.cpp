@@ -81,8 +81,9 @@ void run_render(const RenderArgs& a) {
 
 void add_render_command(CLI::App& app) {
   auto args = std::make_shared<RenderArgs>();
-  auto* cmd = app.add_subcommand("render", "render a mission log (mission.jsonl) to a video or "
-                                           "PNG frames, off-screen");
+  auto* cmd = app.add_subcommand("render",
+                                 "render a mission log (mission.jsonl) to a video or "
+                                 "PNG frames, off-screen");
   cmd->add_option("log", args->log, "mission log (mission.jsonl)")->required();
   cmd->add_option("--out,-o", args->out, "video file to write (H.264 MP4 via ffmpeg)");
   cmd->add_option("--size", args->size, "frame size WIDTHxHEIGHT")->capture_default_str();

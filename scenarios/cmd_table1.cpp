@@ -90,7 +90,7 @@ void add_table1_command(CLI::App& app) {
             std::snprintf(ours_ms, sizeof ours_ms, "%.0f (%.0f-%.0f)", ms / found, lo, hi);
           else
             std::snprintf(ours_ms, sizeof ours_ms, "%.0f", ms / found);
-          char pa[8];
+          char pa[16];
           if (p.a < 0) std::snprintf(pa, sizeof pa, "-"); else std::snprintf(pa, sizeof pa, "%d", p.a);
           std::printf("%-11s | %4s %4d %4d %5d %-14s | %5.0f %5.0f %6.0f %7.1f %-18s\n", p.scenario,
                       pa, p.d, p.c, p.kb, paper_ms, random ? a / runs : a, d / runs, c / runs,

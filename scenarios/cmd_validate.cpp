@@ -1,5 +1,6 @@
-// `tstsim validate FILE`: checks a TST file (and, later, a scenario file) and prints a one-line
+// `tstsim validate FILE`: checks a TST file or a scenario file and prints a one-line
 // summary; bad input is reported by main() as "error: WHERE: WHAT" with exit code 2.
+#include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <sstream>
@@ -7,6 +8,7 @@
 
 #include "common/error.h"
 #include "scenarios/cli.h"
+#include "scenarios/scenario.h"
 #include "tst/stn.h"
 #include "tst/tst_json.h"
 #include "tst/tst_network.h"
@@ -14,17 +16,7 @@
 namespace tstsim::cli {
 namespace {
 
-nlohmann::json read_json_file(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path, "cannot open file");
-  std::stringstream buf;
-  buf << in.rdbuf();
-  try {
-    return nlohmann::json::parse(buf.str());
-  } catch (const nlohmann::json::parse_error& e) {
-    throw InputError(path, std::string("invalid JSON: ") + e.what());
-  }
-}
+using scenarios::read_json_file;  // JSON syntax errors located as file:line:column
 
 std::string summary_line(const std::string& path, const tst::Tst& t, std::string* witness) {
   const tst::TstSummary s = tst::summarize(t);
@@ -48,18 +40,28 @@ std::string validate_tst_file(const std::string& path) {
 }
 
 void add_validate_command(CLI::App& app) {
-  auto* cmd = app.add_subcommand("validate", "check a TST file and print a one-line summary");
+  auto* cmd = app.add_subcommand("validate", "check a TST or scenario file and print a one-line summary");
   auto path = std::make_shared<std::string>();
   auto verbose = std::make_shared<bool>(false);
-  cmd->add_option("FILE", *path, "TST file (JSON, see docs/tst-format.md)")->required();
+  cmd->add_option("FILE", *path, "TST or scenario file (JSON, see docs/tst-format.md, docs/scenario-format.md)")->required();
   cmd->add_flag("-v,--verbose", *verbose, "when inconsistent, also print the negative cycle");
   cmd->callback([path, verbose] {
     const nlohmann::json j = read_json_file(*path);
-    // HOOK (scenario files): a top-level "fleet" key marks a scenario file; the scenario
-    // loader's validation goes here and should return the same kind of one-line summary.
-    if (j.is_object() && j.contains("fleet")) {
-      throw InputError(*path + "#/fleet",
-                       "this is a scenario file; `tstsim validate` checks TST files only so far");
+    // A top-level "fleet" key marks a scenario file: the whole scenario is validated (without
+    // building the OcTree), then its TST is summarised like a TST file.
+    if (scenarios::is_scenario_json(j)) {
+      const std::string base = std::filesystem::path(*path).parent_path().string();
+      const auto s = scenarios::scenario_from_json(j, *path + "#", base, {.build_world = false});
+      std::string witness;
+      std::string line = summary_line(*path, s->tst, &witness);
+      const std::string tst_prefix = *path + ": TST";
+      line = *path + ": scenario '" + s->name + "' with " + std::to_string(s->fleet.size()) +
+             " platforms, " + std::to_string(s->operators.size()) + " operators, " +
+             std::to_string(s->places.size()) + " places, " + std::to_string(s->faults.size()) +
+             " faults; TST" + line.substr(tst_prefix.size());
+      std::cout << line << '\n';
+      if (*verbose && !witness.empty()) std::cout << witness << '\n';
+      return;
     }
     std::string witness;
     std::cout << validate_tst_json(j, *path, &witness) << '\n';

@@ -22,6 +22,12 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   tstsim::cli::add_bench_command(app);
   tstsim::cli::add_render_command(app);
+  tstsim::cli::add_validate_command(app);
+  tstsim::cli::add_allocate_command(app);
+  tstsim::cli::add_generate_command(app);
+  tstsim::cli::add_table1_command(app);
+  tstsim::cli::add_run_command(app);
+  tstsim::cli::add_replay_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -32,6 +32,7 @@ fi
 
 jobs=${TSTSIM_JOBS:-2}
 if [ ! -f "$build_dir/CMakeCache.txt" ] || [ "$#" -gt 0 ]; then
-  cmake -S . -B "$build_dir" -DCMAKE_BUILD_TYPE=RelWithDebInfo "$@"
+  # Release by default: -O3 without debug info keeps a clean build within CI's budget.
+  cmake -S . -B "$build_dir" -DCMAKE_BUILD_TYPE=Release "$@"
 fi
 cmake --build "$build_dir" -j"$jobs"

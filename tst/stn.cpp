@@ -17,7 +17,8 @@ namespace {
 inline std::int64_t sat_add(std::int64_t a, std::int64_t b) {
   std::int64_t r;
   if (__builtin_add_overflow(a, b, &r)) {
-    return b > 0 ? std::numeric_limits<std::int64_t>::max() : std::numeric_limits<std::int64_t>::min();
+    return b > 0 ? std::numeric_limits<std::int64_t>::max()
+                 : std::numeric_limits<std::int64_t>::min();
   }
   return r;
 }
@@ -93,8 +94,8 @@ const std::string& Stn::variable_name(VarId v) const {
 
 void Stn::link(ConstraintId id) {
   const Constraint& c = constraints_[id];
-  out_[c.from].push_back({c.to, id});
-  in_[c.to].push_back({c.from, id});
+  out_[c.from].push_back({c.to, id, c.weight});
+  in_[c.to].push_back({c.from, id, c.weight});
   active_[id] = 1;
   ++num_active_;
 }
@@ -132,9 +133,8 @@ ConstraintId Stn::add_constraint(VarId from, VarId to, std::int64_t weight, Owne
   return id;
 }
 
-std::vector<ConstraintId> Stn::add_interval(VarId from, VarId to, std::int64_t lo,
-                                            std::int64_t hi, const Owner& owner,
-                                            const std::string& label) {
+std::vector<ConstraintId> Stn::add_interval(VarId from, VarId to, std::int64_t lo, std::int64_t hi,
+                                            const Owner& owner, const std::string& label) {
   std::vector<ConstraintId> ids;
   if (hi != kUnbounded) ids.push_back(add_constraint(from, to, hi, owner, label));
   if (lo != -kUnbounded) ids.push_back(add_constraint(to, from, -lo, owner, label));
@@ -205,7 +205,7 @@ bool Stn::compute_potential(std::vector<std::int64_t>& pot,
     in_queue[u] = 0;
     const std::int64_t pu = pot[u];
     for (const Edge& e : out_[u]) {
-      const std::int64_t nd = sat_add(pu, constraints_[e.id].weight);
+      const std::int64_t nd = sat_add(pu, e.weight);
       if (nd >= pot[e.other]) continue;
       pot[e.other] = nd;
       parent[e.other] = e.id;
@@ -243,7 +243,7 @@ void Stn::fill_bounds(const std::vector<std::int64_t>& pot, StnResult& out) cons
       if (d != dist[u]) continue;
       for (const Edge& e : forward ? out_[u] : in_[u]) {
         const VarId v = e.other;
-        const std::int64_t w = constraints_[e.id].weight;
+        const std::int64_t w = e.weight;
         const std::int64_t rc = forward ? w + pot[u] - pot[v] : w + pot[v] - pot[u];
         const std::int64_t nd = d + rc;
         if (nd < dist[v]) {
@@ -332,7 +332,7 @@ bool Stn::incremental_insert(ConstraintId id, std::vector<ConstraintId>* witness
     }
     for (const Edge& e : out_[x]) {
       const VarId y = e.other;
-      const std::int64_t rc = constraints_[e.id].weight + potential_[x] - potential_[y];
+      const std::int64_t rc = e.weight + potential_[x] - potential_[y];
       const std::int64_t nd = d + rc;
       if (nd >= need) continue;  // y would not drop
       if (scratch_mark_[y] != stamp || nd < scratch_dist_[y]) {
@@ -374,8 +374,7 @@ AddResult Stn::add_and_check(const std::vector<ConstraintSpec>& batch) {
   const auto n = static_cast<VarId>(names_.size());
   for (const ConstraintSpec& s : batch) {
     TSTSIM_DEMAND(s.from >= 0 && s.from < n && s.to >= 0 && s.to < n);
-    TSTSIM_DEMAND_MSG(s.weight >= -kMaxWeight && s.weight <= kMaxWeight,
-                      "STN weight out of range");
+    TSTSIM_DEMAND_MSG(s.weight >= -kMaxWeight && s.weight <= kMaxWeight, "STN weight out of range");
     result.ids.push_back(static_cast<ConstraintId>(constraints_.size()));
     constraints_.push_back({s.from, s.to, s.weight, s.owner, s.label});
     active_.push_back(0);

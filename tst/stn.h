@@ -164,6 +164,7 @@ class Stn final {
   struct Edge {
     VarId other;
     ConstraintId id;
+    std::int64_t weight;  // copy of the constraint's weight, for cache-friendly scans
   };
   void link(ConstraintId id);
   void unlink(ConstraintId id);

@@ -141,8 +141,8 @@ TemporalConstraint normalized(TemporalConstraint c) {
     c.rel = flipped(c.rel);
     c.bound_ns = -c.bound_ns;
   }
-  // Between two nodes, write ">=" as "<=" with the sides swapped (precedence reads a <= b).
-  if (!c.minus.is_origin() && c.rel == Relation::kGreaterEq) {
+  // A pure order between two time points reads "a <= b" ("b >= a" is swapped).
+  if (!c.minus.is_origin() && c.rel == Relation::kGreaterEq && c.bound_ns == 0) {
     std::swap(c.plus, c.minus);
     c.rel = Relation::kLessEq;
     c.bound_ns = -c.bound_ns;
@@ -286,7 +286,8 @@ NodeId Tst::replace_branch(NodeId old_root, const Tst& branch) {
     std::string name = src.name;
     if (by_name_.count(name)) {
       name = "N" + std::to_string(id);
-      for (int k = 1; by_name_.count(name); ++k) name = "N" + std::to_string(id) + "_" + std::to_string(k);
+      for (int k = 1; by_name_.count(name); ++k)
+        name = "N" + std::to_string(id) + "_" + std::to_string(k);
     }
     add_node_with_id(id, new_parent, src.kind, src.action, name);
     remap[b] = id;
@@ -426,8 +427,8 @@ bool Tst::remove_tree_constraint(TreeConstraintId id) { return tree_constraints_
 
 TreeConstraintId Tst::add_deadline(std::int64_t deadline_ns) {
   TSTSIM_DEMAND(root_ != kNoNode);
-  return add_tree_constraint({TimeRef::te(root_), TimeRef::origin(), Relation::kLessEq,
-                              deadline_ns});
+  return add_tree_constraint(
+      {TimeRef::te(root_), TimeRef::origin(), Relation::kLessEq, deadline_ns});
 }
 
 bool Tst::operator==(const Tst& other) const {
@@ -458,7 +459,8 @@ std::string Tst::format_ref(const TimeRef& r) const {
 std::string Tst::format_constraint(const TemporalConstraint& in, NodeId context) const {
   const TemporalConstraint c = normalized(in);
   auto ref = [&](const TimeRef& r) {
-    if (!r.is_origin() && r.node == context) return std::string(r.point == TimePoint::kStart ? "ts" : "te");
+    if (!r.is_origin() && r.node == context)
+      return std::string(r.point == TimePoint::kStart ? "ts" : "te");
     return format_ref(r);
   };
   const std::string rel = relation_text(c.rel);
@@ -502,12 +504,16 @@ TemporalConstraint Tst::parse_constraint(std::string_view text, NodeId context,
       if (i >= text.size()) throw fail("missing term");
       const std::size_t start = i;
       if (std::isdigit(static_cast<unsigned char>(text[i])) || text[i] == '.') {
-        while (i < text.size() && (std::isalnum(static_cast<unsigned char>(text[i])) || text[i] == '.')) ++i;
+        while (i < text.size() &&
+               (std::isalnum(static_cast<unsigned char>(text[i])) || text[i] == '.'))
+          ++i;
         const auto d = parse_duration_text(text.substr(start, i - start));
         if (!d) throw fail("bad duration '" + std::string(text.substr(start, i - start)) + "'");
         side.constant += sign * static_cast<__int128>(*d);
       } else if (std::isalpha(static_cast<unsigned char>(text[i])) || text[i] == '_') {
-        while (i < text.size() && (std::isalnum(static_cast<unsigned char>(text[i])) || text[i] == '_' || text[i] == '.')) ++i;
+        while (i < text.size() && (std::isalnum(static_cast<unsigned char>(text[i])) ||
+                                   text[i] == '_' || text[i] == '.'))
+          ++i;
         const std::string_view tok = text.substr(start, i - start);
         std::string_view name;
         std::string_view point = tok;
@@ -600,19 +606,18 @@ void Tst::validate(const Locator& where) const {
     const Node& n = node(id);
     if (n.is_composite()) {
       if (n.children.empty()) {
-        throw InputError(where(id, "children", -1),
-                         std::string("a ") + std::string(to_string(n.kind)) +
-                             " node needs at least one child");
+        throw InputError(
+            where(id, "children", -1),
+            std::string("a ") + std::string(to_string(n.kind)) + " node needs at least one child");
       }
       if (!n.action.empty()) {
-        throw InputError(where(id, "action", -1),
-                         "only action and goal nodes have an action type");
+        throw InputError(where(id, "action", -1), "only action and goal nodes have an action type");
       }
     } else {
       if (!n.children.empty()) {
-        throw InputError(where(id, "children", -1),
-                         std::string("a ") + std::string(to_string(n.kind)) +
-                             " node is a leaf (expected no children)");
+        throw InputError(where(id, "children", -1), std::string("a ") +
+                                                        std::string(to_string(n.kind)) +
+                                                        " node is a leaf (expected no children)");
       }
       if (n.kind == NodeKind::kAction) {
         if (n.action.empty()) {
@@ -636,14 +641,14 @@ void Tst::validate(const Locator& where) const {
       }
     }
     if (n.ts.min && n.te.max && *n.te.max < *n.ts.min) {
-      throw InputError(where(id, "te", -1),
-                       "negative duration: te max " + format_duration(*n.te.max) +
-                           " is before ts min " + format_duration(*n.ts.min));
+      throw InputError(where(id, "te", -1), "negative duration: te max " +
+                                                format_duration(*n.te.max) + " is before ts min " +
+                                                format_duration(*n.ts.min));
     }
     for (std::size_t k = 0; k < n.constraints.size(); ++k) {
       const TemporalConstraint c = normalized(n.constraints[k]);
-      const bool own = (c.plus.is_origin() || c.plus.node == id) &&
-                       (c.minus.is_origin() || c.minus.node == id);
+      const bool own =
+          (c.plus.is_origin() || c.plus.node == id) && (c.minus.is_origin() || c.minus.node == id);
       if (!own) {
         throw InputError(where(id, "constraints", static_cast<int>(k)),
                          "a node constraint may refer only to the node's own ts/te");

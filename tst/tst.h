@@ -39,11 +39,11 @@ struct Point2 {
 struct Param {
   enum class Kind { kOpen, kNumber, kText, kPoint, kPolygon, kRange };
   Kind kind = Kind::kOpen;
-  double number = 0;               // kNumber (SI units: m, m/s, kg)
-  std::string text;                // kText (place, box, carrier names)
-  std::vector<double> point;       // kPoint: [x, y] or [x, y, z] (m)
-  std::vector<Point2> polygon;     // kPolygon (m)
-  double min = 0, max = 0;         // kRange, inclusive bounds
+  double number = 0;            // kNumber (SI units: m, m/s, kg)
+  std::string text;             // kText (place, box, carrier names)
+  std::vector<double> point;    // kPoint: [x, y] or [x, y, z] (m)
+  std::vector<Point2> polygon;  // kPolygon (m)
+  double min = 0, max = 0;      // kRange, inclusive bounds
 
   [[nodiscard]] static Param open() { return {}; }
   [[nodiscard]] static Param of_number(double v);
@@ -94,7 +94,7 @@ struct TemporalConstraint {
   bool operator==(const TemporalConstraint&) const = default;
 };
 /// Canonical form of the same constraint: the origin never on the `plus` side (origin - b <= c
-/// becomes b >= -c), and between two nodes only <= or == (a - b >= c becomes b - a <= -c).
+/// becomes b >= -c), and a pure order between two points written a <= b (not b >= a).
 [[nodiscard]] TemporalConstraint normalized(TemporalConstraint c);
 
 /// One node of the tree.

@@ -23,7 +23,8 @@ void check_keys(const json& obj, const std::set<std::string>& allowed, const std
     if (allowed.count(key) == 0) {
       std::string list;
       for (const auto& k : allowed) list += (list.empty() ? "" : ", ") + k;
-      throw InputError(where + "/" + key, "unknown key '" + key + "' (expected one of: " + list + ")");
+      throw InputError(where + "/" + key,
+                       "unknown key '" + key + "' (expected one of: " + list + ")");
     }
   }
 }
@@ -158,7 +159,8 @@ Tst tst_from_json(const json& j, const std::string& where) {
   if (!j.is_object()) throw InputError(where, "expected a TST object, found " + type_name(j));
   check_keys(j, {"format", "nodes", "constraints"}, where);
   if (j.contains("format") && get_string(j["format"], where + "/format") != kFormat) {
-    throw InputError(where + "/format", std::string("unsupported format (expected \"") + kFormat + "\")");
+    throw InputError(where + "/format",
+                     std::string("unsupported format (expected \"") + kFormat + "\")");
   }
   const json& nodes = require(j, "nodes", where);
   const std::string wn = where + "/nodes";
@@ -181,15 +183,16 @@ Tst tst_from_json(const json& j, const std::string& where) {
     const json& n = nodes[i];
     const std::string w = wn + "/" + std::to_string(i);
     if (!n.is_object()) throw InputError(w, "expected a node object, found " + type_name(n));
-    check_keys(n, {"id", "name", "kind", "action", "children", "ts", "te", "params",
-                   "capabilities", "constraints"},
+    check_keys(n,
+               {"id", "name", "kind", "action", "children", "ts", "te", "params", "capabilities",
+                "constraints"},
                w);
     const json& id = require(n, "id", w);
     if (!id.is_number_integer()) throw InputError(w + "/id", "expected an integer node id");
     const auto idv = id.get<std::int64_t>();
     if (idv < 0 || idv > kMaxNodeId) {
-      throw InputError(w + "/id", "node id out of range (expected 0.." +
-                                      std::to_string(kMaxNodeId) + ")");
+      throw InputError(w + "/id",
+                       "node id out of range (expected 0.." + std::to_string(kMaxNodeId) + ")");
     }
     raw[i].id = static_cast<NodeId>(idv);
     if (by_id.count(raw[i].id)) {
@@ -197,8 +200,8 @@ Tst tst_from_json(const json& j, const std::string& where) {
                                       "/" + std::to_string(by_id[raw[i].id]) + ")");
     }
     by_id[raw[i].id] = i;
-    raw[i].name = n.contains("name") ? get_string(n["name"], w + "/name")
-                                     : "N" + std::to_string(raw[i].id);
+    raw[i].name =
+        n.contains("name") ? get_string(n["name"], w + "/name") : "N" + std::to_string(raw[i].id);
     if (by_name.count(raw[i].name)) {
       throw InputError(w + "/name", "duplicate node name '" + raw[i].name + "' (also at " + wn +
                                         "/" + std::to_string(by_name[raw[i].name]) + ")");
@@ -219,7 +222,8 @@ Tst tst_from_json(const json& j, const std::string& where) {
     auto it = nodes[i].find("children");
     if (it == nodes[i].end()) continue;
     if (!it->is_array()) throw InputError(w, "expected an array of node names");
-    if (!it->empty() && raw[i].kind != NodeKind::kSequence && raw[i].kind != NodeKind::kConcurrent) {
+    if (!it->empty() && raw[i].kind != NodeKind::kSequence &&
+        raw[i].kind != NodeKind::kConcurrent) {
       throw InputError(w, std::string("a ") + std::string(to_string(raw[i].kind)) +
                               " node is a leaf (expected no children)");
     }
@@ -258,7 +262,8 @@ Tst tst_from_json(const json& j, const std::string& where) {
       const std::size_t i = stack.back();
       stack.pop_back();
       order.push_back(i);
-      for (auto it = raw[i].children.rbegin(); it != raw[i].children.rend(); ++it) stack.push_back(*it);
+      for (auto it = raw[i].children.rbegin(); it != raw[i].children.rend(); ++it)
+        stack.push_back(*it);
     }
   }
   if (order.size() != raw.size()) {
@@ -315,8 +320,7 @@ Tst tst_from_json(const json& j, const std::string& where) {
     if (!cs.is_array()) throw InputError(w, "expected an array of constraint strings");
     for (std::size_t k = 0; k < cs.size(); ++k) {
       const std::string wk = w + "/" + std::to_string(k);
-      const TemporalConstraint c =
-          tst.parse_constraint(get_string(cs[k], wk), raw[i].id, wk);
+      const TemporalConstraint c = tst.parse_constraint(get_string(cs[k], wk), raw[i].id, wk);
       tst.node(raw[i].id).constraints.push_back(normalized(c));
     }
   }

@@ -20,8 +20,8 @@ struct Builder {
 
   void add(VarId from, VarId to, std::int64_t w, NodeId owner_node, std::string label,
            ConstraintOrigin origin) {
-    net.constraints.push_back(stn.add_constraint(from, to, w, Owner::tst(owner_node),
-                                                 std::move(label)));
+    net.constraints.push_back(
+        stn.add_constraint(from, to, w, Owner::tst(owner_node), std::move(label)));
     net.origins.push_back(origin);
   }
 
@@ -47,8 +47,8 @@ struct Builder {
       ge = ge && bound >= 0;
       bound = 0;
     }
-    if (le) add(b, a, bound, owner, label, origin);    // a - b <= bound
-    if (ge) add(a, b, -bound, owner, label, origin);   // b - a <= -bound
+    if (le) add(b, a, bound, owner, label, origin);   // a - b <= bound
+    if (ge) add(a, b, -bound, owner, label, origin);  // b - a <= -bound
   }
 
   void emit_node(NodeId n, bool with_next_sibling) {
@@ -108,10 +108,10 @@ struct Builder {
 }  // namespace
 
 const ConstraintOrigin* TstNetwork::origin_of(ConstraintId id) const {
-  for (std::size_t i = 0; i < constraints.size(); ++i) {
-    if (constraints[i] == id) return &origins[i];
-  }
-  return nullptr;
+  // Ids are issued in increasing order by the Stn, so `constraints` is sorted.
+  const auto it = std::lower_bound(constraints.begin(), constraints.end(), id);
+  if (it == constraints.end() || *it != id) return nullptr;
+  return &origins[static_cast<std::size_t>(it - constraints.begin())];
 }
 
 TstNetwork build_tst_network(const Tst& tst, Stn& stn, const NetworkOptions& options) {

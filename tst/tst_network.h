@@ -44,7 +44,7 @@ struct TstNetwork {
                          : (r.point == TimePoint::kStart ? vars.at(r.node).ts : vars.at(r.node).te);
   }
   [[nodiscard]] const NodeVars& of(NodeId n) const { return vars.at(n); }
-  /// Origin of a constraint id added by the build, or nullptr.
+  /// Origin of a constraint id added by the build, or nullptr. O(log n).
   [[nodiscard]] const ConstraintOrigin* origin_of(ConstraintId id) const;
 };
 

@@ -233,7 +233,8 @@ ActionEstimate estimate_action(const PlatformModel& m, const PlatformState& befo
     const auto to = ground(req.to);
     if (req.to.empty() || !to) return unknown("destination", req.to);
     if (!travel_to_start(req.from)) return unknown("start place", req.from);
-    if (e.travel.status != EstimateStatus::kOk) return fail(e.travel.status, req.type + ": no path to start");
+    if (e.travel.status != EstimateStatus::kOk)
+      return fail(e.travel.status, req.type + ": no path to start");
     cur = e.travel.after;
     ph.hover(m.box_pickup_s, 0.0);
     cur = with_box(cur, req.box);
@@ -257,7 +258,8 @@ ActionEstimate estimate_action(const PlatformModel& m, const PlatformState& befo
     const auto to = ground(req.to);
     if (req.to.empty() || !to) return unknown("destination", req.to);
     if (!travel_to_start(req.from)) return unknown("carrier location", req.from);
-    if (e.travel.status != EstimateStatus::kOk) return fail(e.travel.status, "fly-carrier: no path to carrier");
+    if (e.travel.status != EstimateStatus::kOk)
+      return fail(e.travel.status, "fly-carrier: no path to carrier");
     cur = e.travel.after;
     ph.hover(m.carrier_attach_s, 0.0);
     PlatformState loaded = cur;

@@ -8,20 +8,27 @@ namespace tstsim::vehicles {
 
 const char* to_string(EstimateStatus s) {
   switch (s) {
-    case EstimateStatus::kOk: return "ok";
-    case EstimateStatus::kIncapable: return "incapable";
-    case EstimateStatus::kUnknownPlace: return "unknown-place";
-    case EstimateStatus::kNoPath: return "no-path";
-    case EstimateStatus::kOverPayload: return "over-payload";
-    case EstimateStatus::kBadState: return "bad-state";
-    case EstimateStatus::kOutOfEnergy: return "out-of-energy";
-    case EstimateStatus::kUnknownAction: return "unknown-action";
+    case EstimateStatus::kOk:
+      return "ok";
+    case EstimateStatus::kIncapable:
+      return "incapable";
+    case EstimateStatus::kUnknownPlace:
+      return "unknown-place";
+    case EstimateStatus::kNoPath:
+      return "no-path";
+    case EstimateStatus::kOverPayload:
+      return "over-payload";
+    case EstimateStatus::kBadState:
+      return "bad-state";
+    case EstimateStatus::kOutOfEnergy:
+      return "out-of-energy";
+    case EstimateStatus::kUnknownAction:
+      return "unknown-action";
   }
   return "?";
 }
 
-TravelEstimate CostModel::return_home(const PlatformModel& model,
-                                      const PlatformState& from) const {
+TravelEstimate CostModel::return_home(const PlatformModel& model, const PlatformState& from) const {
   if (!model.home_place) {
     TravelEstimate t;
     t.after = from;

@@ -31,17 +31,17 @@ inline constexpr std::string_view kDeliverBox = "deliver-box";
 ///  unload-deliver: from (carrier location), to (survivor), box, carrier
 ///  deliver-box:    from (depot), to (survivor), box
 struct ActionRequest {
-  std::string type;                     ///< One of action::k*.
-  std::string from;                     ///< Start place name (empty = where the platform is).
-  std::string to;                       ///< End/destination place name.
-  std::optional<Vec3> to_position;      ///< Destination when not a named place (fly-to).
-  std::string area;                     ///< Scan area place name.
-  world::Polygon polygon;               ///< Scan polygon when not a named area.
-  std::string box;                      ///< Box id.
-  std::string carrier;                  ///< Carrier id.
-  int boxes_in_carrier = 0;             ///< Boxes inside the carrier (fly-carrier payload).
-  std::optional<double> speed_mps;      ///< Requested speed (capped by the model).
-  std::optional<double> altitude_agl_m; ///< Requested height above ground.
+  std::string type;                      ///< One of action::k*.
+  std::string from;                      ///< Start place name (empty = where the platform is).
+  std::string to;                        ///< End/destination place name.
+  std::optional<Vec3> to_position;       ///< Destination when not a named place (fly-to).
+  std::string area;                      ///< Scan area place name.
+  world::Polygon polygon;                ///< Scan polygon when not a named area.
+  std::string box;                       ///< Box id.
+  std::string carrier;                   ///< Carrier id.
+  int boxes_in_carrier = 0;              ///< Boxes inside the carrier (fly-carrier payload).
+  std::optional<double> speed_mps;       ///< Requested speed (capped by the model).
+  std::optional<double> altitude_agl_m;  ///< Requested height above ground.
 };
 
 enum class EstimateStatus {
@@ -69,15 +69,15 @@ struct TravelEstimate {
 /// Estimate of one action (the parameterized constraints of paper Fig. 3).
 struct ActionEstimate {
   EstimateStatus status = EstimateStatus::kOk;
-  std::string reason;                ///< Human-readable detail when status != kOk.
-  TravelEstimate travel;             ///< Reaching the action's start place from `before`.
-  std::int64_t duration_ns = 0;      ///< Minimum duration te - ts of the action itself (ns).
+  std::string reason;            ///< Human-readable detail when status != kOk.
+  TravelEstimate travel;         ///< Reaching the action's start place from `before`.
+  std::int64_t duration_ns = 0;  ///< Minimum duration te - ts of the action itself (ns).
   std::optional<std::int64_t> max_duration_ns;  ///< Upper bound on te - ts, if any (ns).
-  double energy_j = 0.0;             ///< Energy used by the action itself (J), travel excluded.
-  std::string start_place;           ///< Where the action starts (may be empty: here).
-  std::string end_place;             ///< Where it ends (may be empty: a position).
-  PlatformState after;               ///< State at te.
-  double distance_m = 0.0;           ///< Distance flown during the action (m).
+  double energy_j = 0.0;    ///< Energy used by the action itself (J), travel excluded.
+  std::string start_place;  ///< Where the action starts (may be empty: here).
+  std::string end_place;    ///< Where it ends (may be empty: a position).
+  PlatformState after;      ///< State at te.
+  double distance_m = 0.0;  ///< Distance flown during the action (m).
 
   [[nodiscard]] bool ok() const { return status == EstimateStatus::kOk; }
 };
@@ -88,8 +88,7 @@ class CostModel {
  public:
   virtual ~CostModel() = default;
   /// Travel from `from` to the named place (hovering there on arrival).
-  [[nodiscard]] virtual TravelEstimate travel(const PlatformModel& model,
-                                              const PlatformState& from,
+  [[nodiscard]] virtual TravelEstimate travel(const PlatformModel& model, const PlatformState& from,
                                               const std::string& place) const = 0;
   /// Travel from `from` to a position (hovering there on arrival).
   [[nodiscard]] virtual TravelEstimate travel_to(const PlatformModel& model,

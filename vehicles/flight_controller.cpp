@@ -26,105 +26,140 @@ double trapezoid_time_s(double distance_m, double v_mps, double a_mps2) {
   return 2.0 * std::sqrt(distance_m / a_mps2);
 }
 
-double profile_leg_time_s(double path_length_m, double climb_m, const SpeedProfile& profile) {
-  return trapezoid_time_s(path_length_m, profile.cruise_speed_mps, profile.accel_mps2) +
-         trapezoid_time_s(std::abs(climb_m), profile.climb_speed_mps, profile.accel_mps2);
+bool is_valid(const SpeedProfile& p) noexcept {
+  for (double v : {p.cruise_speed_mps, p.accel_mps2, p.climb_speed_mps, p.descent_speed_mps,
+                   p.decel_mps2, p.corner_dv_mps}) {
+    if (!std::isfinite(v) || !(v > 0)) return false;
+  }
+  return true;
+}
+
+double reference_time_s(const std::vector<Eigen::Vector3d>& waypoints,
+                        const SpeedProfile& profile) {
+  return ProfiledPath(waypoints, profile).duration_s();
 }
 
 // ---------------------------------------------------------------------------------------------
-// TrapezoidPath
+// ProfiledPath
 
-TrapezoidPath::TrapezoidPath(std::vector<Eigen::Vector3d> waypoints, double v_mps, double a_mps2) {
+ProfiledPath::ProfiledPath(std::vector<Eigen::Vector3d> waypoints, const SpeedProfile& p)
+    : accel_(p.accel_mps2), decel_(p.decel_mps2) {
   TSTSIM_DEMAND(!waypoints.empty());
-  TSTSIM_DEMAND(v_mps > 0 && a_mps2 > 0);
+  TSTSIM_DEMAND(is_valid(p));
   for (const auto& w : waypoints) {
     TSTSIM_DEMAND(w.allFinite());
     if (points_.empty() || (w - points_.back()).norm() > 1e-9) points_.push_back(w);
   }
-  cum_m_.reserve(points_.size());
-  cum_m_.push_back(0.0);
-  for (std::size_t i = 1; i < points_.size(); ++i) {
-    cum_m_.push_back(cum_m_.back() + (points_[i] - points_[i - 1]).norm());
+  const std::size_t n = points_.size();
+  if (n < 2) return;
+
+  // Segment geometry and speed caps (the cost model's per-segment law).
+  seg_.resize(n - 1);
+  double s0 = 0;
+  for (std::size_t i = 0; i + 1 < n; ++i) {
+    Segment& g = seg_[i];
+    const Eigen::Vector3d d = points_[i + 1] - points_[i];
+    g.start = points_[i];
+    g.length = d.norm();
+    g.tangent = d / g.length;
+    g.s0 = s0;
+    s0 += g.length;
+    const double h = d.head<2>().norm();
+    const double vert = d.z() >= 0 ? d.z() / p.climb_speed_mps : -d.z() / p.descent_speed_mps;
+    g.cap = g.length / std::max(h / p.cruise_speed_mps, vert);
   }
-  length_m_ = cum_m_.back();
-  a_ = a_mps2;
-  if (length_m_ >= v_mps * v_mps / a_mps2) {
-    v_ = v_mps;
-  } else {
-    v_ = std::sqrt(length_m_ * a_mps2);  // triangular profile: peak below cruise
+  length_m_ = s0;
+
+  // Vertex speeds: rest at both ends; interior ones capped by both segments and the corner.
+  std::vector<double> w(n, 0.0);
+  for (std::size_t j = 1; j + 1 < n; ++j) {
+    double cap = std::min(seg_[j - 1].cap, seg_[j].cap);
+    const double c = std::clamp(seg_[j - 1].tangent.dot(seg_[j].tangent), -1.0, 1.0);
+    const double half_sin = std::sqrt(std::max(0.0, 0.5 * (1.0 - c)));  // sin(theta / 2)
+    if (half_sin > 1e-9) cap = std::min(cap, p.corner_dv_mps / (2.0 * half_sin));
+    w[j] = cap;
   }
-  t_acc_ = v_ / a_;
-  duration_s_ = trapezoid_time_s(length_m_, v_mps, a_mps2);
+  for (std::size_t j = 0; j + 1 < n; ++j)
+    w[j + 1] = std::min(w[j + 1], std::sqrt(w[j] * w[j] + 2 * accel_ * seg_[j].length));
+  for (std::size_t j = n - 1; j-- > 0;)
+    w[j] = std::min(w[j], std::sqrt(w[j + 1] * w[j + 1] + 2 * decel_ * seg_[j].length));
+
+  // Per segment: accelerate from u0 to the peak, cruise, decelerate to u1.
+  double t = 0;
+  for (std::size_t i = 0; i + 1 < n; ++i) {
+    Segment& g = seg_[i];
+    const double a = accel_, dcl = decel_;
+    g.u0 = w[i];
+    g.u1 = w[i + 1];
+    const double reach =
+        std::sqrt((2 * a * dcl * g.length + dcl * g.u0 * g.u0 + a * g.u1 * g.u1) / (a + dcl));
+    g.peak = std::max({std::min(g.cap, reach), g.u0, g.u1});
+    g.t_acc = (g.peak - g.u0) / a;
+    g.t_dec = (g.peak - g.u1) / dcl;
+    const double s_acc = (g.peak * g.peak - g.u0 * g.u0) / (2 * a);
+    const double s_dec = (g.peak * g.peak - g.u1 * g.u1) / (2 * dcl);
+    g.t_cruise = std::max(0.0, g.length - s_acc - s_dec) / g.peak;
+    g.t0 = t;
+    t += g.t_acc + g.t_cruise + g.t_dec;
+  }
+  duration_s_ = t;
 }
 
-void TrapezoidPath::at_arc(double s, Eigen::Vector3d& p, Eigen::Vector3d& tangent) const {
-  if (points_.size() == 1) {
-    p = points_.front();
-    tangent.setZero();
-    return;
-  }
-  s = std::clamp(s, 0.0, length_m_);
-  // Segment i spans [cum_m_[i], cum_m_[i+1]].
-  auto it = std::upper_bound(cum_m_.begin(), cum_m_.end(), s);
-  std::size_t i = static_cast<std::size_t>(std::max<std::ptrdiff_t>(it - cum_m_.begin() - 1, 0));
-  i = std::min(i, points_.size() - 2);
-  const double seg = cum_m_[i + 1] - cum_m_[i];
-  tangent = (points_[i + 1] - points_[i]) / seg;
-  p = points_[i] + tangent * (s - cum_m_[i]);
-}
-
-ReferencePoint TrapezoidPath::sample(double t) const {
-  ReferencePoint r;
+ReferencePoint ProfiledPath::sample(double t) const {
   TSTSIM_DEMAND(!points_.empty());
-  if (length_m_ <= 0 || t >= duration_s_) {
+  ReferencePoint r;
+  if (seg_.empty() || t >= duration_s_) {
     r.position_m = points_.back();
     r.arc_length_m = length_m_;
     r.done = true;
     return r;
   }
   t = std::max(t, 0.0);
-  double s = 0, sd = 0, sdd = 0;
-  if (t < t_acc_) {
-    s = 0.5 * a_ * t * t;
-    sd = a_ * t;
-    sdd = a_;
-  } else if (t < duration_s_ - t_acc_) {
-    s = 0.5 * a_ * t_acc_ * t_acc_ + v_ * (t - t_acc_);
-    sd = v_;
+  auto it = std::upper_bound(seg_.begin(), seg_.end(), t,
+                             [](double x, const Segment& g) { return x < g.t0; });
+  const Segment& g = *std::prev(it);
+  const double tau = t - g.t0;
+  double s = 0, v = 0, acc = 0;
+  const double s_acc = g.u0 * g.t_acc + 0.5 * accel_ * g.t_acc * g.t_acc;
+  if (tau < g.t_acc) {
+    s = g.u0 * tau + 0.5 * accel_ * tau * tau;
+    v = g.u0 + accel_ * tau;
+    acc = accel_;
+  } else if (tau < g.t_acc + g.t_cruise) {
+    s = s_acc + g.peak * (tau - g.t_acc);
+    v = g.peak;
   } else {
-    const double rem = duration_s_ - t;
-    s = length_m_ - 0.5 * a_ * rem * rem;
-    sd = a_ * rem;
-    sdd = -a_;
+    const double td = std::min(tau - g.t_acc - g.t_cruise, g.t_dec);
+    s = s_acc + g.peak * g.t_cruise + g.peak * td - 0.5 * decel_ * td * td;
+    v = g.peak - decel_ * td;
+    acc = -decel_;
   }
-  Eigen::Vector3d tangent;
-  at_arc(s, r.position_m, tangent);
-  r.velocity_mps = tangent * sd;
-  r.accel_mps2 = tangent * sdd;
-  r.arc_length_m = s;
+  s = std::clamp(s, 0.0, g.length);
+  r.position_m = g.start + g.tangent * s;
+  r.velocity_mps = g.tangent * v;
+  r.accel_mps2 = g.tangent * acc;
+  r.arc_length_m = g.s0 + s;
   return r;
 }
 
 // ---------------------------------------------------------------------------------------------
 // FlightController
 
-FlightController::FlightController(ControllerParams params) : params_(params) {
-  path_ = TrapezoidPath({Eigen::Vector3d::Zero()}, 1.0, 1.0);
+FlightController::FlightController(ControllerParams params)
+    : params_(params), tan_max_tilt_(std::tan(params.max_tilt_rad)) {
+  path_ = ProfiledPath({Eigen::Vector3d::Zero()}, SpeedProfile{});
 }
 
 void FlightController::set_path(std::vector<Eigen::Vector3d> waypoints,
                                 const SpeedProfile& profile) {
-  set_path(std::move(waypoints), profile.cruise_speed_mps, profile.accel_mps2);
-}
-
-void FlightController::set_path(std::vector<Eigen::Vector3d> waypoints, double v_mps,
-                                double a_mps2) {
-  path_ = TrapezoidPath(std::move(waypoints), v_mps, a_mps2);
+  path_ = ProfiledPath(std::move(waypoints), profile);
+  ref_time_s_ = 0.0;
   ref_ = path_.sample(0.0);
 }
 
 void FlightController::hold(const Eigen::Vector3d& position_m, double yaw_rad) {
-  path_ = TrapezoidPath({position_m}, 1.0, 1.0);
+  path_ = ProfiledPath({position_m}, SpeedProfile{});
+  ref_time_s_ = 0.0;
   ref_ = path_.sample(0.0);
   yaw_sp_ = yaw_rad;
 }
@@ -134,19 +169,26 @@ double FlightController::progress() const noexcept {
   return std::clamp(ref_.arc_length_m / path_.length_m(), 0.0, 1.0);
 }
 
-Wrench FlightController::compute(const RigidBodyState& s, const MassProperties& m, double t_s,
-                                 double dt_s) {
+Wrench FlightController::compute(const RigidBodyState& s, const MassProperties& m, double dt_s) {
   const ControllerParams& k = params_;
-  ref_ = path_.sample(t_s);
+  ref_ = path_.sample(ref_time_s_);
   const Eigen::Matrix3d R = s.orientation.toRotationMatrix();
 
   const Eigen::Vector3d ep = ref_.position_m - s.position_m;
-  const Eigen::Vector3d ev = ref_.velocity_mps - s.velocity_mps;
   tracking_error_m_ = ep.norm();
+  // Reference governor: a vehicle far behind its reference slows the reference clock (and the
+  // feed-forward with it) instead of being dragged into a divergence.
+  const double rate = std::clamp(
+      (k.governor_stop_m - tracking_error_m_) / (k.governor_stop_m - k.governor_start_m), 0.0, 1.0);
+  ref_.velocity_mps *= rate;
+  ref_.accel_mps2 *= rate * rate;
+  ref_time_s_ += dt_s * rate;
+  const Eigen::Vector3d ev = ref_.velocity_mps - s.velocity_mps;
   integral_ += ep * dt_s;
   if (integral_.norm() > k.integral_limit_m_s) integral_ *= k.integral_limit_m_s / integral_.norm();
 
-  Eigen::Vector3d a = ref_.accel_mps2 + k.kp_per_s2 * ep + k.kd_per_s * ev + k.ki_per_s3 * integral_;
+  Eigen::Vector3d a =
+      ref_.accel_mps2 + k.kp_per_s2 * ep + k.kd_per_s * ev + k.ki_per_s3 * integral_;
   // Drag the airframe will feel at the reference velocity (still air), compensated up front.
   a += (k.drag_ff_coeff_kg_per_m / m.mass_kg) * ref_.velocity_mps.norm() * ref_.velocity_mps;
 
@@ -156,7 +198,7 @@ Wrench FlightController::compute(const RigidBodyState& s, const MassProperties& 
 
   Eigen::Vector3d F(m.mass_kg * ah.x(), m.mass_kg * ah.y(), m.mass_kg * (az + kG));
   F.z() = std::max(F.z(), 0.2 * m.mass_kg * kG);
-  const double fh_max = F.z() * std::tan(k.max_tilt_rad);
+  const double fh_max = F.z() * tan_max_tilt_;
   const double fh = F.head<2>().norm();
   if (fh > fh_max) F.head<2>() *= fh_max / fh;
   const Eigen::Vector3d b3d = F.normalized();

@@ -12,12 +12,6 @@ namespace {
 bool finite(const Eigen::Vector3d& v) { return v.allFinite(); }
 bool finite(const Eigen::Quaterniond& q) { return q.coeffs().allFinite(); }
 
-bool valid_profile(const SpeedProfile& p) {
-  return std::isfinite(p.cruise_speed_mps) && std::isfinite(p.accel_mps2) &&
-         std::isfinite(p.climb_speed_mps) && p.cruise_speed_mps > 0 && p.accel_mps2 > 0 &&
-         p.climb_speed_mps > 0;
-}
-
 // Landing aims this far below the skids' touchdown height so the descent ends in contact.
 constexpr double kLandingUndershootM = 0.05;
 
@@ -42,8 +36,8 @@ void WindField::init() {
   TSTSIM_DEMAND(params_.gust_sd_mps >= 0 && params_.mean_mps.allFinite());
   if (params_.gust_sd_mps > 0) {
     const double sd = params_.gust_sd_mps;
-    prev_ = Eigen::Vector3d(sd * normal(), sd * normal(),
-                            sd * params_.vertical_gust_scale * normal());
+    prev_ =
+        Eigen::Vector3d(sd * normal(), sd * normal(), sd * params_.vertical_gust_scale * normal());
     next_ = draw_after(prev_);
   }
 }
@@ -81,7 +75,8 @@ Eigen::Vector3d WindField::at(std::int64_t t_ns) {
   last_query_ns_ = t_ns;
   Eigen::Vector3d w = params_.mean_mps;
   if (params_.gust_sd_mps > 0) {
-    const auto interval_ns = static_cast<std::int64_t>(std::llround(params_.sample_interval_s * 1e9));
+    const auto interval_ns =
+        static_cast<std::int64_t>(std::llround(params_.sample_interval_s * 1e9));
     while (t_ns >= next_index_ * interval_ns) {
       prev_ = next_;
       next_ = draw_after(prev_);
@@ -107,37 +102,56 @@ bool is_failure(FlightStatus s) noexcept {
 
 const char* to_string(FlightStatus s) noexcept {
   switch (s) {
-    case FlightStatus::kIdle: return "idle";
-    case FlightStatus::kInProgress: return "in-progress";
-    case FlightStatus::kSucceeded: return "succeeded";
-    case FlightStatus::kTerrainContact: return "terrain-contact";
-    case FlightStatus::kLossOfControl: return "loss-of-control";
-    case FlightStatus::kNumericalFailure: return "numerical-failure";
-    case FlightStatus::kPathDivergence: return "path-divergence";
-    case FlightStatus::kCrashed: return "crashed";
+    case FlightStatus::kIdle:
+      return "idle";
+    case FlightStatus::kInProgress:
+      return "in-progress";
+    case FlightStatus::kSucceeded:
+      return "succeeded";
+    case FlightStatus::kTerrainContact:
+      return "terrain-contact";
+    case FlightStatus::kLossOfControl:
+      return "loss-of-control";
+    case FlightStatus::kNumericalFailure:
+      return "numerical-failure";
+    case FlightStatus::kPathDivergence:
+      return "path-divergence";
+    case FlightStatus::kCrashed:
+      return "crashed";
   }
   return "?";
 }
 
 const char* to_string(FlightMode m) noexcept {
   switch (m) {
-    case FlightMode::kLanded: return "landed";
-    case FlightMode::kTakeoff: return "takeoff";
-    case FlightMode::kHover: return "hover";
-    case FlightMode::kFollowPath: return "follow-path";
-    case FlightMode::kLanding: return "landing";
-    case FlightMode::kFailed: return "failed";
+    case FlightMode::kLanded:
+      return "landed";
+    case FlightMode::kTakeoff:
+      return "takeoff";
+    case FlightMode::kHover:
+      return "hover";
+    case FlightMode::kFollowPath:
+      return "follow-path";
+    case FlightMode::kLanding:
+      return "landing";
+    case FlightMode::kFailed:
+      return "failed";
   }
   return "?";
 }
 
 const char* to_string(CommandResult r) noexcept {
   switch (r) {
-    case CommandResult::kAccepted: return "accepted";
-    case CommandResult::kRejectedNotLanded: return "rejected: not landed";
-    case CommandResult::kRejectedNotFlying: return "rejected: not flying";
-    case CommandResult::kRejectedFailed: return "rejected: platform failed";
-    case CommandResult::kRejectedBadInput: return "rejected: bad input";
+    case CommandResult::kAccepted:
+      return "accepted";
+    case CommandResult::kRejectedNotLanded:
+      return "rejected: not landed";
+    case CommandResult::kRejectedNotFlying:
+      return "rejected: not flying";
+    case CommandResult::kRejectedFailed:
+      return "rejected: platform failed";
+    case CommandResult::kRejectedBadInput:
+      return "rejected: bad input";
   }
   return "?";
 }
@@ -219,13 +233,13 @@ void Helicopter::start_action(FlightMode mode) {
 CommandResult Helicopter::takeoff(double altitude_agl_m, const SpeedProfile& profile) {
   if (mode_ == FlightMode::kFailed) return CommandResult::kRejectedFailed;
   if (mode_ != FlightMode::kLanded) return CommandResult::kRejectedNotLanded;
-  if (!std::isfinite(altitude_agl_m) || altitude_agl_m <= 0 || !valid_profile(profile))
+  if (!std::isfinite(altitude_agl_m) || altitude_agl_m <= 0 || !is_valid(profile))
     return CommandResult::kRejectedBadInput;
   const Eigen::Vector3d p = position();
   const Eigen::Vector3d goal(p.x(), p.y(),
                              ground_(p.x(), p.y()) + params_.skid_height_m + altitude_agl_m);
   controller_.reset_integral();
-  controller_.set_path({p, goal}, profile.climb_speed_mps, profile.accel_mps2);
+  controller_.set_path({p, goal}, profile);
   dBodyEnable(body_.id());
   body_.set_linear_velocity(Eigen::Vector3d::Zero());
   body_.set_angular_velocity(Eigen::Vector3d::Zero());
@@ -237,7 +251,7 @@ CommandResult Helicopter::fly_path(std::vector<Eigen::Vector3d> waypoints,
                                    const SpeedProfile& profile) {
   if (mode_ == FlightMode::kFailed) return CommandResult::kRejectedFailed;
   if (mode_ == FlightMode::kLanded) return CommandResult::kRejectedNotFlying;
-  if (waypoints.empty() || !valid_profile(profile)) return CommandResult::kRejectedBadInput;
+  if (waypoints.empty() || !is_valid(profile)) return CommandResult::kRejectedBadInput;
   for (const auto& w : waypoints)
     if (!w.allFinite()) return CommandResult::kRejectedBadInput;
   const Eigen::Vector3d p = position();
@@ -263,11 +277,11 @@ CommandResult Helicopter::hover() {
 CommandResult Helicopter::land(const SpeedProfile& profile) {
   if (mode_ == FlightMode::kFailed) return CommandResult::kRejectedFailed;
   if (mode_ == FlightMode::kLanded) return CommandResult::kRejectedNotFlying;
-  if (!valid_profile(profile)) return CommandResult::kRejectedBadInput;
+  if (!is_valid(profile)) return CommandResult::kRejectedBadInput;
   const Eigen::Vector3d p = position();
-  const Eigen::Vector3d goal(
-      p.x(), p.y(), ground_(p.x(), p.y()) + params_.skid_height_m - kLandingUndershootM);
-  controller_.set_path({p, goal}, profile.climb_speed_mps, profile.accel_mps2);
+  const Eigen::Vector3d goal(p.x(), p.y(),
+                             ground_(p.x(), p.y()) + params_.skid_height_m - kLandingUndershootM);
+  controller_.set_path({p, goal}, profile);
   start_action(FlightMode::kLanding);
   return CommandResult::kAccepted;
 }
@@ -308,15 +322,11 @@ void Helicopter::settle_on_ground() {
   body_.set_angular_velocity(Eigen::Vector3d::Zero());
   dBodyDisable(body_.id());
   falling_ = false;
+  clearance_m_ = 0.0;
 }
 
 Eigen::Vector3d Helicopter::angular_velocity_body() const {
   return body_.rotation().transpose() * body_.angular_velocity();
-}
-
-double Helicopter::ground_clearance_m() const {
-  const Eigen::Vector3d p = position();
-  return p.z() - params_.skid_height_m - ground_(p.x(), p.y());
 }
 
 RigidBodyState Helicopter::airframe_state() const {
@@ -340,8 +350,7 @@ void Helicopter::before_step(std::int64_t t_ns, double dt_s) {
   dBodyAddRelTorque(b, disturbance_torque_.x(), disturbance_torque_.y(), disturbance_torque_.z());
   if (falling_) return;  // rotor stopped
 
-  const double t_s = static_cast<double>(t_ns - action_start_ns_) * 1e-9;
-  const Wrench w = controller_.compute(airframe_state(), mass_, t_s, dt_s);
+  const Wrench w = controller_.compute(airframe_state(), mass_, dt_s);
   if (!std::isfinite(w.thrust_n) || !w.torque_body_nm.allFinite()) {
     // Never hand a NaN to ODE (it aborts in _dNormalize4): freeze at the last good pose; the
     // status change is reported by after_step.
@@ -377,6 +386,7 @@ bool Helicopter::after_step(std::int64_t t_ns, double /*dt_s*/) {
   }
   const double g = ground_(p.x(), p.y());
   const double skid_z = p.z() - params_.skid_height_m;
+  clearance_m_ = skid_z - g;
 
   if (falling_) {
     if (skid_z <= g) settle_on_ground();
@@ -384,7 +394,9 @@ bool Helicopter::after_step(std::int64_t t_ns, double /*dt_s*/) {
   }
   last_good_position_ = p;
 
-  if (tilt_of(q) > params_.loss_of_control_tilt_rad) {
+  // Tilt beyond the limit <=> the body z axis' world-z component below cos(limit).
+  const double zz = 1.0 - 2.0 * (q.x() * q.x() + q.y() * q.y());  // R(2,2) of a unit quaternion
+  if (zz < std::cos(params_.loss_of_control_tilt_rad)) {
     fail(FlightStatus::kLossOfControl, t_ns);
     return true;
   }
@@ -404,16 +416,19 @@ bool Helicopter::after_step(std::int64_t t_ns, double /*dt_s*/) {
       }
       // Take-off: the ground carries the helicopter until the rotor lifts it.
       body_.set_position(Eigen::Vector3d(p.x(), p.y(), g + params_.skid_height_m));
+      clearance_m_ = 0.0;
       body_.set_linear_velocity(Eigen::Vector3d(v.x(), v.y(), std::max(v.z(), 0.0)));
     }
   } else {
     const double tol = params_.terrain_tolerance_m;
     bool contact = skid_z < g - tol;
+    const bool check_tips = skid_z - g < params_.tip_check_clearance_m;
     const double tip_z = p.z() + params_.rotor_height_m;
     const double r = params_.rotor_radius_m;
     const double dx[4] = {r, -r, 0, 0};
     const double dy[4] = {0, 0, r, -r};
-    for (int i = 0; i < 4 && !contact; ++i) contact = tip_z < ground_(p.x() + dx[i], p.y() + dy[i]) - tol;
+    for (int i = 0; i < 4 && check_tips && !contact; ++i)
+      contact = tip_z < ground_(p.x() + dx[i], p.y() + dy[i]) - tol;
     if (contact) {
       fail(FlightStatus::kTerrainContact, t_ns);
       settle_on_ground();

@@ -88,16 +88,19 @@ struct HelicopterParams {
   /// estimated inertia diag(12, 30, 28) kg m^2, 1800 N peak thrust.
   MassProperties airframe;
   ControllerParams controller;
-  double skid_height_m = 0.8;       ///< Body origin above the skid bottoms.
-  double rotor_radius_m = 1.55;     ///< Main rotor radius (terrain check at the tips).
-  double rotor_height_m = 0.6;      ///< Rotor plane above the body origin.
-  double drag_coeff_kg_per_m = 0.6; ///< Quadratic drag coefficient 0.5 rho Cd A (N/(m/s)^2).
+  double skid_height_m = 0.8;              ///< Body origin above the skid bottoms.
+  double rotor_radius_m = 1.55;            ///< Main rotor radius (terrain check at the tips).
+  double rotor_height_m = 0.6;             ///< Rotor plane above the body origin.
+  double drag_coeff_kg_per_m = 0.6;        ///< Quadratic drag coefficient 0.5 rho Cd A (N/(m/s)^2).
   double loss_of_control_tilt_rad = 1.05;  ///< Tilt beyond this (about 60 deg) is a failure.
   double max_path_deviation_m = 30.0;      ///< Tracking error beyond this is a failure.
   double arrival_tolerance_m = 1.0;        ///< Arrived when this close to the goal ...
   double arrival_speed_mps = 0.5;          ///< ... and slower than this, with the reference done.
   double max_touchdown_speed_mps = 1.5;    ///< Faster vertical touchdown is terrain contact.
   double terrain_tolerance_m = 0.05;       ///< Slack of the terrain-contact test.
+  /// The rotor tips are checked against the terrain only when the skids are closer than this to
+  /// the ground below (a rise of this much within a rotor radius would be a wall).
+  double tip_check_clearance_m = 10.0;
 };
 
 /// What the helicopter is doing.
@@ -149,16 +152,17 @@ class Helicopter final : public StepParticipant {
 
   // --- commands (take effect from the next step; the action's clock starts now) ---
   /// Vertical climb from the ground to `altitude_agl_m` above the terrain at the current (x, y),
-  /// at profile.climb_speed_mps / profile.accel_mps2. Succeeds at altitude, then hovers.
+  /// at profile.climb_speed_mps (accel_mps2 / decel_mps2). Succeeds at altitude, then hovers.
   CommandResult takeoff(double altitude_agl_m, const SpeedProfile& profile);
-  /// Flies the polyline `waypoints` (world frame) with the trapezoidal speed profile, starting
+  /// Flies the polyline `waypoints` (world frame) with the speed law of `profile` (see
+  /// flight_controller.h; the same as the cost model's path_time_s), starting
   /// from the current position: if the first waypoint is within 2 m of it, it is replaced by the
   /// current position, otherwise the current position is prepended. Succeeds on arrival at the
   /// last waypoint (reference done, within arrival tolerance, slow), then hovers there.
   CommandResult fly_path(std::vector<Eigen::Vector3d> waypoints, const SpeedProfile& profile);
   /// Holds the current position (stops a path). The status becomes kSucceeded at once.
   CommandResult hover();
-  /// Vertical descent to the terrain at the current (x, y) at profile.climb_speed_mps. Succeeds
+  /// Vertical descent to the terrain at the current (x, y) at profile.descent_speed_mps. Succeeds
   /// on touchdown slower than max_touchdown_speed_mps; faster is kTerrainContact.
   CommandResult land(const SpeedProfile& profile);
   /// Fault injection: the helicopter fails now with kCrashed and falls to the ground.
@@ -192,8 +196,9 @@ class Helicopter final : public StepParticipant {
   [[nodiscard]] Eigen::Vector3d velocity() const { return body_.linear_velocity(); }
   [[nodiscard]] Eigen::Quaterniond orientation() const { return body_.orientation(); }
   [[nodiscard]] Eigen::Vector3d angular_velocity_body() const;
-  /// Height of the skids above the terrain below (m).
-  [[nodiscard]] double ground_clearance_m() const;
+  /// Height of the skids above the terrain below (m), as of the last step or command (cached:
+  /// no terrain lookup).
+  [[nodiscard]] double ground_clearance_m() const noexcept { return clearance_m_; }
   /// Distance to the reference point at the last step (m).
   [[nodiscard]] double tracking_error_m() const noexcept { return controller_.tracking_error_m(); }
   /// Wrench applied at the last step.
@@ -241,8 +246,9 @@ class Helicopter final : public StepParticipant {
   std::int64_t status_time_ns_ = 0;
   Wrench wrench_;
   Eigen::Vector3d last_good_position_ = Eigen::Vector3d::Zero();
+  double clearance_m_ = 0.0;
   bool event_pending_ = false;  // a status change in before_step, reported by after_step
-  bool falling_ = false;  // failed, rotor stopped, not yet on the ground
+  bool falling_ = false;        // failed, rotor stopped, not yet on the ground
 };
 
 }  // namespace tstsim::vehicles

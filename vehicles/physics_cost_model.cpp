@@ -167,8 +167,9 @@ const world::FlightPath& PhysicsCostModel::leg(const PlatformModel& model, const
 
 PlatformState PhysicsCostModel::initial_state(const PlatformModel& model) const {
   const auto g = place_ground(model.start_place);
-  if (!g) throw InputError("platform " + model.name + "/start_place",
-                           "unknown place '" + model.start_place + "'");
+  if (!g)
+    throw InputError("platform " + model.name + "/start_place",
+                     "unknown place '" + model.start_place + "'");
   return landed_at(model.start_place, *g);
 }
 

@@ -17,10 +17,10 @@ namespace tstsim::vehicles {
 
 /// Settings shared by every platform's planner.
 struct PhysicsCostOptions {
-  std::uint32_t seed = 1;              ///< OMPL seed (see world::PlannerOptions).
-  unsigned max_iterations = 20000;     ///< RRTConnect iteration bound.
-  double world_max_altitude_m = 1e9;   ///< World ceiling (m above datum); min with the model's.
-  double margin_xy_m = 0.0;            ///< Keep this far inside the terrain's xy bounds (m).
+  std::uint32_t seed = 1;             ///< OMPL seed (see world::PlannerOptions).
+  unsigned max_iterations = 20000;    ///< RRTConnect iteration bound.
+  double world_max_altitude_m = 1e9;  ///< World ceiling (m above datum); min with the model's.
+  double margin_xy_m = 0.0;           ///< Keep this far inside the terrain's xy bounds (m).
 };
 
 /// Thread-safe for concurrent const calls. Terrain and places must outlive it.

@@ -125,9 +125,7 @@ void PhysicsWorld::add_participant(StepParticipant* p) {
   participants_.push_back(p);
 }
 
-void PhysicsWorld::remove_participant(StepParticipant* p) {
-  std::erase(participants_, p);
-}
+void PhysicsWorld::remove_participant(StepParticipant* p) { std::erase(participants_, p); }
 
 void PhysicsWorld::set_step_observer(std::function<void(std::int64_t)> observer) {
   observer_ = std::move(observer);

@@ -90,9 +90,9 @@ class StepParticipant {
 
 /// What PhysicsWorld::advance_to did.
 struct AdvanceResult {
-  std::int64_t now_ns = 0;         ///< World time after the call.
-  std::int64_t steps = 0;          ///< Steps taken by this call.
-  bool stopped_on_event = false;   ///< True if a participant reported an event and we stopped.
+  std::int64_t now_ns = 0;        ///< World time after the call.
+  std::int64_t steps = 0;         ///< Steps taken by this call.
+  bool stopped_on_event = false;  ///< True if a participant reported an event and we stopped.
 };
 
 /// An ODE world (gravity -9.81 m/s^2 along z, z up) stepped with dWorldStep at a fixed step.
@@ -137,9 +137,9 @@ class PhysicsWorld final {
 
   /// Same, for any time type with `count_ns()` (des::Time).
   template <class T>
-    requires requires(const T& t) {
-      { t.count_ns() } -> std::convertible_to<std::int64_t>;
-    }
+  requires requires(const T& t) {
+    { t.count_ns() } -> std::convertible_to<std::int64_t>;
+  }
   AdvanceResult advance_to(const T& t, bool stop_on_event = false) {
     return advance_to_ns(static_cast<std::int64_t>(t.count_ns()), stop_on_event);
   }

@@ -30,34 +30,34 @@ struct PlatformModel {
   std::string operator_name;  ///< Owner, e.g. "OP1".
   std::set<std::string, std::less<>> capabilities{"fly", "scan", "carry-box"};
 
-  double mass_kg = 95.0;                 ///< Empty mass (kg).
-  double cruise_speed_mps = 10.0;        ///< Horizontal cruise speed, no load (m/s).
-  double loaded_speed_mps = 8.0;         ///< Cruise speed carrying a box (m/s).
-  double carrier_speed_mps = 5.0;        ///< Cruise speed flying the carrier (m/s).
-  double climb_speed_mps = 3.0;          ///< Vertical speed up (m/s).
-  double descent_speed_mps = 2.0;        ///< Vertical speed down (m/s).
-  double max_accel_mps2 = 1.5;           ///< Horizontal acceleration limit (m/s^2).
-  double max_decel_mps2 = 1.5;           ///< Horizontal deceleration limit (m/s^2).
-  double takeoff_s = 20.0;               ///< From landed to hovering at take-off height (s).
-  double landing_s = 30.0;               ///< From hovering low to landed (s).
-  double hover_settle_s = 5.0;           ///< Settling at a hover point after a leg (s).
-  double box_pickup_s = 30.0;            ///< Pick one box from the ground/carrier (s).
-  double box_drop_s = 20.0;              ///< Put one box down (s).
-  double carrier_attach_s = 60.0;        ///< Hook the carrier (s).
-  double carrier_detach_s = 40.0;        ///< Release the carrier (s).
-  double payload_capacity_kg = 31.0;     ///< Maximum payload (kg), RMAX-class.
-  double box_mass_kg = 5.0;              ///< Mass of one relief box (kg).
-  double carrier_mass_kg = 10.0;         ///< Mass of the (empty) carrier container (kg).
-  double cruise_agl_m = 40.0;            ///< Transit height above the ground at the endpoints (m).
-  double max_altitude_m = 1e9;           ///< Absolute altitude ceiling (m above datum).
-  double clearance_m = 10.0;             ///< Minimum distance to terrain while flying (m).
-  double power_hover_w = 12000.0;        ///< Power while flying, no load (W).
-  double power_per_kg_w = 150.0;         ///< Extra power per kg of payload (W/kg).
+  double mass_kg = 95.0;              ///< Empty mass (kg).
+  double cruise_speed_mps = 10.0;     ///< Horizontal cruise speed, no load (m/s).
+  double loaded_speed_mps = 8.0;      ///< Cruise speed carrying a box (m/s).
+  double carrier_speed_mps = 5.0;     ///< Cruise speed flying the carrier (m/s).
+  double climb_speed_mps = 3.0;       ///< Vertical speed up (m/s).
+  double descent_speed_mps = 2.0;     ///< Vertical speed down (m/s).
+  double max_accel_mps2 = 1.5;        ///< Horizontal acceleration limit (m/s^2).
+  double max_decel_mps2 = 1.5;        ///< Horizontal deceleration limit (m/s^2).
+  double takeoff_s = 20.0;            ///< From landed to hovering at take-off height (s).
+  double landing_s = 30.0;            ///< From hovering low to landed (s).
+  double hover_settle_s = 5.0;        ///< Settling at a hover point after a leg (s).
+  double box_pickup_s = 30.0;         ///< Pick one box from the ground/carrier (s).
+  double box_drop_s = 20.0;           ///< Put one box down (s).
+  double carrier_attach_s = 60.0;     ///< Hook the carrier (s).
+  double carrier_detach_s = 40.0;     ///< Release the carrier (s).
+  double payload_capacity_kg = 31.0;  ///< Maximum payload (kg), RMAX-class.
+  double box_mass_kg = 5.0;           ///< Mass of one relief box (kg).
+  double carrier_mass_kg = 10.0;      ///< Mass of the (empty) carrier container (kg).
+  double cruise_agl_m = 40.0;         ///< Transit height above the ground at the endpoints (m).
+  double max_altitude_m = 1e9;        ///< Absolute altitude ceiling (m above datum).
+  double clearance_m = 10.0;          ///< Minimum distance to terrain while flying (m).
+  double power_hover_w = 12000.0;     ///< Power while flying, no load (W).
+  double power_per_kg_w = 150.0;      ///< Extra power per kg of payload (W/kg).
   double energy_capacity_j = 12000.0 * 3600.0;  ///< Usable energy (J); ~1 h of flight.
-  double sensor_footprint_m = 60.0;      ///< Swath width of the scanning sensor (m).
-  double scan_speed_mps = 6.0;           ///< Speed along scan lines (m/s).
-  double scan_agl_m = 50.0;              ///< Scanning height above ground (m).
-  double turn_s = 8.0;                   ///< Time for one 180-degree turn between scan lines (s).
+  double sensor_footprint_m = 60.0;             ///< Swath width of the scanning sensor (m).
+  double scan_speed_mps = 6.0;                  ///< Speed along scan lines (m/s).
+  double scan_agl_m = 50.0;                     ///< Scanning height above ground (m).
+  double turn_s = 8.0;  ///< Time for one 180-degree turn between scan lines (s).
 
   std::string start_place;                ///< Where it is at mission start (landed).
   std::optional<std::string> home_place;  ///< Must fly here after its last action, if set.
@@ -77,12 +77,12 @@ struct PlatformModel {
 
 /// Where a platform is and what it carries, before/after an action.
 struct PlatformState {
-  Vec3 position;                      ///< Current position (m); on the ground when landed.
-  std::optional<std::string> place;   ///< Name of the place it is at (hovering or landed), if any.
-  bool airborne = false;              ///< False = landed.
-  std::optional<std::string> box;     ///< Id of the box it carries, if any.
-  std::optional<std::string> carrier; ///< Id of the carrier it flies, if any.
-  double energy_used_j = 0.0;         ///< Energy consumed so far (J).
+  Vec3 position;                       ///< Current position (m); on the ground when landed.
+  std::optional<std::string> place;    ///< Name of the place it is at (hovering or landed), if any.
+  bool airborne = false;               ///< False = landed.
+  std::optional<std::string> box;      ///< Id of the box it carries, if any.
+  std::optional<std::string> carrier;  ///< Id of the carrier it flies, if any.
+  double energy_used_j = 0.0;          ///< Energy consumed so far (J).
 
   /// Payload mass (kg) under `m`.
   [[nodiscard]] double payload_kg(const PlatformModel& m) const {

@@ -13,16 +13,20 @@ namespace {
 double seconds_at(const nlohmann::json& v, const std::string& where) {
   if (!v.is_number()) throw InputError(where, "expected a time in seconds, got " + v.dump());
   const double s = v.get<double>();
-  if (!std::isfinite(s) || s < 0.0) throw InputError(where, "expected seconds >= 0, got " + v.dump());
+  if (!std::isfinite(s) || s < 0.0)
+    throw InputError(where, "expected seconds >= 0, got " + v.dump());
   return s;
 }
 
 std::string ptr_escape(const std::string& key) {
   std::string out;
   for (char c : key) {
-    if (c == '~') out += "~0";
-    else if (c == '/') out += "~1";
-    else out += c;
+    if (c == '~')
+      out += "~0";
+    else if (c == '/')
+      out += "~1";
+    else
+      out += c;
   }
   return out;
 }
@@ -43,18 +47,21 @@ TableCostModel TableCostModel::parse(const nlohmann::json& j, const std::string&
     const auto& p = j["places"];
     if (!p.is_array()) throw InputError(where + "/places", "expected an array of place names");
     for (std::size_t i = 0; i < p.size(); ++i) {
-      if (!p[i].is_string()) throw InputError(where + "/places/" + std::to_string(i), "expected a name");
+      if (!p[i].is_string())
+        throw InputError(where + "/places/" + std::to_string(i), "expected a name");
       places.push_back(p[i].get<std::string>());
       for (std::size_t q = 0; q + 1 < places.size(); ++q) {
         if (places[q] == places.back()) {
-          throw InputError(where + "/places/" + std::to_string(i), "duplicate place '" + places.back() + "'");
+          throw InputError(where + "/places/" + std::to_string(i),
+                           "duplicate place '" + places.back() + "'");
         }
       }
     }
   }
   bool symmetric = false;
   if (j.contains("symmetric")) {
-    if (!j["symmetric"].is_boolean()) throw InputError(where + "/symmetric", "expected true or false");
+    if (!j["symmetric"].is_boolean())
+      throw InputError(where + "/symmetric", "expected true or false");
     symmetric = j["symmetric"].get<bool>();
   }
   if (j.contains("travel_s")) {
@@ -190,11 +197,14 @@ ActionEstimate TableCostModel::estimate(const PlatformModel& model, const Platfo
     f.reason = std::move(why);
     return f;
   };
-  if (!is_known_action(req.type)) return fail(EstimateStatus::kUnknownAction, "unknown action type '" + req.type + "'");
+  if (!is_known_action(req.type))
+    return fail(EstimateStatus::kUnknownAction, "unknown action type '" + req.type + "'");
   for (auto cap : required_capabilities(req.type)) {
-    if (!model.has(cap)) return fail(EstimateStatus::kIncapable, model.name + " lacks '" + std::string(cap) + "'");
+    if (!model.has(cap))
+      return fail(EstimateStatus::kIncapable, model.name + " lacks '" + std::string(cap) + "'");
   }
-  if (!before.place) return fail(EstimateStatus::kBadState, "table model: platform not at a named place");
+  if (!before.place)
+    return fail(EstimateStatus::kBadState, "table model: platform not at a named place");
   const bool moves = req.type != action::kScanArea;
   // Start and end places of the action.
   std::string start = req.from;
@@ -209,16 +219,20 @@ ActionEstimate TableCostModel::estimate(const PlatformModel& model, const Platfo
     e.travel.after = before;
   } else {
     e.travel = travel(model, before, start);
-    if (e.travel.status != EstimateStatus::kOk) return fail(e.travel.status, req.type + ": no tabled travel to '" + start + "'");
+    if (e.travel.status != EstimateStatus::kOk)
+      return fail(e.travel.status, req.type + ": no tabled travel to '" + start + "'");
   }
   std::vector<std::string> keys;
-  if (!req.from.empty() && !req.to.empty()) keys.push_back(req.type + "@" + req.from + ">" + req.to);
+  if (!req.from.empty() && !req.to.empty())
+    keys.push_back(req.type + "@" + req.from + ">" + req.to);
   if (!req.area.empty()) keys.push_back(req.type + "@" + req.area);
   if (!req.to.empty()) keys.push_back(req.type + "@" + req.to);
   keys.push_back(req.type);
   std::optional<double> d = duration_s(model, keys);
   if (!d && moves) d = travel_s(model, start, end);
-  if (!d) return fail(EstimateStatus::kUnknownAction, req.type + ": no tabled duration for " + model.name);
+  if (!d)
+    return fail(EstimateStatus::kUnknownAction,
+                req.type + ": no tabled duration for " + model.name);
   e.duration_ns = seconds_to_ns_ceil(*d);
   e.energy_j = *d * model.power_hover_w;
   e.after = e.travel.after;

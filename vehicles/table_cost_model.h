@@ -10,8 +10,9 @@
 //     "durations_s": {"*": {"load-box": 60}, "P1": {"scan-area@A1": 300, "deliver-box": 90}}
 //   }
 // Keys of "travel_s"/"durations_s" are platform names, platform types, or "*" (any), looked up
-// in that order. A duration key is "TYPE@FROM>TO", "TYPE@PLACE" (PLACE = the request's area,
-// else its `to`) or "TYPE", most specific first. A matrix cell may be null (no connection).
+// in that order (a null cell is "not given here": a less specific table may answer). A duration key
+// is "TYPE@FROM>TO", "TYPE@PLACE" (PLACE = the request's area, else its `to`) or "TYPE", most
+// specific first.
 
 #include <map>
 #include <optional>
@@ -58,8 +59,7 @@ class TableCostModel final : public CostModel {
   [[nodiscard]] std::optional<double> duration_s(const PlatformModel& m,
                                                  const std::vector<std::string>& keys) const;
   // platform key -> (from, to) -> seconds
-  std::map<std::string, std::map<std::pair<std::string, std::string>, double>, std::less<>>
-      travel_;
+  std::map<std::string, std::map<std::pair<std::string, std::string>, double>, std::less<>> travel_;
   // platform key -> duration key -> seconds
   std::map<std::string, std::map<std::string, double, std::less<>>, std::less<>> durations_;
 };

@@ -22,8 +22,8 @@ int main(int argc, char** argv) {
     std::ofstream out(dir + "/case-study-places.json");
     out << j.dump(2) << '\n';
     if (!out) throw tstsim::InputError(dir, "cannot write case-study-places.json");
-    std::cout << "wrote " << dir << "/case-study-terrain.png (" << hm.width() << "x"
-              << hm.height() << ", heights " << hm.min_height() << ".." << hm.max_height()
+    std::cout << "wrote " << dir << "/case-study-terrain.png (" << hm.width() << "x" << hm.height()
+              << ", heights " << hm.min_height() << ".." << hm.max_height()
               << " m) and case-study-places.json\n";
   } catch (const tstsim::InputError& e) {
     std::cerr << "error: " << e.what() << '\n';

@@ -134,8 +134,8 @@ bool ends_with(const std::string& s, const std::string& suffix) {
 
 }  // namespace
 
-Heightmap::Heightmap(int width, int height, std::vector<double> heights_m,
-                     double metres_per_pixel, Vec2 origin)
+Heightmap::Heightmap(int width, int height, std::vector<double> heights_m, double metres_per_pixel,
+                     Vec2 origin)
     : width_(width),
       height_(height),
       metres_per_pixel_(metres_per_pixel),
@@ -153,13 +153,15 @@ Heightmap Heightmap::load(const std::string& path, const HeightmapSpec& spec) {
   if (!(spec.metres_per_pixel > 0.0)) throw InputError(path, "metres_per_pixel must be > 0");
   if (!(spec.height_scale > 0.0)) throw InputError(path, "height_scale must be > 0");
   Raw raw = (ends_with(path, ".pgm") || ends_with(path, ".pnm")) ? read_pgm(path) : read_png(path);
-  if (raw.width < 2 || raw.height < 2) throw InputError(path, "heightmap needs at least 2x2 pixels");
+  if (raw.width < 2 || raw.height < 2)
+    throw InputError(path, "heightmap needs at least 2x2 pixels");
   std::vector<double> h(raw.values.size());
   for (int r = 0; r < raw.height; ++r) {
     const int j = raw.height - 1 - r;  // top image row is north
     for (int i = 0; i < raw.width; ++i) {
       h[static_cast<std::size_t>(j) * raw.width + i] =
-          spec.height_offset + spec.height_scale * raw.values[static_cast<std::size_t>(r) * raw.width + i];
+          spec.height_offset +
+          spec.height_scale * raw.values[static_cast<std::size_t>(r) * raw.width + i];
     }
   }
   return Heightmap(raw.width, raw.height, std::move(h), spec.metres_per_pixel, spec.origin);
@@ -188,7 +190,8 @@ void Heightmap::save_png16(const std::string& path, double height_scale,
     }
   }
   std::vector<png_bytep> rows(height_);
-  for (int r = 0; r < height_; ++r) rows[r] = data.data() + static_cast<std::size_t>(r) * width_ * 2;
+  for (int r = 0; r < height_; ++r)
+    rows[r] = data.data() + static_cast<std::size_t>(r) * width_ * 2;
   if (setjmp(png_jmpbuf(png))) {
     png_destroy_write_struct(&png, &info);
     throw InputError(path, "PNG write failed");
@@ -203,8 +206,7 @@ void Heightmap::save_png16(const std::string& path, double height_scale,
 }
 
 bool Heightmap::contains(double x, double y) const {
-  return x >= origin_.x && y >= origin_.y && x <= origin_.x + size_x() &&
-         y <= origin_.y + size_y();
+  return x >= origin_.x && y >= origin_.y && x <= origin_.x + size_x() && y <= origin_.y + size_y();
 }
 
 double Heightmap::ground_height(double x, double y) const {

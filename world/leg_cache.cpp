@@ -34,7 +34,7 @@ std::size_t LegCache::KeyHash::operator()(const Key& k) const noexcept {
   return static_cast<std::size_t>(h);
 }
 
-int LegCache::profile(const PlannerOptions& options) {
+int LegCache::profile(const PlannerOptions& options) const {
   std::lock_guard<std::mutex> lock(mutex_);
   for (std::size_t i = 0; i < profiles_.size(); ++i) {
     if (same(profiles_[i].options, options)) return static_cast<int>(i);
@@ -49,7 +49,7 @@ const PathPlanner& LegCache::planner(int profile) const {
   return *profiles_[profile].planner;
 }
 
-const FlightPath& LegCache::leg(int profile, const Vec3& from, const Vec3& to) {
+const FlightPath& LegCache::leg(int profile, const Vec3& from, const Vec3& to) const {
   const Key key{profile,
                 {quantize(from.x), quantize(from.y), quantize(from.z), quantize(to.x),
                  quantize(to.y), quantize(to.z)}};

@@ -24,16 +24,16 @@ class LegCache {
   LegCache& operator=(const LegCache&) = delete;
 
   /// Id of the planner for these options (created on first use; equal options share one).
-  [[nodiscard]] int profile(const PlannerOptions& options);
+  [[nodiscard]] int profile(const PlannerOptions& options) const;
   /// The planner behind a profile id.
   [[nodiscard]] const PathPlanner& planner(int profile) const;
   /// The leg from `from` to `to` under `profile`: planned on the first ask, then cached. The
   /// reference stays valid for the cache's lifetime.
-  [[nodiscard]] const FlightPath& leg(int profile, const Vec3& from, const Vec3& to);
+  [[nodiscard]] const FlightPath& leg(int profile, const Vec3& from, const Vec3& to) const;
 
-  [[nodiscard]] std::size_t size() const;          ///< Legs stored.
-  [[nodiscard]] std::uint64_t hits() const;        ///< Lookups answered from the cache.
-  [[nodiscard]] std::uint64_t misses() const;      ///< Lookups that planned.
+  [[nodiscard]] std::size_t size() const;      ///< Legs stored.
+  [[nodiscard]] std::uint64_t hits() const;    ///< Lookups answered from the cache.
+  [[nodiscard]] std::uint64_t misses() const;  ///< Lookups that planned.
 
  private:
   struct Key {
@@ -50,10 +50,11 @@ class LegCache {
   };
   const Terrain& terrain_;
   mutable std::mutex mutex_;
-  std::vector<Profile> profiles_;
-  std::unordered_map<Key, std::unique_ptr<FlightPath>, KeyHash> legs_;
-  std::uint64_t hits_ = 0;
-  std::uint64_t misses_ = 0;
+  // Logically const: a lookup that plans only fills the cache (guarded by mutex_).
+  mutable std::vector<Profile> profiles_;
+  mutable std::unordered_map<Key, std::unique_ptr<FlightPath>, KeyHash> legs_;
+  mutable std::uint64_t hits_ = 0;
+  mutable std::uint64_t misses_ = 0;
 };
 
 }  // namespace tstsim::world

@@ -30,7 +30,8 @@ namespace og = ompl::geometric;
 // seed and its endpoints, never on what other queries ran before it in the process.
 class SeededSampler final : public ob::RealVectorStateSampler {
  public:
-  SeededSampler(const ob::StateSpace* space, std::uint32_t seed) : ob::RealVectorStateSampler(space) {
+  SeededSampler(const ob::StateSpace* space, std::uint32_t seed)
+      : ob::RealVectorStateSampler(space) {
     rng_.setLocalSeed(seed);
   }
 };
@@ -72,10 +73,14 @@ void once_per_process(std::uint32_t seed) {
 
 const char* to_string(PathStatus s) {
   switch (s) {
-    case PathStatus::kFound: return "found";
-    case PathStatus::kNoPath: return "no-path";
-    case PathStatus::kInvalidStart: return "invalid-start";
-    case PathStatus::kInvalidGoal: return "invalid-goal";
+    case PathStatus::kFound:
+      return "found";
+    case PathStatus::kNoPath:
+      return "no-path";
+    case PathStatus::kInvalidStart:
+      return "invalid-start";
+    case PathStatus::kInvalidGoal:
+      return "invalid-goal";
   }
   return "?";
 }
@@ -86,8 +91,10 @@ void compute_path_metrics(FlightPath& path) {
     const Vec3 d = path.waypoints[i] - path.waypoints[i - 1];
     path.length_m += d.norm();
     path.horizontal_m += d.horizontal_norm();
-    if (d.z > 0) path.climb_m += d.z;
-    else path.descent_m -= d.z;
+    if (d.z > 0)
+      path.climb_m += d.z;
+    else
+      path.descent_m -= d.z;
   }
 }
 
@@ -125,7 +132,8 @@ struct PathPlanner::Impl {
   Impl(const Terrain& t, PlannerOptions o)
       : terrain(t), opt(o), field(t.clearance_field(o.clearance_m)) {
     const Box3 b = t.bounds();
-    box.min = {b.min.x + o.margin_xy_m, b.min.y + o.margin_xy_m, std::max(o.min_altitude_m, b.min.z)};
+    box.min = {b.min.x + o.margin_xy_m, b.min.y + o.margin_xy_m,
+               std::max(o.min_altitude_m, b.min.z)};
     box.max = {b.max.x - o.margin_xy_m, b.max.y - o.margin_xy_m,
                std::min(o.max_altitude_m, b.max.z + 4.0 * o.clearance_m + 500.0)};
     if (!(box.max.x > box.min.x && box.max.y > box.min.y && box.max.z > box.min.z)) {
@@ -318,8 +326,12 @@ struct PathPlanner::Impl {
     si->setStateValidityCheckingResolution(spacing / space->getMaximumExtent());
     si->setup();
     ob::ScopedState<ob::RealVectorStateSpace> start(space), goal(space);
-    start[0] = s.x; start[1] = s.y; start[2] = s.z;
-    goal[0] = g.x; goal[1] = g.y; goal[2] = g.z;
+    start[0] = s.x;
+    start[1] = s.y;
+    start[2] = s.z;
+    goal[0] = g.x;
+    goal[1] = g.y;
+    goal[2] = g.z;
     auto pdef = std::make_shared<ob::ProblemDefinition>(si);
     pdef->setStartAndGoalStates(start, goal, 1e-6);
     auto planner = std::make_shared<SeededRrtConnect>(si, seed);

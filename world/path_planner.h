@@ -34,14 +34,14 @@ struct FlightPath {
 
 /// Planner settings; altitudes are absolute (m above the height datum).
 struct PlannerOptions {
-  double clearance_m = 10.0;       ///< Minimum distance to any occupied voxel (m).
-  double min_altitude_m = -1e9;    ///< Lower altitude limit (m); terrain clearance still applies.
-  double max_altitude_m = 1e9;     ///< Upper altitude limit (m); clipped to the planning box.
-  double margin_xy_m = 0.0;        ///< Planning box = terrain xy bounds shrunk by this (m).
-  std::uint32_t seed = 1;          ///< Base seed of the OMPL random streams.
-  unsigned max_iterations = 20000; ///< RRTConnect iterations before giving up (kNoPath).
-  unsigned simplify_rounds = 2;    ///< Shortcutting passes (bounded, deterministic).
-  double range_m = 0.0;            ///< RRT step (m); 0 = 1/20 of the box's largest extent.
+  double clearance_m = 10.0;        ///< Minimum distance to any occupied voxel (m).
+  double min_altitude_m = -1e9;     ///< Lower altitude limit (m); terrain clearance still applies.
+  double max_altitude_m = 1e9;      ///< Upper altitude limit (m); clipped to the planning box.
+  double margin_xy_m = 0.0;         ///< Planning box = terrain xy bounds shrunk by this (m).
+  std::uint32_t seed = 1;           ///< Base seed of the OMPL random streams.
+  unsigned max_iterations = 20000;  ///< RRTConnect iterations before giving up (kNoPath).
+  unsigned simplify_rounds = 2;     ///< Shortcutting passes (bounded, deterministic).
+  double range_m = 0.0;             ///< RRT step (m); 0 = 1/20 of the box's largest extent.
   /// Roadmap reused across queries (built on the first query that needs it): this many nodes
   /// (deterministic Halton samples above the terrain), each linked to its k nearest.
   /// 0 = no roadmap (RRTConnect only).

@@ -49,7 +49,8 @@ std::optional<PlaceKind> place_kind_from_string(std::string_view s) {
 
 void Places::add(Place place, const std::string& where) {
   if (place.name.empty()) throw InputError(where, "place name must not be empty");
-  if (find(place.name) != nullptr) throw InputError(where, "duplicate place name '" + place.name + "'");
+  if (find(place.name) != nullptr)
+    throw InputError(where, "duplicate place name '" + place.name + "'");
   if (place.kind == PlaceKind::kArea) {
     if (place.area.size() < 3) throw InputError(where, "an area needs a polygon of >= 3 vertices");
     if (polygon_area(place.area) <= 0.0) throw InputError(where, "area polygon has zero area");

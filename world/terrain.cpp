@@ -63,8 +63,10 @@ double max_bilinear_over(const Heightmap& hm, double x0, double x1, double y0, d
   const double mpp = hm.metres_per_pixel();
   const Vec2 o = hm.origin();
   std::vector<double> xs{x0, x1}, ys{y0, y1};
-  for (double g = std::ceil((x0 - o.x) / mpp); o.x + g * mpp < x1; g += 1.0) xs.push_back(o.x + g * mpp);
-  for (double g = std::ceil((y0 - o.y) / mpp); o.y + g * mpp < y1; g += 1.0) ys.push_back(o.y + g * mpp);
+  for (double g = std::ceil((x0 - o.x) / mpp); o.x + g * mpp < x1; g += 1.0)
+    xs.push_back(o.x + g * mpp);
+  for (double g = std::ceil((y0 - o.y) / mpp); o.y + g * mpp < y1; g += 1.0)
+    ys.push_back(o.y + g * mpp);
   double m = kNegInf;
   for (double x : xs) {
     for (double y : ys) m = std::max(m, hm.ground_height(x, y));
@@ -125,8 +127,8 @@ Terrain Terrain::from_heightmap(Heightmap hm, double resolution_m) {
       const double ya = std::max(cy0, o.y), yb = std::min(cy0 + res, o.y + hm.size_y());
       const double top = max_bilinear_over(hm, xa, xb, ya, yb);
       const int k = tree->coordToKey(top);
-      const std::size_t idx = static_cast<std::size_t>(ky0 + cj - pyr.base_y) * n0 +
-                              (kx0 + ci - pyr.base_x);
+      const std::size_t idx =
+          static_cast<std::size_t>(ky0 + cj - pyr.base_y) * n0 + (kx0 + ci - pyr.base_x);
       pyr.min_top[0][idx] = k;
       pyr.max_top[0][idx] = k;
     }
@@ -169,7 +171,7 @@ Terrain Terrain::from_heightmap(Heightmap hm, double resolution_m) {
         if (!p.query(cx, cy, cl, mn, mx)) continue;
         const int z_lo = static_cast<int>(cz), z_hi = static_cast<int>(cz + (1u << cl)) - 1;
         if (z_hi < kz_floor || z_lo > mx) continue;  // all air (unknown) or below the floor
-        if (z_lo >= kz_floor && z_hi <= mn) {  // all solid
+        if (z_lo >= kz_floor && z_hi <= mn) {        // all solid
           t.createNodeChild(node, i)->setLogOdds(occ);
           any = true;
           continue;
@@ -314,7 +316,8 @@ const ClearanceField& Terrain::clearance_field(double clearance_m) const {
   for (int j = 0; j < f.ny_; ++j) {
     for (int i = 0; i < f.nx_; ++i) {
       double m = kNegInf;
-      for (int k = std::max(0, i - r); k <= std::min(f.nx_ - 1, i + r); ++k) m = std::max(m, top(k, j));
+      for (int k = std::max(0, i - r); k <= std::min(f.nx_ - 1, i + r); ++k)
+        m = std::max(m, top(k, j));
       rows[static_cast<std::size_t>(j) * f.nx_ + i] = m;
     }
   }

@@ -28,10 +28,10 @@ enum class UnknownCells {
 
 /// Outcome of a line-of-sight query.
 enum class LosStatus {
-  kClear,          ///< Nothing occupied (or unknown, if it blocks) between the two points.
-  kBlocked,        ///< An occupied voxel lies on the segment.
-  kUnknown,        ///< An unknown voxel lies on the segment and UnknownCells::kBlock was asked.
-  kOriginInside,   ///< The origin itself is inside an occupied voxel.
+  kClear,         ///< Nothing occupied (or unknown, if it blocks) between the two points.
+  kBlocked,       ///< An occupied voxel lies on the segment.
+  kUnknown,       ///< An unknown voxel lies on the segment and UnknownCells::kBlock was asked.
+  kOriginInside,  ///< The origin itself is inside an occupied voxel.
 };
 
 struct LineOfSight {
@@ -106,9 +106,7 @@ class Terrain {
                                           UnknownCells unknown = UnknownCells::kFree) const;
 
   [[nodiscard]] const octomap::OcTree& octree() const { return *tree_; }
-  [[nodiscard]] const Heightmap* heightmap() const {
-    return heightmap_ ? &*heightmap_ : nullptr;
-  }
+  [[nodiscard]] const Heightmap* heightmap() const { return heightmap_ ? &*heightmap_ : nullptr; }
   /// Memory held by the OcTree (bytes, OctoMap's own estimate).
   [[nodiscard]] std::size_t octree_memory_bytes() const;
 

@@ -22,16 +22,16 @@ struct Hill {
 };
 
 struct TerrainGenSpec {
-  int width = 257;                 ///< Samples along x.
-  int height = 257;                ///< Samples along y.
-  double metres_per_pixel = 4.0;   ///< Sample spacing (m).
-  Vec2 origin{0.0, 0.0};           ///< South-west sample position (m).
-  std::uint64_t seed = 1;          ///< Noise seed.
-  double base_m = 10.0;            ///< Height added everywhere (m).
-  double noise_amplitude_m = 20.0; ///< Amplitude of the fractal noise (m).
+  int width = 257;                    ///< Samples along x.
+  int height = 257;                   ///< Samples along y.
+  double metres_per_pixel = 4.0;      ///< Sample spacing (m).
+  Vec2 origin{0.0, 0.0};              ///< South-west sample position (m).
+  std::uint64_t seed = 1;             ///< Noise seed.
+  double base_m = 10.0;               ///< Height added everywhere (m).
+  double noise_amplitude_m = 20.0;    ///< Amplitude of the fractal noise (m).
   double noise_wavelength_m = 800.0;  ///< Wavelength of the first octave (m).
-  int octaves = 5;                 ///< Octaves (each half the wavelength, half the amplitude).
-  std::vector<Hill> hills;         ///< Explicit hills and ridges added on top.
+  int octaves = 5;                    ///< Octaves (each half the wavelength, half the amplitude).
+  std::vector<Hill> hills;            ///< Explicit hills and ridges added on top.
 };
 
 /// Generate the heightmap (heights in metres, >= 0).

@@ -30,7 +30,7 @@ HelicopterParams named(const char* name) {
   return p;
 }
 
-const SpeedProfile kProfile{10.0, 2.0, 3.0};
+const SpeedProfile kProfile{10.0, 1.5, 3.0, 2.0, 1.5, 4.0};
 
 struct Rig {
   Rig()
@@ -90,7 +90,8 @@ TEST(CargoSystemTest, CarrierIsLoadedCarriedReleasedAndUnloaded) {
   ASSERT_EQ(r.p1.fly_path({goal}, kProfile), CommandResult::kAccepted);
   const double t = r.run_action(r.p1, 200);
   ASSERT_EQ(r.p1.status(), FlightStatus::kSucceeded);
-  const double predicted = vehicles::profile_leg_time_s(length, 0, kProfile);
+  // Level straight leg: the cost model's law reduces to the trapezoid.
+  const double predicted = vehicles::trapezoid_time_s(length, 10.0, 1.5);
   std::printf("[ timing   ] with carrier (115 kg), %.0f m: flown %.3f s, predicted %.3f s\n",
               length, t, predicted);
   EXPECT_NEAR(t, predicted, 0.1 * predicted);
@@ -158,7 +159,7 @@ TEST(CargoSystemTest, CrashWhileCarryingLosesTheLoadNeverDropsItSilently) {
   EXPECT_EQ(*r.cargo.ledger().where("B2"), Location::platform("P2"));
   EXPECT_NEAR(r.p1.total_mass_kg(), 95.0, 1e-9);
   EXPECT_EQ(r.cargo.ledger().history().back().reason, "lost with P1");
-  EXPECT_FALSE(r.world.step());  // reported once
+  EXPECT_FALSE(r.world.step());                           // reported once
   EXPECT_FALSE(r.cargo.attach_carrier("C1", "P2").ok());  // out of reach or lost: never back
   EXPECT_TRUE(r.cargo.ledger().check());
 }

@@ -62,7 +62,7 @@ TEST(CustodyLedgerTest, CaseStudyLifecycle) {
 TEST(CustodyLedgerTest, IllegalTransitionsAreRejectedAndChangeNothing) {
   CustodyLedger l = mission();
   const auto before = l.history().size();
-  EXPECT_EQ(l.drop("B1", "S1", 1), CustodyStatus::kWrongSource);   // not on a platform
+  EXPECT_EQ(l.drop("B1", "S1", 1), CustodyStatus::kWrongSource);     // not on a platform
   EXPECT_EQ(l.load("B1", "C1", 0, 1), CustodyStatus::kWrongSource);  // not on a platform
   EXPECT_EQ(l.unload("B1", "P1", 1), CustodyStatus::kWrongSource);   // not in a slot
   EXPECT_EQ(l.pick("B9", "P1", 1), CustodyStatus::kUnknownItem);
@@ -134,13 +134,27 @@ TEST(CustodyLedgerTest, RandomOperationsKeepTheInvariant) {
     const std::string& place = places[rnd(places.size())];
     CustodyStatus s = kOk;
     switch (rnd(8)) {
-      case 0: s = l.pick(b, p, step); break;
-      case 1: s = l.load(b, c, static_cast<int>(rnd(4)), step); break;
-      case 2: s = l.unload(b, p, step); break;
-      case 3: s = l.drop(b, place, step); break;
-      case 4: s = l.attach(c, p, step); break;
-      case 5: s = l.detach(c, place, step); break;
-      case 6: s = rnd(50) == 0 ? l.mark_lost(b, step, "random") : kOk; break;
+      case 0:
+        s = l.pick(b, p, step);
+        break;
+      case 1:
+        s = l.load(b, c, static_cast<int>(rnd(4)), step);
+        break;
+      case 2:
+        s = l.unload(b, p, step);
+        break;
+      case 3:
+        s = l.drop(b, place, step);
+        break;
+      case 4:
+        s = l.attach(c, p, step);
+        break;
+      case 5:
+        s = l.detach(c, place, step);
+        break;
+      case 6:
+        s = rnd(50) == 0 ? l.mark_lost(b, step, "random") : kOk;
+        break;
       case 7:
         if (rnd(200) == 0) l.platform_lost(p, step);
         break;

@@ -98,7 +98,7 @@ TEST(Network, PerLinkOverrides) {
   const EndpointId a = net.add_endpoint("A", record);
   const EndpointId b = net.add_endpoint("B", record);
   const EndpointId c = net.add_endpoint("C", record);
-  net.set_link(a, b, fast);                          // both directions
+  net.set_link(a, b, fast);                             // both directions
   net.set_link(a, c, fast, /*both_directions=*/false);  // A->C only
   EXPECT_EQ(net.link(b, a).base_latency, Time::ms(1));
   EXPECT_EQ(net.link(c, a).base_latency, Time::ms(50));
@@ -108,9 +108,11 @@ TEST(Network, PerLinkOverrides) {
   net.send(c, a, msg("x", 0));
   net.send(b, c, msg("x", 0));
   sim.run();
-  const std::vector<std::pair<std::string, Time>> expected = {
-      {"A>B", Time::ms(1)}, {"B>A", Time::ms(1)}, {"A>C", Time::ms(1)},
-      {"C>A", Time::ms(50)}, {"B>C", Time::ms(50)}};
+  const std::vector<std::pair<std::string, Time>> expected = {{"A>B", Time::ms(1)},
+                                                              {"B>A", Time::ms(1)},
+                                                              {"A>C", Time::ms(1)},
+                                                              {"C>A", Time::ms(50)},
+                                                              {"B>C", Time::ms(50)}};
   EXPECT_EQ(got, expected);
 }
 
@@ -140,9 +142,8 @@ std::vector<int> arrival_order(const LinkModel& link, int n, std::uint64_t seed)
   Network net(sim, RandomStream(seed), link);
   std::vector<int> order;
   const EndpointId a = net.add_endpoint("A");
-  const EndpointId b = net.add_endpoint("B", [&](const Delivery& d) {
-    order.push_back(static_cast<int>(d.message.payload.size()));
-  });
+  const EndpointId b = net.add_endpoint(
+      "B", [&](const Delivery& d) { order.push_back(static_cast<int>(d.message.payload.size())); });
   for (int i = 0; i < n; ++i) {
     sim.schedule_at(Time::us(10 * i), [&net, a, b, i] { net.send(a, b, msg("seq", i)); });
   }
@@ -316,9 +317,9 @@ TEST(Network, EndpointOutageBlocksSendingAndReceiving) {
   sim.schedule_at(Time::ms(20), [&] { net.send(a, b, msg("x", 1)); });  // up again: delivered
   sim.run();
   EXPECT_EQ(delivered, 1);
-  EXPECT_EQ(reasons, (std::vector<DropReason>{DropReason::kSenderDown, DropReason::kReceiverDown,
-                                              DropReason::kReceiverDown,
-                                              DropReason::kReceiverDown}));
+  EXPECT_EQ(reasons,
+            (std::vector<DropReason>{DropReason::kSenderDown, DropReason::kReceiverDown,
+                                     DropReason::kReceiverDown, DropReason::kReceiverDown}));
   EXPECT_EQ(net.counters("x").dropped_messages, 4u);
 }
 

@@ -20,8 +20,8 @@ static_assert(std::uniform_random_bit_generator<RandomStream>);
 TEST(RandomStream, Xoshiro256StarStarReferenceVector) {
   // The reference implementation's output for state {1, 2, 3, 4}.
   RandomStream r = RandomStream::from_state({1, 2, 3, 4});
-  const std::uint64_t expected[] = {11520u, 0u, 1509978240u, 1215971899390074240u,
-                                    1216172134540287360u, 607988272756665600u};
+  const std::uint64_t expected[] = {
+      11520u, 0u, 1509978240u, 1215971899390074240u, 1216172134540287360u, 607988272756665600u};
   for (const std::uint64_t e : expected) EXPECT_EQ(r.next_u64(), e);
 }
 
@@ -65,10 +65,8 @@ TEST(RandomStream, GoldenDistributions) {
   const std::int64_t ints[] = {-5, -1, 2, 5, 5, 3, 2, 4};
   for (const std::int64_t v : ints) EXPECT_EQ(i.uniform_int(-5, 5), v);
   RandomStream big(42);
-  EXPECT_EQ(big.uniform_int(-(std::int64_t{1} << 62), std::int64_t{1} << 62),
-            4536090470605270834);
-  EXPECT_EQ(big.uniform_int(-(std::int64_t{1} << 62), std::int64_t{1} << 62),
-            2487907396605487388);
+  EXPECT_EQ(big.uniform_int(-(std::int64_t{1} << 62), std::int64_t{1} << 62), 4536090470605270834);
+  EXPECT_EQ(big.uniform_int(-(std::int64_t{1} << 62), std::int64_t{1} << 62), 2487907396605487388);
 }
 
 TEST(RandomStream, SameSeedSameSequenceAndCopiesFork) {

@@ -32,10 +32,13 @@ TEST(Simulator, RunsEventsInTimeOrderAndSetsTheClock) {
 TEST(Simulator, LowerPriorityValueRunsFirstAtEqualTime) {
   Simulator sim;
   std::vector<int> seen;
-  sim.schedule_at(Time::ms(1), [&] { seen.push_back(1); }, 1);
-  sim.schedule_at(Time::ms(1), [&] { seen.push_back(-1); }, -1);
+  sim.schedule_at(
+      Time::ms(1), [&] { seen.push_back(1); }, 1);
+  sim.schedule_at(
+      Time::ms(1), [&] { seen.push_back(-1); }, -1);
   sim.schedule_at(Time::ms(1), [&] { seen.push_back(0); });
-  sim.schedule_at(Time::ns(999'999), [&] { seen.push_back(99); }, 99);  // earlier time wins
+  sim.schedule_at(
+      Time::ns(999'999), [&] { seen.push_back(99); }, 99);  // earlier time wins
   sim.run();
   EXPECT_EQ(seen, (std::vector<int>{99, -1, 0, 1}));
 }
@@ -77,7 +80,8 @@ TEST(Simulator, MatchesStableSortOracleWithCancellations) {
   for (int id = 0; id < 20000; ++id) {
     const std::int64_t t = rng.uniform_int(0, 500);  // many ties on purpose
     const int prio = static_cast<int>(rng.uniform_int(-2, 2));
-    handles.push_back(sim.schedule_at(Time::ns(t), [&seen, id] { seen.push_back(id); }, prio));
+    handles.push_back(sim.schedule_at(
+        Time::ns(t), [&seen, id] { seen.push_back(id); }, prio));
     expected.push_back({t, prio, id});
   }
   std::vector<bool> cancelled(expected.size(), false);
@@ -183,7 +187,8 @@ TEST(Simulator, CancelReleasesCapturedStateImmediately) {
 TEST(Simulator, RunUntilIncludesEventsAtTheBoundAndSetsTheClock) {
   Simulator sim;
   std::vector<int> seen;
-  for (const int ms : {10, 20, 30}) sim.schedule_at(Time::ms(ms), [&seen, ms] { seen.push_back(ms); });
+  for (const int ms : {10, 20, 30})
+    sim.schedule_at(Time::ms(ms), [&seen, ms] { seen.push_back(ms); });
   EXPECT_EQ(sim.run_until(Time::ms(20)), RunStatus::kTimeReached);
   EXPECT_EQ(seen, (std::vector<int>{10, 20}));
   EXPECT_EQ(sim.now(), Time::ms(20));
@@ -304,8 +309,10 @@ TEST(Simulator, TimerFromAGivenStartCancelsItselfFromItsHandler) {
 TEST(Simulator, TimersInterleaveWithEventsByPriority) {
   Simulator sim;
   std::vector<int> seen;
-  sim.every(Time::ms(10), [&] { seen.push_back(1); }, 1);
-  sim.schedule_at(Time::ms(10), [&] { seen.push_back(0); }, 0);
+  sim.every(
+      Time::ms(10), [&] { seen.push_back(1); }, 1);
+  sim.schedule_at(
+      Time::ms(10), [&] { seen.push_back(0); }, 0);
   sim.run_until(Time::ms(10));
   EXPECT_EQ(seen, (std::vector<int>{0, 1}));
 }

@@ -130,8 +130,8 @@ TEST(StnOracle, RandomNetworksIncrementalAgrees) {
       const Owner owner = rng.uniform(0, 1) ? Owner::tst(k % 3) : Owner::platform("P1", k % 3);
       if (rng.uniform(0, 9) == 0) {
         // Occasionally a plain add (state becomes unknown if it violates the solution).
-        pairs.push_back({stn.add_constraint(from, to, w, owner),
-                         shadow.add_constraint(from, to, w, owner)});
+        pairs.push_back(
+            {stn.add_constraint(from, to, w, owner), shadow.add_constraint(from, to, w, owner)});
         continue;
       }
       const ConstraintId sid = shadow.add_constraint(from, to, w, owner);
@@ -149,7 +149,8 @@ TEST(StnOracle, RandomNetworksIncrementalAgrees) {
       }
       if (rng.uniform(0, 6) == 0 && !pairs.empty()) {
         // Remove a random constraint from both.
-        const auto idx = static_cast<std::size_t>(rng.uniform(0, static_cast<std::int64_t>(pairs.size()) - 1));
+        const auto idx =
+            static_cast<std::size_t>(rng.uniform(0, static_cast<std::int64_t>(pairs.size()) - 1));
         stn.remove_constraint(pairs[idx].first);
         shadow.remove_constraint(pairs[idx].second);
         pairs.erase(pairs.begin() + static_cast<std::ptrdiff_t>(idx));
@@ -161,7 +162,8 @@ TEST(StnOracle, RandomNetworksIncrementalAgrees) {
     // Disconnect one owner's sub-network and re-check.
     stn.remove_owner(Owner::platform("P1", 1));
     shadow.remove_owner(Owner::platform("P1", 1));
-    expect_same(stn.solve(), oracle_check(shadow), stn, "after remove_owner " + std::to_string(trial));
+    expect_same(stn.solve(), oracle_check(shadow), stn,
+                "after remove_owner " + std::to_string(trial));
   }
   EXPECT_GT(rejected, 200);
 }

@@ -44,7 +44,8 @@ TEST(Stn, NegativeCycleWitness) {
   const VarId a = stn.add_variable("a");
   const VarId b = stn.add_variable("b");
   stn.add_constraint(a, b, 10 * kS, Owner::tst(2), "b - a <= 10s");
-  const ConstraintId c2 = stn.add_constraint(b, a, -11 * kS, Owner::platform("P1", 3), "a - b <= -11s");
+  const ConstraintId c2 =
+      stn.add_constraint(b, a, -11 * kS, Owner::platform("P1", 3), "a - b <= -11s");
   const StnResult r = stn.check();
   EXPECT_FALSE(r.consistent);
   EXPECT_TRUE(is_negative_cycle(stn, r.witness));
@@ -88,9 +89,9 @@ TEST(Stn, IncrementalRejectsAndRollsBack) {
   Stn stn;
   const VarId a = stn.add_variable("a");
   const VarId b = stn.add_variable("b");
-  ASSERT_TRUE(stn.add_and_check(kOrigin, a, 10).consistent);   // a <= 10
-  ASSERT_TRUE(stn.add_and_check(a, b, 5).consistent);          // b - a <= 5
-  const AddResult bad = stn.add_and_check(b, kOrigin, -20);    // b >= 20: impossible
+  ASSERT_TRUE(stn.add_and_check(kOrigin, a, 10).consistent);  // a <= 10
+  ASSERT_TRUE(stn.add_and_check(a, b, 5).consistent);         // b - a <= 5
+  const AddResult bad = stn.add_and_check(b, kOrigin, -20);   // b >= 20: impossible
   EXPECT_FALSE(bad.consistent);
   ASSERT_EQ(bad.ids.size(), 1u);
   EXPECT_FALSE(stn.is_active(bad.ids[0]));

@@ -22,7 +22,7 @@ TEST(TimeText, RejectsBadText) {
   EXPECT_FALSE(parse_duration_text(""));
   EXPECT_FALSE(parse_duration_text("s"));
   EXPECT_FALSE(parse_duration_text("10 parsecs"));
-  EXPECT_FALSE(parse_duration_text("10m"));        // ambiguous: not a unit
+  EXPECT_FALSE(parse_duration_text("10m"));            // ambiguous: not a unit
   EXPECT_FALSE(parse_duration_text("1.0000000005s"));  // not a whole number of ns
   EXPECT_FALSE(parse_duration_text("100000000h"));     // beyond kMaxTimeNs
 }

@@ -66,13 +66,12 @@ TEST(TstJson, ParsesEveryField) {
 }
 
 TEST(TstJson, RoundTripIsExactAfterOneNormalisingSave) {
-  for (const std::string& text :
-       {std::string(kFig1Extended), [] {
-          std::ifstream in(data_path("fig1.tst.json"));
-          std::stringstream s;
-          s << in.rdbuf();
-          return s.str();
-        }()}) {
+  for (const std::string& text : {std::string(kFig1Extended), [] {
+                                    std::ifstream in(data_path("fig1.tst.json"));
+                                    std::stringstream s;
+                                    s << in.rdbuf();
+                                    return s.str();
+                                  }()}) {
     const Tst a = tst_from_json(json::parse(text), "a#");
     const std::string once = tst_to_string(a);
     const Tst b = tst_from_json(json::parse(once), "b#");
@@ -154,9 +153,10 @@ INSTANTIATE_TEST_SUITE_P(
                 R"({"nodes": [{"id": 0, "name": "A", "kind": "S", "children": ["A"]},
                               {"id": 1, "name": "A", "kind": "action", "action": "fly-to"}]})",
                 "bad.json#/nodes/1/name", "duplicate node name 'A'"},
-        BadCase{"invalid_name",
-                R"({"nodes": [{"id": 0, "name": "my node", "kind": "action", "action": "fly-to"}]})",
-                "bad.json#/nodes/0/name", "not valid"},
+        BadCase{
+            "invalid_name",
+            R"({"nodes": [{"id": 0, "name": "my node", "kind": "action", "action": "fly-to"}]})",
+            "bad.json#/nodes/0/name", "not valid"},
         BadCase{"unknown_node_key",
                 R"({"nodes": [{"id": 0, "kind": "action", "action": "fly-to", "colour": 1}]})",
                 "bad.json#/nodes/0/colour", "unknown key 'colour'"},
@@ -202,12 +202,14 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"bad_time",
                 R"({"nodes": [{"id": 0, "kind": "action", "action": "fly-to", "ts": "soon"}]})",
                 "bad.json#/nodes/0/ts", "bad time \"soon\""},
-        BadCase{"bad_time_type",
-                R"({"nodes": [{"id": 0, "kind": "action", "action": "fly-to", "te": {"max": true}}]})",
-                "bad.json#/nodes/0/te/max", "expected a time"},
-        BadCase{"negative_time",
-                R"({"nodes": [{"id": 0, "kind": "action", "action": "fly-to", "ts": {"max": "-5s"}}]})",
-                "bad.json#/nodes/0/ts", "expected >= 0"},
+        BadCase{
+            "bad_time_type",
+            R"({"nodes": [{"id": 0, "kind": "action", "action": "fly-to", "te": {"max": true}}]})",
+            "bad.json#/nodes/0/te/max", "expected a time"},
+        BadCase{
+            "negative_time",
+            R"({"nodes": [{"id": 0, "kind": "action", "action": "fly-to", "ts": {"max": "-5s"}}]})",
+            "bad.json#/nodes/0/ts", "expected >= 0"},
         BadCase{"bounds_reversed",
                 R"({"nodes": [{"id": 0, "kind": "action", "action": "fly-to",
                                "te": {"min": "10min", "max": "5min"}}]})",

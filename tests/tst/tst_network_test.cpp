@@ -80,8 +80,8 @@ TEST(TstNetwork, Fig1ScheduleWithPlatformDurations) {
   EXPECT_EQ(r.latest[net.of(0).te], kUnbounded);
   EXPECT_EQ(r.latest[net.of(2).ts], kUnbounded);
   // The operator's 18-minute deadline is inconsistent; the witness names the nodes/platforms.
-  const AddResult d = stn.add_and_check(kOrigin, net.of(0).te, 18 * kMin, Owner::op("OP1"),
-                                        "mission deadline");
+  const AddResult d =
+      stn.add_and_check(kOrigin, net.of(0).te, 18 * kMin, Owner::op("OP1"), "mission deadline");
   EXPECT_FALSE(d.consistent);
   EXPECT_TRUE(is_negative_cycle(stn, d.witness));
   const std::string text = stn.describe_witness(d.witness);
@@ -91,8 +91,8 @@ TEST(TstNetwork, Fig1ScheduleWithPlatformDurations) {
   // Backjumping: disconnect P2's sub-network for N3, re-allocate N3 to a faster P3.
   EXPECT_EQ(stn.remove_owner(Owner::platform("P2", 3)), 2u);
   ASSERT_TRUE(duration(3, "P3", 12 * kMin));
-  EXPECT_TRUE(stn.add_and_check(kOrigin, net.of(0).te, 18 * kMin, Owner::op("OP1"), "deadline")
-                  .consistent);
+  EXPECT_TRUE(
+      stn.add_and_check(kOrigin, net.of(0).te, 18 * kMin, Owner::op("OP1"), "deadline").consistent);
   const StnResult after = stn.solve();
   EXPECT_EQ(after.earliest[net.of(0).te], 17 * kMin);
   EXPECT_EQ(after.latest[net.of(4).ts], 13 * kMin);
@@ -167,10 +167,9 @@ TEST(TstNetwork, PrecedenceCycleDetection) {
   t.add_tree_constraint(TemporalConstraint::precedence(TimeRef::te(4), TimeRef::ts(3)));
   const auto cycle = find_precedence_cycle(t);
   ASSERT_TRUE(cycle);
-  EXPECT_TRUE(std::any_of(cycle->constraints.begin(), cycle->constraints.end(),
-                          [](const ConstraintOrigin& o) {
-                            return o.kind == ConstraintOrigin::Kind::kTreeConstraint;
-                          }));
+  EXPECT_TRUE(std::any_of(
+      cycle->constraints.begin(), cycle->constraints.end(),
+      [](const ConstraintOrigin& o) { return o.kind == ConstraintOrigin::Kind::kTreeConstraint; }));
   EXPECT_NE(cycle->text.find("N1 before N4"), std::string::npos) << cycle->text;
 }
 

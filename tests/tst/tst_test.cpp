@@ -141,8 +141,8 @@ TEST(Tst, PrecedenceCycleThroughStructure) {
 
 TEST(Tst, ConstraintTextRoundTrips) {
   const Tst t = fig1();
-  const char* texts[] = {"N2.te <= N4.ts",      "N4.ts - N2.te <= 90s", "N2.ts == N3.ts",
-                         "N0.te <= 30min",      "N2.ts >= 10s",         "N2.te - N4.ts <= 1500ms",
+  const char* texts[] = {"N2.te <= N4.ts",     "N4.ts - N2.te <= 90s", "N2.ts == N3.ts",
+                         "N0.te <= 30min",     "N2.ts >= 10s",         "N4.ts - N2.te >= -1500ms",
                          "N3.te - N3.ts <= 2h"};
   for (const char* text : texts) {
     const TemporalConstraint c = t.parse_constraint(text, kNoNode, "x");
@@ -156,7 +156,8 @@ TEST(Tst, ConstraintTextRoundTrips) {
   EXPECT_EQ(t.format_constraint(t.parse_constraint("N4.ts >= N2.te", kNoNode, "x")),
             "N2.te <= N4.ts");
   EXPECT_EQ(t.format_constraint(t.parse_constraint("N4.ts - N2.te >= 5s", kNoNode, "x")),
-            "N2.te - N4.ts <= -5s");
+            "N4.ts - N2.te >= 5s");
+  EXPECT_EQ(t.format_constraint(t.parse_constraint("te - ts >= 20s", 2, "x"), 2), "te - ts >= 20s");
   EXPECT_EQ(t.format_constraint(t.parse_constraint("N2.te <= N2.ts + 30min", kNoNode, "x")),
             "N2.te - N2.ts <= 30min");
   // Unqualified names refer to the context node.

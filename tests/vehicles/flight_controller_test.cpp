@@ -25,35 +25,76 @@ TEST(TrapezoidTimeTest, BothBranchesOfTheFormula) {
   EXPECT_NEAR(trapezoid_time_s(50 - 1e-9, 10, 2), 10.0, 1e-6);
 }
 
-TEST(TrapezoidTimeTest, LegTimeAddsAVerticalClimbAtClimbSpeed) {
-  SpeedProfile p{10.0, 2.0, 3.0};
-  EXPECT_DOUBLE_EQ(profile_leg_time_s(1000, 30, p), 105.0 + trapezoid_time_s(30, 3, 2));
-  EXPECT_DOUBLE_EQ(profile_leg_time_s(1000, -30, p), profile_leg_time_s(1000, 30, p));
+SpeedProfile profile(double v, double a) {
+  SpeedProfile p;
+  p.cruise_speed_mps = v;
+  p.accel_mps2 = a;
+  p.decel_mps2 = a;
+  p.climb_speed_mps = 3.0;
+  p.descent_speed_mps = 2.0;
+  p.corner_dv_mps = 2.0;
+  return p;
 }
 
-// Oracle: integrate the speed law numerically and compare with the closed-form samples.
-TEST(TrapezoidPathTest, SamplesFollowTheTimeLawAlongThePolyline) {
-  const std::vector<Vector3d> pts = {{0, 0, 10}, {100, 0, 10}, {100, 50, 30}, {100, 50, 30}};
-  const TrapezoidPath path(pts, 8.0, 1.5);
-  const double len = 100 + std::sqrt(50.0 * 50 + 20 * 20);
-  EXPECT_NEAR(path.length_m(), len, 1e-9);
-  EXPECT_EQ(path.waypoints().size(), 3u);  // the duplicate is dropped
-  EXPECT_NEAR(path.duration_s(), trapezoid_time_s(len, 8.0, 1.5), 1e-12);
+TEST(ProfiledPathTest, StraightLevelLegIsTheTrapezoid) {
+  const ProfiledPath path({{0, 0, 10}, {300, 400, 10}}, profile(8.0, 1.5));
+  EXPECT_NEAR(path.length_m(), 500.0, 1e-12);
+  EXPECT_NEAR(path.duration_s(), trapezoid_time_s(500, 8.0, 1.5), 1e-9);
+  EXPECT_NEAR(path.sample(path.duration_s() / 2).velocity_mps.norm(), 8.0, 1e-9);
+  // Short leg: triangular profile, peak sqrt(L a) below cruise.
+  const ProfiledPath short_path({{0, 0, 0}, {8, 0, 0}}, profile(10.0, 2.0));
+  EXPECT_DOUBLE_EQ(short_path.duration_s(), 4.0);
+  EXPECT_NEAR(short_path.sample(2.0).velocity_mps.x(), 4.0, 1e-12);
+  EXPECT_NEAR(short_path.sample(2.0).position_m.x(), 4.0, 1e-12);
+}
 
+TEST(ProfiledPathTest, VerticalSegmentsUseClimbAndDescentSpeeds) {
+  const ProfiledPath up({{0, 0, 0}, {0, 0, 30}}, profile(10.0, 1.5));
+  EXPECT_NEAR(up.duration_s(), trapezoid_time_s(30, 3.0, 1.5), 1e-9);
+  const ProfiledPath down({{0, 0, 30}, {0, 0, 0}}, profile(10.0, 1.5));
+  EXPECT_NEAR(down.duration_s(), trapezoid_time_s(30, 2.0, 1.5), 1e-9);
+  // A 3-D segment is limited by whichever of its parts is slower: 400 m across, 90 m up at
+  // 3 m/s (30 s) vs 40 s at 10 m/s horizontally -> horizontal limits, cap = 410 / 40.
+  const ProfiledPath slope({{0, 0, 0}, {400, 0, 90}}, profile(10.0, 1.5));
+  EXPECT_NEAR(slope.segment_cap_mps(0), std::hypot(400.0, 90.0) / 40.0, 1e-12);
+}
+
+// Oracle: integrate the sampled speed numerically; check caps, corner speeds and continuity.
+TEST(ProfiledPathTest, SamplesFollowTheTimeLawAlongThePolyline) {
+  const std::vector<Vector3d> pts = {
+      {0, 0, 10}, {100, 0, 10}, {100, 50, 30}, {100, 50, 30}, {300, 80, 30}};
+  const SpeedProfile prof = profile(8.0, 1.5);
+  const ProfiledPath path(pts, prof);
+  double len = 0;
+  for (std::size_t i = 1; i < pts.size(); ++i) len += (pts[i] - pts[i - 1]).norm();
+  EXPECT_NEAR(path.length_m(), len, 1e-9);
+  EXPECT_EQ(path.waypoints().size(), 4u);  // the duplicate is dropped
+  EXPECT_NEAR(path.duration_s(), reference_time_s(pts, prof), 1e-12);
+  // The 90-degree corner at (100, 0) is taken at most at dv / (2 sin 45deg).
+  EXPECT_LE(path.vertex_speed_mps(1), prof.corner_dv_mps / std::sqrt(2.0) + 1e-9);
+  EXPECT_GT(path.vertex_speed_mps(1), 0.0);
+
+  double max_cap = 0;
+  for (std::size_t i = 0; i + 1 < path.waypoints().size(); ++i)
+    max_cap = std::max(max_cap, path.segment_cap_mps(i));
+  // The climbing segment's 3-D speed exceeds the horizontal cruise speed (its horizontal part
+  // does not), but it is capped by the climb speed: 20 m up at 3 m/s over 53.9 m of path.
+  EXPECT_NEAR(path.segment_cap_mps(1), std::hypot(50.0, 20.0) / (20.0 / 3.0), 1e-9);
   double s_integrated = 0;
   const double dt = 1e-3;
-  double max_speed = 0;
+  Vector3d prev = path.sample(0).position_m;
   for (double t = 0; t < path.duration_s(); t += dt) {
     const ReferencePoint r0 = path.sample(t);
     const ReferencePoint r1 = path.sample(t + dt);
-    EXPECT_NEAR(r0.arc_length_m, s_integrated, 1e-3);
+    ASSERT_NEAR(r0.arc_length_m, s_integrated, 2e-3);
     s_integrated += 0.5 * (r0.velocity_mps.norm() + r1.velocity_mps.norm()) * dt;
-    max_speed = std::max(max_speed, r0.velocity_mps.norm());
-    EXPECT_LE(r0.accel_mps2.norm(), 1.5 + 1e-9);
+    ASSERT_LE(r0.velocity_mps.norm(), max_cap + 1e-9);
+    ASSERT_LE(r0.accel_mps2.norm(), 1.5 + 1e-9);
+    ASSERT_LE((r0.position_m - prev).norm(), max_cap * dt + 1e-9);  // continuous position
+    ASSERT_LE(std::abs(r1.velocity_mps.norm() - r0.velocity_mps.norm()), 1.5 * dt + 1e-9);
+    prev = r0.position_m;
   }
   EXPECT_NEAR(s_integrated, len, 0.05);
-  EXPECT_NEAR(max_speed, 8.0, 1e-9);
-  // Position at the corner and at the end.
   const ReferencePoint end = path.sample(path.duration_s() + 1);
   EXPECT_TRUE(end.done);
   EXPECT_EQ(end.position_m, pts.back());
@@ -63,19 +104,22 @@ TEST(TrapezoidPathTest, SamplesFollowTheTimeLawAlongThePolyline) {
   EXPECT_FALSE(start.done);
 }
 
-TEST(TrapezoidPathTest, ShortPathPeaksBelowCruise) {
-  const TrapezoidPath path({{0, 0, 0}, {8, 0, 0}}, 10.0, 2.0);
-  EXPECT_DOUBLE_EQ(path.duration_s(), 4.0);
-  EXPECT_NEAR(path.sample(2.0).velocity_mps.x(), 4.0, 1e-12);  // peak sqrt(L a) = 4
-  EXPECT_NEAR(path.sample(2.0).position_m.x(), 4.0, 1e-12);
-}
-
-TEST(TrapezoidPathTest, SinglePointIsAHover) {
-  const TrapezoidPath path({{1, 2, 3}}, 10.0, 2.0);
+TEST(ProfiledPathTest, SinglePointIsAHover) {
+  const ProfiledPath path({{1, 2, 3}}, SpeedProfile{});
   EXPECT_EQ(path.length_m(), 0.0);
   EXPECT_EQ(path.duration_s(), 0.0);
   EXPECT_TRUE(path.sample(0).done);
   EXPECT_EQ(path.sample(0).position_m, Vector3d(1, 2, 3));
+}
+
+TEST(ProfiledPathTest, ProfileValidation) {
+  EXPECT_TRUE(is_valid(SpeedProfile{}));
+  SpeedProfile p;
+  p.descent_speed_mps = 0;
+  EXPECT_FALSE(is_valid(p));
+  p = SpeedProfile{};
+  p.accel_mps2 = NAN;
+  EXPECT_FALSE(is_valid(p));
 }
 
 TEST(FlightControllerTest, HoverAtTheReferenceNeedsWeightAndNoTorque) {
@@ -84,7 +128,7 @@ TEST(FlightControllerTest, HoverAtTheReferenceNeedsWeightAndNoTorque) {
   RigidBodyState s;
   s.position_m = Vector3d(0, 0, 10);
   MassProperties m;
-  const Wrench w = c.compute(s, m, 0.0, 0.002);
+  const Wrench w = c.compute(s, m, 0.002);
   EXPECT_NEAR(w.thrust_n, m.mass_kg * 9.81, 1e-9);
   EXPECT_NEAR(w.torque_body_nm.norm(), 0.0, 1e-9);
   EXPECT_DOUBLE_EQ(c.progress(), 1.0);
@@ -97,16 +141,16 @@ TEST(FlightControllerTest, PositionErrorTiltsTowardsTheReference) {
   c.hold(Vector3d(5, 0, 10), 0.0);
   RigidBodyState s;
   s.position_m = Vector3d(0, 0, 10);
-  const Wrench w = c.compute(s, MassProperties{}, 0.0, 0.002);
+  const Wrench w = c.compute(s, MassProperties{}, 0.002);
   EXPECT_GT(w.torque_body_nm.y(), 0.0);
   EXPECT_NEAR(w.torque_body_nm.x(), 0.0, 1e-9);
   // +y error: negative roll torque (rotating body z towards +y is negative about x).
   c.hold(Vector3d(0, 5, 10), 0.0);
-  const Wrench w2 = c.compute(s, MassProperties{}, 0.0, 0.002);
+  const Wrench w2 = c.compute(s, MassProperties{}, 0.002);
   EXPECT_LT(w2.torque_body_nm.x(), 0.0);
   // Above the reference: less thrust than weight.
   c.hold(Vector3d(0, 0, 5), 0.0);
-  EXPECT_LT(c.compute(s, MassProperties{}, 0.0, 0.002).thrust_n, 95.0 * 9.81);
+  EXPECT_LT(c.compute(s, MassProperties{}, 0.002).thrust_n, 95.0 * 9.81);
 }
 
 TEST(FlightControllerTest, ThrustAndTorqueStayWithinLimits) {
@@ -115,7 +159,7 @@ TEST(FlightControllerTest, ThrustAndTorqueStayWithinLimits) {
   RigidBodyState s;
   s.angular_velocity_body_radps = Vector3d(3, -3, 2);
   MassProperties m;
-  const Wrench w = c.compute(s, m, 0.0, 0.002);
+  const Wrench w = c.compute(s, m, 0.002);
   EXPECT_LE(w.thrust_n, m.max_thrust_n);
   EXPECT_GE(w.thrust_n, 0.0);
   for (int i = 0; i < 3; ++i) EXPECT_LE(std::abs(w.torque_body_nm[i]), m.max_torque_nm[i] + 1e-9);
@@ -138,7 +182,7 @@ TEST(FlightControllerTest, CommandedTiltIsLimited) {
     s.orientation = Eigen::Quaterniond(Eigen::AngleAxisd(mid, Vector3d::UnitY()));
     FlightController ci(p);
     ci.hold(Vector3d(500, 0, 0), 0.0);
-    const Wrench w = ci.compute(s, m, 0.0, 0.002);
+    const Wrench w = ci.compute(s, m, 0.002);
     (w.torque_body_nm.y() > 0 ? lo : hi) = mid;
   }
   EXPECT_NEAR(lo, p.max_tilt_rad, 1e-6);
@@ -146,17 +190,34 @@ TEST(FlightControllerTest, CommandedTiltIsLimited) {
 
 TEST(FlightControllerTest, YawSetpointTurnsTowardsTravelAtLimitedRate) {
   FlightController c;
-  c.set_path({Vector3d(0, 0, 10), Vector3d(0, 100, 10)}, SpeedProfile{10, 2, 3});
+  c.set_path({Vector3d(0, 0, 10), Vector3d(0, 1000, 10)}, profile(10, 2));
+  RigidBodyState s;
+  const double dt = 0.002;
+  // Keep the vehicle on the reference so the clock runs at full rate.
+  auto step = [&] {
+    s.position_m = c.path().sample(c.reference_time_s()).position_m;
+    (void)c.compute(s, MassProperties{}, dt);
+  };
+  for (int i = 0; i < 500; ++i) step();
+  EXPECT_NEAR(c.reference_time_s(), 1.0, 1e-9);
+  const double y1 = c.yaw_setpoint();
+  for (int i = 0; i < 500; ++i) step();
+  EXPECT_NEAR(c.yaw_setpoint() - y1, 0.6, 1e-6);  // one second at 0.6 rad/s
+  for (int i = 0; i < 2000; ++i) step();
+  EXPECT_NEAR(c.yaw_setpoint(), std::numbers::pi / 2, 1e-6);
+}
+
+TEST(FlightControllerTest, GovernorStopsTheReferenceWhenFarBehind) {
+  FlightController c;
+  c.set_path({Vector3d(0, 0, 10), Vector3d(1000, 0, 10)}, profile(10, 2));
   RigidBodyState s;
   s.position_m = Vector3d(0, 0, 10);
-  const double dt = 0.002;
-  for (int i = 0; i < 500; ++i) {
-    (void)c.compute(s, MassProperties{}, 1.0 + i * dt, dt);
-  }
-  // One second at 0.6 rad/s from 0 towards +pi/2.
-  EXPECT_NEAR(c.yaw_setpoint(), 0.6, 1e-6);
-  for (int i = 0; i < 2000; ++i) (void)c.compute(s, MassProperties{}, 2.0 + i * dt, dt);
-  EXPECT_NEAR(c.yaw_setpoint(), std::numbers::pi / 2, 1e-6);
+  // The vehicle does not move: the reference runs until it is governor_stop_m ahead, then waits.
+  for (int i = 0; i < 20000; ++i) (void)c.compute(s, MassProperties{}, 0.002);
+  EXPECT_LT(c.tracking_error_m(), c.params().governor_stop_m + 1e-6);
+  EXPECT_GT(c.tracking_error_m(), c.params().governor_start_m);
+  EXPECT_LT(c.reference_time_s(), 10.0);
+  EXPECT_LT(c.progress(), 0.02);
 }
 
 TEST(FlightControllerTest, AngleHelpers) {

@@ -9,8 +9,10 @@
 
 #include <gtest/gtest.h>
 
+#include "vehicles/action_models.h"
 #include "vehicles/flight_controller.h"
 #include "vehicles/physics_world.h"
+#include "world/path_planner.h"
 
 namespace tstsim::vehicles {
 namespace {
@@ -36,9 +38,26 @@ void expect_time_near(const char* what, double flown_s, double predicted_s, doub
 SpeedProfile profile() {
   SpeedProfile p;
   p.cruise_speed_mps = 10.0;
-  p.accel_mps2 = 2.0;
+  p.accel_mps2 = 1.5;
+  p.decel_mps2 = 1.5;
   p.climb_speed_mps = 3.0;
+  p.descent_speed_mps = 2.0;
   return p;
+}
+
+// The cost model's prediction (vehicles/action_models.h, an independent implementation) for
+// flying `pts` with `p`.
+double cost_model_time_s(const std::vector<Vector3d>& pts, const SpeedProfile& p) {
+  world::FlightPath path;
+  path.status = world::PathStatus::kFound;
+  for (const auto& q : pts) path.waypoints.push_back({q.x(), q.y(), q.z()});
+  FlightSpeeds s;
+  s.horizontal_mps = p.cruise_speed_mps;
+  s.climb_mps = p.climb_speed_mps;
+  s.descent_mps = p.descent_speed_mps;
+  s.accel_mps2 = p.accel_mps2;
+  s.decel_mps2 = p.decel_mps2;
+  return path_time_s(path, s);
 }
 
 struct Rig {
@@ -66,6 +85,32 @@ struct Rig {
   Helicopter heli;
 };
 
+TEST(PhysicsWorldTest, BodiesAreOwnedAndTheWorldAdvancesInFixedSteps) {
+  PhysicsWorld w;
+  {
+    Body b = w.create_body();
+    EXPECT_EQ(w.live_bodies(), 1);
+    Body c = std::move(b);
+    EXPECT_FALSE(b);
+    EXPECT_TRUE(c);
+    EXPECT_EQ(w.live_bodies(), 1);
+    // A free body falls: ODE's semi-implicit Euler gives -g dt^2 n (n + 1) / 2 after n steps.
+    w.advance_to_ns(1'000'000'000);
+    EXPECT_NEAR(c.position().z(), -9.81 * 0.002 * 0.002 * 500 * 501 / 2, 1e-9);
+    EXPECT_NEAR(c.linear_velocity().z(), -9.81, 1e-9);
+  }
+  EXPECT_EQ(w.live_bodies(), 0);
+  // Any time type with count_ns() (des::Time) works; time ends on a step boundary at or after it.
+  struct FakeTime {
+    std::int64_t count_ns() const { return 1'005'000'000; }
+  };
+  const AdvanceResult r = w.advance_to(FakeTime{});
+  EXPECT_EQ(r.now_ns, 1'006'000'000);
+  EXPECT_EQ(r.steps, 3);
+  EXPECT_EQ(w.advance_to_ns(0).steps, 0);  // the past: nothing to do
+  EXPECT_EQ(w.total_steps(), 503);
+}
+
 TEST(HelicopterTest, StartsLandedOnTheGround) {
   Rig r(flat_ground(12.0), {5, -3});
   EXPECT_EQ(r.heli.mode(), FlightMode::kLanded);
@@ -81,7 +126,7 @@ TEST(HelicopterTest, StartsLandedOnTheGround) {
 TEST(HelicopterTest, TakeoffTimeMatchesClimbProfileAndHoverHoldsPosition) {
   Rig r;
   const double t = r.takeoff(20.0);
-  const double predicted = profile_leg_time_s(0.0, 20.0, profile());
+  const double predicted = trapezoid_time_s(20.0, 3.0, 1.5);
   expect_time_near("take-off 20 m", t, predicted, 0.1);
   EXPECT_EQ(r.heli.mode(), FlightMode::kHover);
   const Vector3d goal(0, 0, 20.0 + r.heli.params().skid_height_m);
@@ -113,7 +158,7 @@ TEST(HelicopterTest, StraightLegEndsAtGoalInPredictedTime) {
   ASSERT_EQ(r.heli.status(), FlightStatus::kSucceeded);
   EXPECT_LT((r.heli.position() - goal).norm(), r.heli.params().arrival_tolerance_m);
   EXPECT_DOUBLE_EQ(r.heli.progress(), 1.0);
-  const double predicted = profile_leg_time_s(400.0, 0.0, profile());  // 45 s
+  const double predicted = cost_model_time_s({start, goal}, profile());  // 46.7 s
   expect_time_near("straight 400 m", t, predicted, 0.1);
   EXPECT_LE(max_tilt, r.heli.params().controller.max_tilt_rad + 0.05);
   // It holds the goal afterwards.
@@ -125,22 +170,23 @@ TEST(HelicopterTest, LegAroundHillEndsAtGoalWithoutTerrainContact) {
   // Hill 60 m high at (200, 0); the path climbs to 30 m and goes around its north side.
   Rig r(hill(200, 0, 60, 40));
   r.takeoff(30.0);
-  const std::vector<Vector3d> path = {r.heli.position(), {100, 130, 31}, {300, 130, 31},
-                                      {400, 0, 31}};
+  const std::vector<Vector3d> path = {
+      r.heli.position(), {100, 130, 31}, {300, 130, 31}, {400, 0, 31}};
   ASSERT_EQ(r.heli.fly_path(path, profile()), CommandResult::kAccepted);
-  double min_clearance = 1e9;
+  double min_clearance = 1e9, max_error = 0;
   const double t = r.run_until(
       [&] {
         min_clearance = std::min(min_clearance, r.heli.ground_clearance_m());
+        max_error = std::max(max_error, r.heli.tracking_error_m());
         return r.heli.status() != FlightStatus::kInProgress;
       },
       300);
   ASSERT_EQ(r.heli.status(), FlightStatus::kSucceeded) << to_string(r.heli.status());
   EXPECT_LT((r.heli.position() - path.back()).norm(), 1.0);
   EXPECT_GT(min_clearance, 10.0);
-  double length = 0;
-  for (std::size_t i = 1; i < path.size(); ++i) length += (path[i] - path[i - 1]).norm();
-  const double predicted = profile_leg_time_s(length, 0, profile());
+  std::printf("[ tracking ] around hill: worst tracking error %.2f m\n", max_error);
+  EXPECT_LT(max_error, 6.0);  // corners are cut by less than the planner's 10 m clearance
+  const double predicted = cost_model_time_s(path, profile());
   expect_time_near("around hill", t, predicted, 0.1);
 }
 
@@ -178,7 +224,7 @@ TEST(HelicopterTest, LandsSoftlyOnTheGroundBelow) {
   EXPECT_NEAR(r.heli.ground_clearance_m(), 0.0, 1e-9);
   EXPECT_NEAR(r.heli.position().x(), 60.0, 1.0);
   EXPECT_NEAR(r.heli.position().y(), 40.0, 1.0);
-  const double predicted = profile_leg_time_s(0.0, 15.0, profile());
+  const double predicted = trapezoid_time_s(15.0, 2.0, 1.5);
   expect_time_near("landing 15 m", t, predicted, 0.15);
   // And can take off again.
   r.takeoff(10.0);
@@ -191,11 +237,12 @@ TEST(HelicopterTest, LegTimeWithHeavyPayloadMatchesPrediction) {
   EXPECT_NEAR(r.heli.total_mass_kg(), 130.0, 1e-9);
   EXPECT_GT(r.heli.controller().params().kp_per_s2, 0.0);
   r.takeoff(30.0);
-  const Vector3d goal = r.heli.position() + Vector3d(300, -200, 20);
+  const Vector3d start = r.heli.position();
+  const Vector3d goal = start + Vector3d(300, -200, 20);
   ASSERT_EQ(r.heli.fly_path({goal}, profile()), CommandResult::kAccepted);
   const double t = r.run_action(200);
   ASSERT_EQ(r.heli.status(), FlightStatus::kSucceeded);
-  const double predicted = profile_leg_time_s(Vector3d(300, -200, 20).norm(), 0, profile());
+  const double predicted = cost_model_time_s({start, goal}, profile());
   expect_time_near("payload 130 kg, 361 m", t, predicted, 0.1);
   EXPECT_TRUE(r.heli.detach_payload(1));
   EXPECT_FALSE(r.heli.detach_payload(1));
@@ -237,6 +284,38 @@ TEST(HelicopterTest, ScheduledGustAddsToTheWind) {
   EXPECT_EQ(wind.at(0), Vector3d::Zero());
   EXPECT_EQ(wind.at(1'500'000'000), Vector3d(0, 8, 0));
   EXPECT_EQ(wind.at(2'000'000'000), Vector3d::Zero());
+}
+
+TEST(WindFieldTest, GustsHaveTheRequestedStatisticsAndAreReproducible) {
+  WindParams wp;
+  wp.mean_mps = Vector3d(4, -1, 0);
+  wp.gust_sd_mps = 2.0;
+  wp.gust_time_constant_s = 3.0;
+  WindField wind(wp, std::uint64_t{99});
+  double sum = 0, sum2 = 0, sumz2 = 0;
+  const int n = 200000;  // 20000 s at 0.1 s, ~6700 correlation times
+  for (int i = 0; i < n; ++i) {
+    const Vector3d w = wind.at(static_cast<std::int64_t>(i) * 100'000'000);
+    sum += w.x();
+    sum2 += w.x() * w.x();
+    sumz2 += w.z() * w.z();
+  }
+  const double mean = sum / n;
+  const double sd = std::sqrt(sum2 / n - mean * mean);
+  EXPECT_NEAR(mean, 4.0, 0.15);
+  EXPECT_NEAR(sd, 2.0, 0.2);
+  EXPECT_NEAR(std::sqrt(sumz2 / n), 2.0 * wp.vertical_gust_scale, 0.1);
+  // An external sampler (e.g. a des::RandomStream) drives the same process.
+  std::uint64_t state = 5;
+  auto sampler = [&state] {
+    state = state * 6364136223846793005ULL + 1442695040888963407ULL;
+    return static_cast<double>(state >> 11) * 0x1.0p-53 * 2.0 - 1.0;  // not normal; any source
+  };
+  WindField a(wp, sampler);
+  const Vector3d a1 = a.at(1'234'000'000);
+  state = 5;
+  WindField b(wp, sampler);
+  EXPECT_EQ(b.at(1'234'000'000), a1);
 }
 
 TEST(HelicopterTest, LargeTorqueDisturbanceIsLossOfControlNotAnAbort) {

@@ -13,7 +13,8 @@ namespace {
 const std::string kData = std::string(TSTSIM_SOURCE_DIR) + "/scenarios/data/";
 
 TEST(CaseStudy, StoredHeightmapMatchesTheGenerator) {
-  const Heightmap stored = Heightmap::load(kData + "case-study-terrain.png", case_study_heightmap_spec());
+  const Heightmap stored =
+      Heightmap::load(kData + "case-study-terrain.png", case_study_heightmap_spec());
   const Heightmap generated = generate_terrain(case_study_terrain_spec());
   ASSERT_EQ(stored.width(), generated.width());
   ASSERT_EQ(stored.height(), generated.height());
@@ -52,7 +53,8 @@ TEST(CaseStudy, TerrainPlacesAndBlockedLegs) {
   };
   for (const auto& p : places.all()) (void)hover(p.name);
   // The ridge blocks the depot -> survivors legs; the hill blocks the way to S5.
-  for (const auto& [a, b] : {std::pair{"depot", "carrier-dest"}, {"depot", "S1"}, {"carrier-dest", "S5"}}) {
+  for (const auto& [a, b] :
+       {std::pair{"depot", "carrier-dest"}, {"depot", "S1"}, {"carrier-dest", "S5"}}) {
     const FlightPath path = planner.plan(hover(a), hover(b));
     ASSERT_EQ(path.status, PathStatus::kFound) << a << "->" << b;
     EXPECT_FALSE(path.straight) << a << "->" << b;

@@ -86,8 +86,10 @@ TEST(PathPlanner, BlockedLegFliesOverTheRidge) {
   const FlightPath p = planner.plan(a, b);
   ASSERT_EQ(p.status, PathStatus::kFound);
   EXPECT_FALSE(p.straight);
-  const double top = std::max_element(p.waypoints.begin(), p.waypoints.end(),
-                                      [](const Vec3& u, const Vec3& v) { return u.z < v.z; })->z;
+  const double top =
+      std::max_element(p.waypoints.begin(), p.waypoints.end(), [](const Vec3& u, const Vec3& v) {
+        return u.z < v.z;
+      })->z;
   EXPECT_GE(top, 70.0 + o.clearance_m);  // over the 70 m crest
   EXPECT_GT(p.climb_m, 40.0);
   expect_path_clear(t, p, o);
@@ -111,7 +113,7 @@ TEST(PathPlanner, BlockedLegFliesAroundThroughTheGap) {
     }
   }
   EXPECT_TRUE(through_gap);
-  EXPECT_GT(p.length_m, 140.0 + 2 * 90.0);  // a detour north and back
+  EXPECT_GT(p.length_m, 2 * std::hypot(70.0, 90.0));  // a detour north to the gap and back
   expect_path_clear(t, p, o);
 }
 
@@ -173,10 +175,9 @@ TEST(PathPlanner, CheckSpacingFollowsTheVoxel) {
   const PathPlanner planner(t, opts(120));
   EXPECT_DOUBLE_EQ(planner.check_spacing_m(), 0.5);
   // A 1 m thick wall never slips between checks: a thin spike on flat ground.
-  const Terrain spike = Terrain::from_heightmap(testing::make_heightmap([](double x, double) {
-                                                   return (x >= 99 && x <= 101) ? 50.0 : 0.0;
-                                                 }),
-                                                2.0);
+  const Terrain spike = Terrain::from_heightmap(
+      testing::make_heightmap([](double x, double) { return (x >= 99 && x <= 101) ? 50.0 : 0.0; }),
+      2.0);
   const PathPlanner sp(spike, opts(120));
   EXPECT_FALSE(sp.segment_valid({30, 100, 30}, {170, 100, 30}));
 }

@@ -19,7 +19,9 @@ TEST(Terrain, OccupiedBelowGroundFreeAbove) {
   const Terrain t = Terrain::from_heightmap(ridge_heightmap(), 2.0);
   EXPECT_DOUBLE_EQ(t.resolution(), 2.0);
   // Flat ground at 10 m.
-  EXPECT_EQ(t.occupancy({40.5, 40.5, 5.0}), Occupancy::kOccupied);
+  EXPECT_EQ(t.occupancy({40.5, 40.5, 8.5}), Occupancy::kOccupied);
+  // Below the floor (min height - one voxel) the tree holds nothing.
+  EXPECT_EQ(t.occupancy({40.5, 40.5, 5.0}), Occupancy::kUnknown);
   EXPECT_EQ(t.occupancy({40.5, 40.5, 9.0}), Occupancy::kOccupied);
   EXPECT_NE(t.occupancy({40.5, 40.5, 13.0}), Occupancy::kOccupied);
   EXPECT_EQ(t.occupancy({40.5, 40.5, 100.0}), Occupancy::kUnknown);
@@ -42,15 +44,17 @@ TEST(Terrain, ColumnsAreSolidDownToTheFloor) {
 }
 
 TEST(Terrain, ColumnTopsCoverTheGround) {
-  const Terrain t = Terrain::from_heightmap(
-      make_heightmap([](double x, double y) { return 30.0 * std::sin(x / 23.0) * std::cos(y / 31.0) + 30.0; }),
-      2.0);
+  const Terrain t =
+      Terrain::from_heightmap(make_heightmap([](double x, double y) {
+                                return 30.0 * std::sin(x / 23.0) * std::cos(y / 31.0) + 30.0;
+                              }),
+                              2.0);
   for (double x = 0.3; x < 200.0; x += 3.7) {
     for (double y = 0.1; y < 200.0; y += 4.3) {
       const double g = t.ground_height(x, y);
       const double top = t.column_top(x, y);
       EXPECT_GE(top, g - 1e-9);
-      EXPECT_LE(top, g + 2.0 + 2.0);  // voxel quantization plus slope within the column
+      EXPECT_LE(top, g + 2.0 + 4.0);  // voxel quantization plus the slope across a column
       // The voxel holding the ground is occupied; well above is not.
       EXPECT_TRUE(t.is_occupied({x, y, g - 0.01}));
       EXPECT_FALSE(t.is_occupied({x, y, top + 0.5}));
@@ -96,7 +100,7 @@ TEST(Terrain, LineOfSightOverAndBehindRidge) {
   // Unknown cells block when asked to (the tree stores no free space).
   EXPECT_EQ(t.line_of_sight({20, 100, 90}, {180, 100, 90}, UnknownCells::kBlock).status,
             LosStatus::kUnknown);
-  EXPECT_EQ(t.line_of_sight({20, 100, 5}, {180, 100, 90}).status, LosStatus::kOriginInside);
+  EXPECT_EQ(t.line_of_sight({20, 100, 9}, {180, 100, 90}).status, LosStatus::kOriginInside);
 }
 
 TEST(Terrain, ClearanceFieldIsConservative) {

@@ -1,0 +1,12 @@
+# Distributed allocation of TSTs (paper §5): agents, contract net, node auctions, distributed
+# consistency (distributed Bellman-Ford), distributed backjumping. See docs/delegation.md.
+add_library(tstsim_delegation STATIC
+  protocol.cpp
+  agents.cpp
+  allocator.cpp
+)
+add_library(tstsim::delegation ALIAS tstsim_delegation)
+target_include_directories(tstsim_delegation PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(tstsim_delegation
+  PUBLIC tstsim::common tstsim::des tstsim::tst tstsim::vehicles nlohmann_json::nlohmann_json
+  PRIVATE tstsim_warnings)

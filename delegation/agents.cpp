@@ -1,0 +1,2043 @@
+#include "delegation/agents.h"
+
+#include <algorithm>
+#include <cinttypes>
+#include <cstdio>
+#include <cstdlib>
+#include <limits>
+#include <numeric>
+#include <utility>
+
+#include "common/error.h"
+#include "tst/stn.h"
+#include "tst/tst_network.h"
+
+namespace tstsim::delegation::detail {
+
+using wire::Msg;
+using wire::Perf;
+
+namespace {
+
+// Qualifiers (Msg::sub).
+constexpr std::uint8_t kSubFresh = 0;      // cfp: allocate; refuse: fresh dead end
+constexpr std::uint8_t kSubTrial = 1;      // cfp: trial for an activation
+constexpr std::uint8_t kSubComposite = 2;  // cfp: composite node (token transfer)
+constexpr std::uint8_t kSubRetry = 3;      // reject-proposal: next alternative (rpc)
+constexpr std::uint8_t kSubResume = 4;     // reject-proposal: resume at this decision
+constexpr std::uint8_t kSubFinal = 5;      // propose/refuse to the operator; operator reject
+constexpr std::uint8_t kSubUp = 6;         // propose of a completed composite sub-TST
+constexpr std::uint8_t kSubSU = 7;         // backjump-search: Search Upwards
+constexpr std::uint8_t kSubSD = 8;         // backjump-search: Search Downwards
+constexpr std::uint8_t kSubReset = 1;      // values / check-reset of a check from scratch
+
+void put_constraint(std::vector<std::int64_t>& ints, const TConstraint& c, int owner) {
+  ints.insert(ints.end(), {c.from, c.to, c.w, c.n0, c.n1, owner});
+}
+
+}  // namespace
+
+// ------------------------------------------------------------------------------------------
+// Problem
+
+Problem make_problem(const tst::Tst& tst, const std::vector<TeamMember>& team,
+                     const std::map<tst::NodeId, FixedNode>& fixed, std::int64_t t0) {
+  Problem pb;
+  pb.tst = &tst;
+  pb.order = tst.preorder();
+  pb.n = static_cast<int>(pb.order.size());
+  pb.num_platforms = static_cast<int>(team.size());
+  pb.t0 = t0;
+  tst::NodeId max_id = 0;
+  for (auto id : pb.order) max_id = std::max(max_id, id);
+  pb.index_of.assign(static_cast<std::size_t>(max_id) + 1, -1);
+  for (int i = 0; i < pb.n; ++i) pb.index_of[pb.order[i]] = i;
+  pb.parent.assign(pb.n, -1);
+  pb.end.assign(pb.n, 0);
+  pb.children.assign(pb.n, {});
+  pb.primitive.assign(pb.n, 0);
+  pb.caps.assign(pb.n, {});
+  pb.request.assign(pb.n, {});
+  pb.name.assign(pb.n, {});
+  pb.blob.assign(pb.n, {});
+  pb.fixed_pid.assign(pb.n, -1);
+  pb.tcs_of.assign(pb.n, {});
+  for (int i = 0; i < pb.n; ++i) {
+    const tst::Node& node = tst.node(pb.order[i]);
+    if (node.kind == tst::NodeKind::kGoal)
+      throw InputError("tst node " + node.name, "goal node left: the TST must be fully expanded");
+    pb.name[i] = node.name;
+    pb.parent[i] = node.parent == tst::kNoNode ? -1 : pb.index_of[node.parent];
+    for (auto c : node.children) pb.children[i].push_back(pb.index_of[c]);
+    pb.primitive[i] = node.kind == tst::NodeKind::kAction ? 1 : 0;
+    pb.caps[i] = tst.required_capabilities(node.id);
+    if (pb.primitive[i]) pb.request[i] = action_request(node);
+  }
+  for (int i = pb.n - 1; i >= 0; --i) {
+    pb.end[i] = i + 1;
+    for (int c : pb.children[i]) pb.end[i] = std::max(pb.end[i], pb.end[c]);
+  }
+  // The sub-TST text a cfp carries: names, kinds, actions and text parameters.
+  std::vector<std::string> line(pb.n);
+  for (int i = 0; i < pb.n; ++i) {
+    const tst::Node& node = tst.node(pb.order[i]);
+    std::string s = node.name + ":" + std::string(tst::to_string(node.kind)).substr(0, 1);
+    if (!node.action.empty()) s += ":" + node.action;
+    for (const auto& [k, p] : node.params)
+      if (p.kind == tst::Param::Kind::kText) s += " " + k + "=" + p.text;
+    line[i] = s + ";";
+  }
+  for (int i = 0; i < pb.n; ++i)
+    for (int j = i; j < pb.end[i]; ++j) pb.blob[i] += line[j];
+
+  // TST constraints via the tst module's network builder.
+  tst::Stn stn;
+  const tst::TstNetwork net = tst::build_tst_network(tst, stn);
+  std::vector<int> var_of(stn.num_variables(), kOriginVar);
+  std::vector<int> node_of(stn.num_variables(), -1);
+  for (int i = 0; i < pb.n; ++i) {
+    const tst::NodeVars& v = net.of(pb.order[i]);
+    var_of[v.ts] = pb.var_ts(i);
+    var_of[v.te] = pb.var_te(i);
+    node_of[v.ts] = node_of[v.te] = i;
+  }
+  auto add = [&](TConstraint c) {
+    const int id = static_cast<int>(pb.tcs.size());
+    if (c.n0 == c.n1) c.n1 = -1;
+    if (c.n0 < 0) std::swap(c.n0, c.n1);
+    pb.tcs.push_back(c);
+    if (c.n0 >= 0) pb.tcs_of[c.n0].push_back(id);
+    if (c.n1 >= 0) pb.tcs_of[c.n1].push_back(id);
+  };
+  for (tst::ConstraintId id : stn.active_constraints()) {
+    const tst::Constraint& c = stn.constraint(id);
+    add({var_of[c.from], var_of[c.to], c.weight, node_of[c.from], node_of[c.to]});
+  }
+  // Re-allocation: pinned nodes, free actions not before t0.
+  std::map<std::string, int> pid_of;
+  for (int p = 0; p < pb.num_platforms; ++p) pid_of[team[p].model.name] = p;
+  for (const auto& [id, f] : fixed) {
+    if (id < 0 || static_cast<std::size_t>(id) >= pb.index_of.size() || pb.index_of[id] < 0)
+      throw InputError("reallocate", "fixed node id " + std::to_string(id) + " not in the TST");
+    const int i = pb.index_of[id];
+    auto it = pid_of.find(f.platform);
+    if (it == pid_of.end())
+      throw InputError("reallocate",
+                       "fixed node " + pb.name[i] + ": unknown platform '" + f.platform + "'");
+    if (pb.primitive[i]) pb.fixed_pid[i] = it->second;
+    add({pb.var_ts(i), kOriginVar, -f.start_ns, i, -1});
+    add({kOriginVar, pb.var_ts(i), f.start_ns, i, -1});
+    add({pb.var_te(i), kOriginVar, -f.end_ns, i, -1});
+    add({kOriginVar, pb.var_te(i), f.end_ns, i, -1});
+  }
+  if (t0 > 0)
+    for (int i = 0; i < pb.n; ++i)
+      if (pb.decision(i)) add({pb.var_ts(i), kOriginVar, -t0, i, -1});
+  return pb;
+}
+
+// ------------------------------------------------------------------------------------------
+// Agent
+
+void Agent::deliver(int from, Msg&& m) {
+  if (m.conv != 0 && awaiting_.count(m.conv) != 0) {
+    replies_.emplace(m.conv, std::move(m));
+    return;
+  }
+  if (is_request(m)) {
+    rt_.enqueue(id_, from, std::move(m));
+    return;
+  }
+  handle_now(from, std::move(m));
+}
+
+std::uint32_t Agent::send_request(int to, Msg m) {
+  m.conv = new_conv();
+  awaiting_.insert(m.conv);
+  send(to, m);
+  return m.conv;
+}
+
+std::vector<Msg> Agent::wait_replies(const std::vector<std::uint32_t>& convs) {
+  rt_.wait_until([&] {
+    for (auto c : convs)
+      if (replies_.count(c) == 0) return false;
+    return true;
+  });
+  std::vector<Msg> out;
+  out.reserve(convs.size());
+  for (auto c : convs) {
+    auto it = replies_.find(c);
+    out.push_back(std::move(it->second));
+    replies_.erase(it);
+    awaiting_.erase(c);
+  }
+  return out;
+}
+
+void Agent::send(int to, const Msg& m) { rt_.send(id_, to, m); }
+
+// ------------------------------------------------------------------------------------------
+// Runtime
+
+Runtime::Runtime(des::Simulator& sim_ref, des::Network& net, const Problem& problem,
+                 const vehicles::CostModel& cost_model, const AllocationConfig& config,
+                 const std::vector<TeamMember>& team, const std::vector<OperatorSpec>& ops,
+                 int mission_op)
+    : sim(sim_ref), pb(problem), cost(cost_model), cfg(config), net_(net) {
+  hop_bound = pb.num_vars() + 2;
+  for (int p = 0; p < static_cast<int>(team.size()); ++p)
+    platforms.push_back(std::make_unique<PlatformAgent>(*this, p, team[p]));
+  for (int o = 0; o < static_cast<int>(ops.size()); ++o) {
+    std::vector<int> own;
+    for (int p = 0; p < static_cast<int>(team.size()); ++p) {
+      const std::string& op =
+          team[p].operator_name.empty() ? team[p].model.operator_name : team[p].operator_name;
+      if (op == ops[o].name) own.push_back(p);
+    }
+    operators.push_back(std::make_unique<OperatorAgent>(*this, num_platforms() + o, ops[o], own));
+  }
+  mission_operator = num_platforms() + mission_op;
+  const int total = num_platforms() + static_cast<int>(operators.size());
+  endpoint_.resize(total);
+  for (int a = 0; a < total; ++a) {
+    const std::string& nm = agent(a).name();
+    auto existing = net_.find_endpoint(nm);
+    des::EndpointId e = existing ? *existing : net_.add_endpoint(nm);
+    endpoint_[a] = e;
+    agent_of_[e] = a;
+    net_.set_receiver(e, [this, a](const des::Delivery& d) {
+      auto it = agent_of_.find(d.from);
+      TSTSIM_DEMAND(it != agent_of_.end());
+      agent(a).deliver(it->second, wire::decode(d.message.payload));
+    });
+  }
+}
+
+Runtime::~Runtime() {
+  for (auto e : endpoint_) net_.set_receiver(e, {});
+}
+
+Agent& Runtime::agent(int id) {
+  if (id < num_platforms()) return *platforms[id];
+  return *operators[id - num_platforms()];
+}
+
+const std::string& Runtime::agent_name(int id) { return agent(id).name(); }
+
+void Runtime::send(int from, int to, const Msg& m) {
+  TSTSIM_DEMAND(from != to);
+  des::Message msg;
+  msg.category = std::string(wire::perf_category(m.perf));
+  msg.payload = wire::encode(m);
+  if (cfg.record_trace) {
+    char head[48];
+    std::snprintf(head, sizeof head, "[%12.6fs] ", sim.now().to_seconds());
+    std::string line = head;
+    line += agent_name(from) + " -> " + agent_name(to) + " " +
+            std::string(wire::perf_name(m.perf)) + " " + msg.category + " " +
+            std::to_string(msg.payload.size()) + "B " +
+            (m.node >= 0 && m.node < pb.n ? pb.name[m.node] : std::string("-"));
+    trace.push_back(std::move(line));
+  }
+  net_.send(endpoint_[from], endpoint_[to], std::move(msg));
+}
+
+void Runtime::wait_until(const std::function<bool()>& done) {
+  while (true) {
+    while (!requests_.empty()) {
+      Request r = std::move(requests_.front());
+      requests_.pop_front();
+      agent(r.to).handle_request(r.from, std::move(r.msg));
+    }
+    if (done()) return;
+    if (!sim.step()) TSTSIM_DEMAND_MSG(false, "delegation: protocol waits but no event is left");
+  }
+}
+
+void Runtime::run(std::vector<int> team) {
+  auto& op = *operators[mission_operator - num_platforms()];
+  op.start(std::move(team));
+  wait_until([&] { return op.finished(); });
+}
+
+void Runtime::observe_check(const wire::Token& view, bool consistent) {
+  if (!cfg.on_check) return;
+  tst::Stn stn;
+  for (int v = 0; v < pb.num_vars(); ++v) (void)stn.add_variable("v" + std::to_string(v));
+  std::vector<Stored> all;
+  for (const auto& p : platforms) p->collect_active(view, all);
+  for (const Stored& c : all) {
+    const tst::VarId from = c.from == kOriginVar ? tst::kOrigin : c.from + 1;
+    const tst::VarId to = c.to == kOriginVar ? tst::kOrigin : c.to + 1;
+    stn.add_constraint(from, to, c.w);
+  }
+  CheckObservation obs;
+  obs.network = &stn;
+  obs.consistent = consistent;
+  obs.earliest.assign(stn.num_variables(), 0);
+  for (int v = 0; v < pb.num_vars(); ++v) {
+    int owner = -1;
+    const int node = pb.node_of_var(v);
+    if (node >= 0) {
+      owner = view.owner[node];
+      if (owner < 0 || view.disc[node]) owner = -1;
+    } else {
+      owner = v - 2 * pb.n;
+    }
+    obs.earliest[v + 1] = owner >= 0 ? platforms[owner]->label(v) : 0;
+  }
+  cfg.on_check(obs);
+}
+
+// ------------------------------------------------------------------------------------------
+// PlatformAgent: basics
+
+PlatformAgent::PlatformAgent(Runtime& rt, int pid, const TeamMember& member)
+    : Agent(rt, pid, member.model.name),
+      pid_(pid),
+      member_(member),
+      rng_(des::RandomStream::derive(rt.cfg.seed, "delegation/" + member.model.name)) {
+  const int nv = rt.pb.num_vars();
+  adj_.assign(nv, {});
+  lb_.assign(nv, 0);
+  hops_.assign(nv, 0);
+  hop_stamp_.assign(nv, 0);
+  in_queue_.assign(nv, 0);
+  disc_.assign(rt.pb.n, 0);
+  extra_of_.assign(rt.pb.n, {});
+  tok_.owner.assign(rt.pb.n, -1);
+  tok_.disc.assign(rt.pb.n, 0);
+  tok_.hint_pid.assign(rt.pb.n, -1);
+  tok_.hint_pos.assign(rt.pb.n, -1);
+}
+
+bool PlatformAgent::is_request(const Msg& m) const {
+  switch (m.perf) {
+    case Perf::kCfp:
+    case Perf::kPropose:
+    case Perf::kRefuse:
+    case Perf::kRejectProposal:
+    case Perf::kActivation:
+    case Perf::kBackjumpSearch:
+      return true;
+    default:
+      return false;
+  }
+}
+
+void PlatformAgent::adopt(const wire::Token& t) {
+  tok_ = t;
+  for (int i = 0; i < rt_.pb.n; ++i) disc_[i] = t.disc[i];
+}
+
+bool PlatformAgent::capable(int k) const {
+  for (const auto& c : rt_.pb.caps[k])
+    if (!member_.model.has(c)) return false;
+  return true;
+}
+
+int PlatformAgent::allocator_of(int k) const {
+  const int p = rt_.pb.parent[k];
+  if (p < 0) return rt_.mission_operator;
+  return tok_.owner[p];
+}
+
+std::vector<int> PlatformAgent::allocated_in(int lo, int hi) const {
+  std::vector<int> out;
+  for (int i = std::max(lo, 0); i < std::min(hi, rt_.pb.n); ++i)
+    if (tok_.owner[i] >= 0) out.push_back(i);
+  return out;
+}
+
+int PlatformAgent::owner_of_var(int v) const {
+  if (v == kOriginVar) return -1;
+  const int node = rt_.pb.node_of_var(v);
+  if (node >= 0) return tok_.owner[node];
+  return v - 2 * rt_.pb.n;
+}
+
+void PlatformAgent::collect_active(const wire::Token& view, std::vector<Stored>& out) const {
+  for (const Stored& c : store_) {
+    if (c.dead) continue;
+    bool ok = true;
+    for (int t : {c.tag0, c.tag1})
+      if (t >= 0 && (view.owner[t] < 0 || view.disc[t])) ok = false;
+    if (ok) out.push_back(c);
+  }
+}
+
+// ------------------------------------------------------------------------------------------
+// Messages handled at once
+
+void PlatformAgent::handle_now(int from, Msg&& m) {
+  const Problem& pb = rt_.pb;
+  switch (m.perf) {
+    case Perf::kValues:
+    case Perf::kCheckReset:
+      on_check_message(from, m);
+      return;
+    case Perf::kCheckAck:
+      on_check_ack(m);
+      return;
+    case Perf::kInconsistent:
+      if (cs_.is_initiator && m.value == cs_.id) {
+        cs_.failed = true;
+        cs_.done = true;
+      }
+      return;
+    case Perf::kCfpBid: {
+      Msg r;
+      r.node = m.node;
+      const int k = m.node;
+      if (!capable(k)) {
+        r.perf = Perf::kRefuseBid;
+      } else if (!pb.primitive[k]) {
+        r.perf = Perf::kBid;
+        r.value = 0;
+      } else {
+        std::int64_t best = std::numeric_limits<std::int64_t>::max();
+        const int m_entries = static_cast<int>(connected_timeline().size());
+        for (int p = 0; p <= m_entries; ++p) {
+          bool feasible = false;
+          const std::int64_t c = completion_estimate(k, p, &feasible);
+          if (feasible) best = std::min(best, c);
+        }
+        if (best == std::numeric_limits<std::int64_t>::max()) {
+          r.perf = Perf::kRefuseBid;
+        } else {
+          bool f = false;
+          r.perf = Perf::kBid;
+          r.value = best - completion_estimate(-1, 0, &f);
+        }
+      }
+      reply(from, m, r);
+      return;
+    }
+    case Perf::kQueryIf: {
+      Msg r;
+      r.node = m.node;
+      r.perf = capable(m.node) ? Perf::kConfirm : Perf::kDisconfirm;
+      reply(from, m, r);
+      return;
+    }
+    case Perf::kRetract:
+    case Perf::kDisconnect:
+    case Perf::kReconnect:
+    case Perf::kRemove: {
+      bool timeline_changed = false;
+      for (std::int64_t v : m.ints) {
+        const int i = static_cast<int>(v);
+        const bool mine = std::find(tl_.begin(), tl_.end(), i) != tl_.end();
+        if (m.perf == Perf::kRetract) {
+          drop_tagged(i);
+        } else if (m.perf == Perf::kDisconnect) {
+          disc_[i] = 1;
+          tok_.disc[i] = 1;
+          timeline_changed |= mine;
+        } else if (m.perf == Perf::kReconnect) {
+          disc_[i] = 0;
+          tok_.disc[i] = 0;
+          timeline_changed |= mine;
+        } else {
+          drop_tagged(i);
+          disc_[i] = 0;
+          tok_.disc[i] = 0;
+          tok_.owner[i] = -1;
+          decisions_.erase(i);
+          prim_.erase(i);
+          posted_to_.erase(i);
+          if (mine) {
+            tl_.erase(std::find(tl_.begin(), tl_.end(), i));
+            timeline_changed = true;
+          }
+        }
+      }
+      if (timeline_changed) (void)rebuild_chain(nullptr);
+      Msg r;
+      r.perf = Perf::kChangeAck;
+      reply(from, m, r);
+      return;
+    }
+    case Perf::kInformConstraint: {
+      set_extra(m.ints, m.a != 0 ? std::optional<std::int64_t>(m.value) : std::nullopt);
+      Msg r;
+      r.perf = Perf::kChangeAck;
+      reply(from, m, r);
+      return;
+    }
+    case Perf::kRequestSchedule: {
+      Msg r;
+      r.perf = Perf::kInformSchedule;
+      for (int i = 0; i < pb.n; ++i) {
+        if (tok_.owner[i] != pid_) continue;
+        r.ints.insert(r.ints.end(), {i, lb_[pb.var_ts(i)], lb_[pb.var_te(i)]});
+      }
+      r.a = static_cast<int>(tl_.size());
+      for (int i : tl_) r.ints.push_back(i);
+      r.value = tl_.empty() ? -1 : lb_[pb.var_done(pid_)];
+      reply(from, m, r);
+      return;
+    }
+    case Perf::kInformJoin:
+    case Perf::kInformWithdraw:
+    case Perf::kAcceptProposal:
+      return;
+    default:
+      std::fprintf(stderr, "unexpected %s at %s\n", std::string(wire::perf_name(m.perf)).c_str(),
+                   name_.c_str());
+      TSTSIM_DEMAND_MSG(false, "platform agent: unexpected message");
+  }
+}
+
+void PlatformAgent::set_extra(const std::vector<std::int64_t>& ints,
+                              std::optional<std::int64_t> deadline) {
+  extra_.clear();
+  for (auto& v : extra_of_) v.clear();
+  for (std::size_t i = 0; i + 5 <= ints.size(); i += 5) {
+    TConstraint c{static_cast<int>(ints[i]), static_cast<int>(ints[i + 1]), ints[i + 2],
+                  static_cast<int>(ints[i + 3]), static_cast<int>(ints[i + 4])};
+    const int id = static_cast<int>(extra_.size());
+    extra_.push_back(c);
+    if (c.n0 >= 0) extra_of_[c.n0].push_back(id);
+    if (c.n1 >= 0 && c.n1 != c.n0) extra_of_[c.n1].push_back(id);
+  }
+  if (deadline_sid_ >= 0 && !store_[deadline_sid_].dead) {
+    store_[deadline_sid_].dead = true;
+    ++dead_count_;
+  }
+  deadline_sid_ = -1;
+  if (deadline) {
+    deadline_sid_ = static_cast<int>(store_.size());
+    add_store({kOriginVar, rt_.pb.var_done(pid_), *deadline, -1, -1}, -1, false);
+  }
+}
+
+// ------------------------------------------------------------------------------------------
+// Requests (run outside simulator events)
+
+void PlatformAgent::handle_request(int from, Msg&& m) {
+  if (m.has_token) adopt(m.token);
+  const int k = m.node;
+  switch (m.perf) {
+    case Perf::kCfp: {
+      if (m.sub == kSubComposite) {
+        if (take_composite(k, false)) {
+          forward(k + 1);
+        } else {
+          Msg r;
+          r.perf = Perf::kRefuse;
+          r.sub = kSubFresh;
+          r.node = k;
+          r.has_token = true;
+          r.token = tok_;
+          send(allocator_of(k), r);
+        }
+        return;
+      }
+      // Primitive: rpc.
+      PrimState s;
+      const bool trial = m.sub == kSubTrial;
+      const bool ok = contract_primitive(k, trial, s);
+      if (ok && !trial) prim_[k] = std::move(s);
+      Msg r;
+      r.perf = ok ? Perf::kPropose : Perf::kRefuse;
+      r.node = k;
+      r.has_token = true;
+      r.token = tok_;
+      reply(from, m, r);
+      return;
+    }
+    case Perf::kRejectProposal: {
+      if (m.sub == kSubRetry) {  // rpc: next position for primitive k
+        auto it = prim_.find(k);
+        TSTSIM_DEMAND(it != prim_.end());
+        undo_insert(k);
+        const bool ok = contract_primitive(k, false, it->second);
+        if (!ok) prim_.erase(k);
+        Msg r;
+        r.perf = ok ? Perf::kPropose : Perf::kRefuse;
+        r.node = k;
+        r.has_token = true;
+        r.token = tok_;
+        reply(from, m, r);
+        return;
+      }
+      if (m.sub == kSubResume) {
+        retry(k);
+        return;
+      }
+      if (m.sub == kSubFinal) {  // operator rejects: drop everything
+        change(Perf::kRemove, allocated_in(0, rt_.pb.n));
+        Msg r;
+        r.perf = Perf::kChangeAck;
+        reply(from, m, r);
+        return;
+      }
+      TSTSIM_DEMAND(false);
+      return;
+    }
+    case Perf::kPropose: {  // a completed composite sub-TST (token transfer up)
+      TSTSIM_DEMAND(m.sub == kSubUp);
+      int next = 0;
+      if (advance(rt_.pb.end[k], rt_.pb.parent[k], &next)) forward(next);
+      return;
+    }
+    case Perf::kRefuse: {  // composite k could not be taken (token transfer up)
+      dead_end(k);
+      return;
+    }
+    case Perf::kActivation: {
+      const bool ok = activation_trial(k);
+      Msg r;
+      r.perf = ok ? Perf::kAllocationSucceeded : Perf::kAllocationFailed;
+      r.node = k;
+      r.has_token = true;
+      r.token = tok_;
+      reply(from, m, r);
+      return;
+    }
+    case Perf::kBackjumpSearch: {
+      if (m.sub == kSubSU)
+        su_level(m.a, k, m.b);
+      else
+        sd_inner(m.a, k);
+      return;
+    }
+    default:
+      TSTSIM_DEMAND_MSG(false, "platform agent: unexpected request");
+  }
+}
+
+// ------------------------------------------------------------------------------------------
+// Search: allocator role
+
+std::vector<int> PlatformAgent::candidates(int k) {
+  const Problem& pb = rt_.pb;
+  std::vector<int> out;
+  if (pb.fixed_pid[k] >= 0) return {pb.fixed_pid[k]};
+  const auto& team = tok_.team;
+  const bool composite = !pb.primitive[k];
+  if (rt_.cfg.strategy == Strategy::kRandom) {
+    std::vector<std::uint32_t> convs;
+    std::vector<int> asked;
+    for (int p : team) {
+      if (p == pid_) continue;
+      if (composite) continue;
+      Msg q;
+      q.perf = Perf::kQueryIf;
+      q.node = k;
+      q.blob = pb.blob[k];
+      convs.push_back(send_request(p, q));
+      asked.push_back(p);
+    }
+    auto replies = wait_replies(convs);
+    for (int p : team) {
+      if (p == pid_) {
+        if (capable(k)) out.push_back(p);
+        continue;
+      }
+      if (composite) {
+        out.push_back(p);
+        continue;
+      }
+      const auto pos = std::find(asked.begin(), asked.end(), p) - asked.begin();
+      if (replies[pos].perf == Perf::kConfirm) out.push_back(p);
+    }
+    for (std::size_t i = out.size(); i > 1; --i) {
+      const auto j =
+          static_cast<std::size_t>(rng_.uniform_int(0, static_cast<std::int64_t>(i) - 1));
+      std::swap(out[i - 1], out[j]);
+    }
+  } else if (composite) {
+    // Composite nodes cost nothing for everyone: the allocator keeps them when it can.
+    for (int p : team)
+      if (p == pid_) out.push_back(p);
+    for (int p : team)
+      if (p != pid_) out.push_back(p);
+  } else {
+    std::vector<std::uint32_t> convs;
+    std::vector<int> asked;
+    for (int p : team) {
+      if (p == pid_) continue;
+      Msg q;
+      q.perf = Perf::kCfpBid;
+      q.node = k;
+      q.blob = pb.blob[k];
+      convs.push_back(send_request(p, q));
+      asked.push_back(p);
+    }
+    auto replies = wait_replies(convs);
+    std::vector<std::pair<std::int64_t, int>> bids;  // (bid, team position)
+    for (std::size_t t = 0; t < team.size(); ++t) {
+      const int p = team[t];
+      if (p == pid_) {
+        if (!capable(k)) continue;
+        std::int64_t best = std::numeric_limits<std::int64_t>::max();
+        const int m_entries = static_cast<int>(connected_timeline().size());
+        for (int q = 0; q <= m_entries; ++q) {
+          bool feasible = false;
+          const std::int64_t c = completion_estimate(k, q, &feasible);
+          if (feasible) best = std::min(best, c);
+        }
+        if (best == std::numeric_limits<std::int64_t>::max()) continue;
+        bool f = false;
+        bids.push_back({best - completion_estimate(-1, 0, &f), static_cast<int>(t)});
+        continue;
+      }
+      const auto pos = std::find(asked.begin(), asked.end(), p) - asked.begin();
+      if (replies[pos].perf == Perf::kBid)
+        bids.push_back({replies[pos].value, static_cast<int>(t)});
+    }
+    std::sort(bids.begin(), bids.end());
+    for (auto& b : bids) out.push_back(team[b.second]);
+  }
+  // Replay hint (re-allocation after a reject): the previous choice first.
+  const int h = tok_.hint_pid[k];
+  if (h >= 0) {
+    auto it = std::find(out.begin(), out.end(), h);
+    if (it != out.end()) std::rotate(out.begin(), it, it + 1);
+  }
+  return out;
+}
+
+bool PlatformAgent::cfp_primitive(int c, int k, bool trial) {
+  if (c == pid_) {
+    PrimState s;
+    const bool ok = contract_primitive(k, trial, s);
+    if (ok && !trial) prim_[k] = std::move(s);
+    return ok;
+  }
+  Msg q;
+  q.perf = Perf::kCfp;
+  q.sub = trial ? kSubTrial : kSubFresh;
+  q.node = k;
+  q.blob = rt_.pb.blob[k];
+  q.has_token = true;
+  q.token = tok_;
+  Msg r = call(c, std::move(q));
+  if (r.has_token) adopt(r.token);
+  return r.perf == Perf::kPropose;
+}
+
+bool PlatformAgent::try_candidates(int k, Decision& d) {
+  while (d.next < d.cands.size()) {
+    const int c = d.cands[d.next++];
+    if (cfp_primitive(c, k, false)) {
+      d.current = c;
+      return true;
+    }
+  }
+  d.current = -1;
+  return false;
+}
+
+void PlatformAgent::forward(int k) {
+  const Problem& pb = rt_.pb;
+  while (true) {
+    TSTSIM_DEMAND(k < pb.n && allocator_of(k) == pid_);
+    if (pb.primitive[k]) {
+      Decision& d = decisions_[k];
+      d = Decision{};
+      d.cands = candidates(k);
+      if (!try_candidates(k, d)) {
+        decisions_.erase(k);
+        dead_end(k);
+        return;
+      }
+      if (!advance(k + 1, pb.parent[k], &k)) return;
+      continue;
+    }
+    const std::vector<int> cands = candidates(k);
+    if (cands.empty()) {
+      dead_end(k);
+      return;
+    }
+    const int c = cands.front();
+    if (c == pid_) {
+      if (!take_composite(k, false)) {
+        dead_end(k);
+        return;
+      }
+      ++k;  // its first child; I am in charge of it
+      continue;
+    }
+    Msg q;
+    q.perf = Perf::kCfp;
+    q.sub = kSubComposite;
+    q.node = k;
+    q.blob = pb.blob[k];
+    q.has_token = true;
+    q.token = tok_;
+    send(c, q);
+    return;
+  }
+}
+
+bool PlatformAgent::advance(int next, int T, int* out) {
+  const Problem& pb = rt_.pb;
+  while (true) {
+    if (next == pb.end[T]) {
+      if (T == 0) {
+        finish();
+        return false;
+      }
+      const int a = allocator_of(T);
+      if (a == pid_) {
+        T = pb.parent[T];
+        continue;
+      }
+      Msg p;
+      p.perf = Perf::kPropose;
+      p.sub = kSubUp;
+      p.node = T;
+      p.has_token = true;
+      p.token = tok_;
+      send(a, p);
+      return false;
+    }
+    *out = next;
+    return true;
+  }
+}
+
+void PlatformAgent::retry(int k) {
+  const Problem& pb = rt_.pb;
+  TSTSIM_DEMAND(pb.decision(k));
+  auto it = decisions_.find(k);
+  TSTSIM_DEMAND(it != decisions_.end());
+  Decision& d = it->second;
+  bool ok = false;
+  if (d.current == pid_) {
+    auto ps = prim_.find(k);
+    TSTSIM_DEMAND(ps != prim_.end());
+    undo_insert(k);
+    ok = contract_primitive(k, false, ps->second);
+    if (!ok) prim_.erase(k);
+  } else {
+    Msg q;
+    q.perf = Perf::kRejectProposal;
+    q.sub = kSubRetry;
+    q.node = k;
+    q.has_token = true;
+    q.token = tok_;
+    Msg r = call(d.current, std::move(q));
+    if (r.has_token) adopt(r.token);
+    ok = r.perf == Perf::kPropose;
+  }
+  if (!ok) ok = try_candidates(k, d);
+  if (!ok) {
+    decisions_.erase(k);
+    backtrack_from(k);
+    return;
+  }
+  int next = 0;
+  if (advance(k + 1, pb.parent[k], &next)) forward(next);
+}
+
+void PlatformAgent::backtrack_from(int k) {
+  ++rt_.stats.backtracks;
+  int j = k - 1;
+  while (j >= 0 && !rt_.pb.decision(j)) --j;
+  if (j < 0) {
+    global_failure();
+    return;
+  }
+  resolve_to(j);
+}
+
+void PlatformAgent::dead_end(int k) {
+  if (k == 0) {
+    global_failure();
+    return;
+  }
+  if (rt_.cfg.backtracking == Backtracking::kChronological) {
+    backtrack_from(k);
+    return;
+  }
+  su_level(k, rt_.pb.parent[k], k);
+}
+
+void PlatformAgent::change(Perf perf, const std::vector<int>& nodes) {
+  if (nodes.empty()) return;
+  // Apply locally.
+  Msg m;
+  m.perf = perf;
+  m.ints.assign(nodes.begin(), nodes.end());
+  bool timeline_changed = false;
+  for (int i : nodes) {
+    const bool mine = std::find(tl_.begin(), tl_.end(), i) != tl_.end();
+    if (perf == Perf::kDisconnect) {
+      disc_[i] = tok_.disc[i] = 1;
+      timeline_changed |= mine;
+    } else if (perf == Perf::kReconnect) {
+      disc_[i] = tok_.disc[i] = 0;
+      timeline_changed |= mine;
+    } else {
+      drop_tagged(i);
+      disc_[i] = tok_.disc[i] = 0;
+      tok_.owner[i] = -1;
+      decisions_.erase(i);
+      prim_.erase(i);
+      posted_to_.erase(i);
+      if (mine) {
+        tl_.erase(std::find(tl_.begin(), tl_.end(), i));
+        timeline_changed = true;
+      }
+    }
+  }
+  if (timeline_changed) (void)rebuild_chain(nullptr);
+  tok_.dirty = true;
+  std::vector<std::uint32_t> convs;
+  for (int p : tok_.team)
+    if (p != pid_) convs.push_back(send_request(p, m));
+  (void)wait_replies(convs);
+}
+
+bool PlatformAgent::activation(int F) {
+  const int a = allocator_of(F);
+  if (a == pid_) return activation_trial(F);
+  Msg q;
+  q.perf = Perf::kActivation;
+  q.node = F;
+  q.has_token = true;
+  q.token = tok_;
+  Msg r = call(a, std::move(q));
+  if (r.has_token) adopt(r.token);
+  return r.perf == Perf::kAllocationSucceeded;
+}
+
+bool PlatformAgent::activation_trial(int F) {
+  if (!rt_.pb.primitive[F]) return take_composite(F, true);
+  for (int c : candidates(F))
+    if (cfp_primitive(c, F, true)) return true;
+  return false;
+}
+
+std::vector<int> subtree_allocated(const Problem& pb, const wire::Token& t, int root) {
+  std::vector<int> out;
+  for (int i = root; i < pb.end[root]; ++i)
+    if (t.owner[i] >= 0) out.push_back(i);
+  return out;
+}
+
+void PlatformAgent::su_level(int F, int M, int b) {
+  const Problem& pb = rt_.pb;
+  while (true) {
+    TSTSIM_DEMAND(tok_.owner[M] == pid_);
+    const std::vector<int> chunk = allocated_in(M + 1, b);
+    if (!chunk.empty()) {
+      change(Perf::kDisconnect, chunk);
+      if (activation(F)) {
+        sd_level(F, M, b);
+        return;
+      }
+    }
+    if (M == 0) {
+      global_failure();
+      return;
+    }
+    const int a = allocator_of(M);
+    if (a != pid_) {
+      Msg q;
+      q.perf = Perf::kBackjumpSearch;
+      q.sub = kSubSU;
+      q.node = pb.parent[M];
+      q.a = F;
+      q.b = M;
+      q.has_token = true;
+      q.token = tok_;
+      send(a, q);
+      return;
+    }
+    b = M;
+    M = pb.parent[M];
+  }
+}
+
+void PlatformAgent::sd_level(int F, int M, int b) {
+  const Problem& pb = rt_.pb;
+  std::vector<int> branches;
+  for (int c : pb.children[M])
+    if (c > M && c < b && tok_.owner[c] >= 0) branches.push_back(c);
+  TSTSIM_DEMAND(!branches.empty());
+  int i = static_cast<int>(branches.size()) - 1;
+  {
+    std::vector<int> rec;
+    for (int j = 0; j < i; ++j)
+      for (int x : subtree_allocated(pb, tok_, branches[j])) rec.push_back(x);
+    change(Perf::kReconnect, rec);
+  }
+  while (i >= 1) {
+    if (activation(F)) break;
+    change(Perf::kDisconnect, subtree_allocated(pb, tok_, branches[i - 1]));
+    --i;
+  }
+  const int B = branches[i];
+  if (pb.primitive[B]) {
+    resolve_culprit(B, F);
+    return;
+  }
+  if (tok_.owner[B] == pid_) {
+    sd_inner(F, B);
+    return;
+  }
+  Msg q;
+  q.perf = Perf::kBackjumpSearch;
+  q.sub = kSubSD;
+  q.node = B;
+  q.a = F;
+  q.has_token = true;
+  q.token = tok_;
+  send(tok_.owner[B], q);
+}
+
+void PlatformAgent::sd_inner(int F, int T) {
+  const Problem& pb = rt_.pb;
+  while (true) {
+    TSTSIM_DEMAND(tok_.owner[T] == pid_);
+    std::vector<int> kids;
+    for (int c : pb.children[T])
+      if (tok_.owner[c] >= 0) kids.push_back(c);
+    int i = static_cast<int>(kids.size()) - 1;
+    std::vector<int> rec{T};
+    for (int j = 0; j < i; ++j)
+      for (int x : subtree_allocated(pb, tok_, kids[j])) rec.push_back(x);
+    change(Perf::kReconnect, rec);
+    int found = -1;
+    while (i >= 0) {
+      if (activation(F)) {
+        found = kids[i];
+        break;
+      }
+      if (i == 0) break;
+      change(Perf::kDisconnect, subtree_allocated(pb, tok_, kids[i - 1]));
+      --i;
+    }
+    if (found < 0) {  // T alone already rules the failure point out
+      resolve_culprit(T, F);
+      return;
+    }
+    if (pb.primitive[found]) {
+      resolve_culprit(found, F);
+      return;
+    }
+    if (tok_.owner[found] != pid_) {
+      Msg q;
+      q.perf = Perf::kBackjumpSearch;
+      q.sub = kSubSD;
+      q.node = found;
+      q.a = F;
+      q.has_token = true;
+      q.token = tok_;
+      send(tok_.owner[found], q);
+      return;
+    }
+    T = found;
+  }
+}
+
+void PlatformAgent::resolve_culprit(int c, int F) {
+  int j = c;
+  while (j >= 0 && !rt_.pb.decision(j)) --j;
+  if (j < 0) {
+    global_failure();
+    return;
+  }
+  ++rt_.stats.backjumps;
+  for (int i = j + 1; i < F; ++i)
+    if (rt_.pb.decision(i) && tok_.owner[i] >= 0) ++rt_.stats.skipped;
+  resolve_to(j);
+}
+
+void PlatformAgent::resolve_to(int j) {
+  change(Perf::kRemove, allocated_in(j + 1, rt_.pb.n));
+  std::vector<int> rec;
+  for (int i = 0; i <= j; ++i)
+    if (tok_.owner[i] >= 0 && tok_.disc[i]) rec.push_back(i);
+  change(Perf::kReconnect, rec);
+  const int a = allocator_of(j);
+  if (a == pid_) {
+    retry(j);
+    return;
+  }
+  Msg q;
+  q.perf = Perf::kRejectProposal;
+  q.sub = kSubResume;
+  q.node = j;
+  q.has_token = true;
+  q.token = tok_;
+  send(a, q);
+}
+
+void PlatformAgent::global_failure() {
+  change(Perf::kRemove, allocated_in(0, rt_.pb.n));
+  Msg r;
+  r.perf = Perf::kRefuse;
+  r.sub = kSubFinal;
+  r.node = 0;
+  r.has_token = true;
+  r.token = tok_;
+  send(rt_.mission_operator, r);
+}
+
+void PlatformAgent::finish() {
+  const Problem& pb = rt_.pb;
+  // Collect the instantiated schedule from every platform holding nodes.
+  std::set<int> holders;
+  for (int i = 0; i < pb.n; ++i)
+    if (tok_.owner[i] >= 0) holders.insert(tok_.owner[i]);
+  std::vector<std::uint32_t> convs;
+  std::vector<int> asked;
+  for (int p : holders) {
+    if (p == pid_) continue;
+    Msg q;
+    q.perf = Perf::kRequestSchedule;
+    convs.push_back(send_request(p, q));
+    asked.push_back(p);
+  }
+  auto replies = wait_replies(convs);
+  Msg out;
+  out.perf = Perf::kPropose;
+  out.sub = kSubFinal;
+  out.node = 0;
+  // Layout: per node (owner, ts, te); then per platform (pid, done, count, timeline...).
+  std::vector<std::int64_t> ts(pb.n, 0), te(pb.n, 0);
+  std::vector<std::tuple<int, std::int64_t, std::vector<int>>> lines;
+  auto absorb = [&](int p, const Msg& r) {
+    const std::size_t tl_count = static_cast<std::size_t>(r.a);
+    const std::size_t triples = (r.ints.size() - tl_count) / 3;
+    for (std::size_t t = 0; t < triples; ++t) {
+      const int i = static_cast<int>(r.ints[3 * t]);
+      ts[i] = r.ints[3 * t + 1];
+      te[i] = r.ints[3 * t + 2];
+    }
+    std::vector<int> line;
+    for (std::size_t t = 3 * triples; t < r.ints.size(); ++t)
+      line.push_back(static_cast<int>(r.ints[t]));
+    lines.emplace_back(p, r.value, std::move(line));
+  };
+  {
+    Msg mine;
+    for (int i = 0; i < pb.n; ++i)
+      if (tok_.owner[i] == pid_)
+        mine.ints.insert(mine.ints.end(), {i, lb_[pb.var_ts(i)], lb_[pb.var_te(i)]});
+    mine.a = static_cast<int>(tl_.size());
+    for (int i : tl_) mine.ints.push_back(i);
+    mine.value = tl_.empty() ? -1 : lb_[pb.var_done(pid_)];
+    absorb(pid_, mine);
+  }
+  for (std::size_t a = 0; a < asked.size(); ++a) absorb(asked[a], replies[a]);
+  std::sort(lines.begin(), lines.end(),
+            [](const auto& x, const auto& y) { return std::get<0>(x) < std::get<0>(y); });
+  for (int i = 0; i < pb.n; ++i) out.ints.insert(out.ints.end(), {tok_.owner[i], ts[i], te[i]});
+  for (auto& [p, done, line] : lines) {
+    out.ints.insert(out.ints.end(), {p, done, static_cast<std::int64_t>(line.size())});
+    for (int i : line) out.ints.push_back(i);
+  }
+  out.has_token = true;
+  out.token = tok_;
+  send(rt_.mission_operator, out);
+}
+
+// ------------------------------------------------------------------------------------------
+// Contractor role
+
+std::vector<int> PlatformAgent::connected_timeline() const {
+  std::vector<int> out;
+  for (int i : tl_)
+    if (!disc_[i]) out.push_back(i);
+  return out;
+}
+
+std::vector<int> PlatformAgent::order_positions(int k) {
+  const int m = static_cast<int>(connected_timeline().size());
+  std::vector<std::pair<std::int64_t, int>> scored;
+  if (rt_.cfg.strategy == Strategy::kRandom) {
+    for (int p = m; p >= 0; --p) scored.push_back({0, p});
+  } else {
+    for (int p = 0; p <= m; ++p) {
+      bool feasible = false;
+      const std::int64_t c = completion_estimate(k, p, &feasible);
+      scored.push_back({feasible ? c : std::numeric_limits<std::int64_t>::max(), -p});
+    }
+    std::sort(scored.begin(), scored.end());
+    for (auto& s : scored) s.second = -s.second;
+  }
+  std::vector<int> out;
+  for (auto& s : scored) out.push_back(s.second);
+  if (tok_.hint_pid[k] == pid_) {
+    auto it = std::find(out.begin(), out.end(), static_cast<int>(tok_.hint_pos[k]));
+    if (it != out.end()) std::rotate(out.begin(), it, it + 1);
+  }
+  return out;
+}
+
+bool PlatformAgent::contract_primitive(int k, bool trial, PrimState& s) {
+  if (s.positions.empty() && s.next == 0) {
+    if (rt_.pb.fixed_pid[k] >= 0) {
+      s.positions = {-1};  // a pinned node: no timeline entry
+    } else {
+      if (!capable(k)) return false;
+      s.positions = order_positions(k);
+    }
+  }
+  while (s.next < s.positions.size()) {
+    const int p = s.positions[s.next++];
+    if (try_insert(k, p)) {
+      if (trial) undo_insert(k);
+      return true;
+    }
+  }
+  return false;
+}
+
+void PlatformAgent::acquire(int k) {
+  // Labels of variables I did not own may be stale (from an earlier allocation that was
+  // undone while I was not part of a check from scratch): start them at 0, a valid bound.
+  bool holder = false;
+  for (int i = 0; i < rt_.pb.n; ++i) holder |= tok_.owner[i] == pid_;
+  if (!holder) std::fill(lb_.begin(), lb_.end(), 0);
+  lb_[rt_.pb.var_ts(k)] = lb_[rt_.pb.var_te(k)] = 0;
+  tok_.owner[k] = static_cast<std::int16_t>(pid_);
+  tok_.disc[k] = 0;
+  disc_[k] = 0;
+}
+
+bool PlatformAgent::try_insert(int k, int pos) {
+  if (rt_.limit_reached()) {
+    rt_.stats.limit_hit = true;
+    return false;
+  }
+  acquire(k);
+  bool loose = false;
+  if (pos >= 0) {
+    ChainPath before, after;
+    (void)rebuild_chain(&before);
+    // Insert before the pos-th connected entry.
+    int seen = 0;
+    auto it = tl_.begin();
+    for (; it != tl_.end(); ++it) {
+      if (disc_[*it]) continue;
+      if (seen == pos) break;
+      ++seen;
+    }
+    tl_.insert(it, k);
+    if (!rebuild_chain(&after)) {
+      tl_.erase(std::find(tl_.begin(), tl_.end(), k));
+      (void)rebuild_chain(nullptr);
+      tok_.owner[k] = -1;
+      return false;
+    }
+    loose = loosened(before, after);
+  }
+  post_constraints(k);
+  if (loose) tok_.dirty = true;
+  if (run_check()) return true;
+  undo_insert(k);
+  return false;
+}
+
+void PlatformAgent::undo_insert(int k) {
+  retract(k);
+  auto it = std::find(tl_.begin(), tl_.end(), k);
+  if (it != tl_.end()) {
+    tl_.erase(it);
+    (void)rebuild_chain(nullptr);
+  }
+  tok_.owner[k] = -1;
+  tok_.dirty = true;
+}
+
+bool PlatformAgent::take_composite(int k, bool trial) {
+  if (rt_.limit_reached()) {
+    rt_.stats.limit_hit = true;
+    return false;
+  }
+  acquire(k);
+  post_constraints(k);
+  const bool ok = run_check();
+  if (!ok || trial) undo_composite(k);
+  return ok;
+}
+
+void PlatformAgent::undo_composite(int k) {
+  retract(k);
+  tok_.owner[k] = -1;
+  tok_.dirty = true;
+}
+
+void PlatformAgent::post_constraints(int k) {
+  const Problem& pb = rt_.pb;
+  auto post = [&](const TConstraint& c) {
+    for (int other : {c.n0, c.n1})
+      if (other >= 0 && tok_.owner[other] < 0) return;  // posted when `other` is allocated
+    const int store_pid = c.to == kOriginVar ? owner_of_var(c.from) : owner_of_var(c.to);
+    const int from_owner = owner_of_var(c.from);
+    TSTSIM_DEMAND(store_pid >= 0);
+    if (store_pid == pid_) {
+      add_store(c, from_owner, false);
+    } else {
+      pending_posts_[store_pid].push_back({c, from_owner});
+      posted_to_[k].insert(store_pid);
+    }
+  };
+  for (int id : pb.tcs_of[k]) post(pb.tcs[id]);
+  for (int id : extra_of_[k]) post(extra_[id]);
+}
+
+void PlatformAgent::retract(int k) {
+  drop_tagged(k);
+  auto it = posted_to_.find(k);
+  if (it == posted_to_.end()) return;
+  std::vector<std::uint32_t> convs;
+  for (int p : it->second) {
+    Msg m;
+    m.perf = Perf::kRetract;
+    m.node = k;
+    m.ints = {k};
+    convs.push_back(send_request(p, m));
+  }
+  posted_to_.erase(it);
+  (void)wait_replies(convs);
+}
+
+// ------------------------------------------------------------------------------------------
+// Timeline
+
+bool PlatformAgent::rebuild_chain(ChainPath* path) {
+  const Problem& pb = rt_.pb;
+  for (int sid : chain_sids_) {
+    if (!store_[sid].dead) {
+      store_[sid].dead = true;
+      ++dead_count_;
+    }
+  }
+  chain_sids_.clear();
+  chain_info_.clear();
+  chain_end_state_.reset();
+  chain_home_ = 0;
+  if (path) *path = ChainPath{};
+  if (path) path->steps.push_back({kOriginVar, 0});
+  vehicles::PlatformState s = member_.start;
+  int prev = -1;
+  bool ok = true;
+  std::vector<TConstraint> edges;
+  for (int i : tl_) {
+    if (disc_[i]) continue;
+    const vehicles::ActionEstimate est = rt_.cost.estimate(member_.model, s, pb.request[i]);
+    if (!est.ok()) {
+      ok = false;
+      break;
+    }
+    const std::int64_t travel = est.travel.duration_ns;
+    const std::int64_t dur = est.duration_ns;
+    if (prev < 0) {
+      edges.push_back({pb.var_ts(i), kOriginVar, -(pb.t0 + travel), i, -1});
+      if (path) path->steps.push_back({pb.var_ts(i), pb.t0 + travel});
+    } else {
+      edges.push_back({pb.var_ts(i), pb.var_te(prev), -travel, i, prev});
+      if (path) path->steps.push_back({pb.var_ts(i), travel});
+    }
+    edges.push_back({pb.var_te(i), pb.var_ts(i), -dur, i, -1});
+    if (path) path->steps.push_back({pb.var_te(i), dur});
+    if (est.max_duration_ns) {
+      edges.push_back({pb.var_ts(i), pb.var_te(i), *est.max_duration_ns, i, -1});
+      if (path) path->max_edges.push_back({i, *est.max_duration_ns});
+    }
+    chain_info_.push_back({travel, dur, est.after});
+    s = est.after;
+    prev = i;
+  }
+  if (ok && prev >= 0) {
+    const vehicles::TravelEstimate tr = rt_.cost.return_home(member_.model, s);
+    if (tr.status != vehicles::EstimateStatus::kOk) ok = false;
+    const std::int64_t home = tr.duration_ns;
+    edges.push_back({pb.var_done(pid_), pb.var_te(prev), -home, prev, -1});
+    if (path) path->steps.push_back({pb.var_done(pid_), home});
+    chain_end_state_ = s;
+    chain_home_ = home;
+  }
+  if (!ok) {
+    chain_info_.clear();
+    chain_end_state_.reset();
+    return false;
+  }
+  for (const TConstraint& c : edges) {
+    chain_sids_.push_back(static_cast<int>(store_.size()));
+    add_store(c, pid_, true);
+  }
+  return true;
+}
+
+bool PlatformAgent::loosened(const ChainPath& before, const ChainPath& after) {
+  // Each old consecutive pair (u, v, w) must be implied by the new path: sum of the new lower
+  // bounds from u to v >= w (both in the new path, u before v). Max-duration bounds must not grow.
+  std::map<int, std::pair<std::size_t, std::int64_t>> at;  // var -> (position, prefix sum)
+  std::int64_t sum = 0;
+  for (std::size_t i = 0; i < after.steps.size(); ++i) {
+    sum += after.steps[i].w;
+    at[after.steps[i].var] = {i, sum};
+  }
+  for (std::size_t i = 1; i < before.steps.size(); ++i) {
+    auto u = at.find(before.steps[i - 1].var);
+    auto v = at.find(before.steps[i].var);
+    if (u == at.end() || v == at.end() || u->second.first >= v->second.first) return true;
+    if (v->second.second - u->second.second < before.steps[i].w) return true;
+  }
+  for (const auto& [i, mx] : before.max_edges) {
+    bool found = false;
+    for (const auto& [j, mx2] : after.max_edges)
+      if (i == j) found = mx2 <= mx;
+    if (!found) return true;
+  }
+  return false;
+}
+
+std::int64_t PlatformAgent::completion_estimate(int k, int pos, bool* feasible) {
+  // Forward simulation of the timeline with node k inserted at connected position pos (k < 0:
+  // as it is): each action starts when the platform got there and its current lower bound
+  // allows. The inserted action and the repositioning after it are estimated afresh, the other
+  // steps reuse the current timeline's estimates (the bid is a heuristic; the trial is exact).
+  const Problem& pb = rt_.pb;
+  *feasible = false;
+  const std::vector<int> line = connected_timeline();
+  if (chain_info_.size() != line.size() && !rebuild_chain(nullptr)) return 0;
+  const std::size_t m = line.size();
+  std::int64_t t = pb.t0;
+  auto step = [&](std::size_t i, std::int64_t travel, std::int64_t dur) {
+    t = std::max(t + travel, lb_[pb.var_ts(line[i])]);
+    t = std::max(t + dur, lb_[pb.var_te(line[i])]);
+  };
+  for (std::size_t i = 0; i <= m; ++i) {
+    if (k >= 0 && static_cast<int>(i) == pos) {
+      const vehicles::PlatformState& before = i == 0 ? member_.start : chain_info_[i - 1].after;
+      const vehicles::ActionEstimate e = rt_.cost.estimate(member_.model, before, pb.request[k]);
+      if (!e.ok()) return 0;
+      t += e.travel.duration_ns + e.duration_ns;
+      std::int64_t home = 0;
+      if (i < m) {
+        const vehicles::ActionEstimate nx =
+            rt_.cost.estimate(member_.model, e.after, pb.request[line[i]]);
+        if (!nx.ok()) return 0;
+        step(i, nx.travel.duration_ns, nx.duration_ns);
+        for (std::size_t j = i + 1; j < m; ++j) step(j, chain_info_[j].travel, chain_info_[j].dur);
+        home = chain_home_;
+      } else {
+        const vehicles::TravelEstimate tr = rt_.cost.return_home(member_.model, e.after);
+        if (tr.status != vehicles::EstimateStatus::kOk) return 0;
+        home = tr.duration_ns;
+      }
+      *feasible = true;
+      return t + home;
+    }
+    if (i == m) break;
+    step(i, chain_info_[i].travel, chain_info_[i].dur);
+  }
+  *feasible = true;
+  return m == 0 ? pb.t0 : t + chain_home_;
+}
+
+// ------------------------------------------------------------------------------------------
+// Constraint store and the distributed Bellman-Ford check
+
+bool PlatformAgent::active(const Stored& c) const {
+  if (c.dead) return false;
+  if (c.tag0 >= 0 && disc_[c.tag0]) return false;
+  if (c.tag1 >= 0 && disc_[c.tag1]) return false;
+  return true;
+}
+
+void PlatformAgent::add_store(const TConstraint& c, int from_owner, bool chain) {
+  Stored s;
+  s.from = c.from;
+  s.to = c.to;
+  s.w = c.w;
+  s.tag0 = c.n0;
+  s.tag1 = c.n1;
+  s.from_owner = from_owner;
+  s.chain = chain;
+  const int sid = static_cast<int>(store_.size());
+  store_.push_back(s);
+  if (c.to == kOriginVar)
+    floor_ids_.push_back(sid);
+  else
+    adj_[c.to].push_back(sid);
+  touched_.push_back(sid);
+}
+
+void PlatformAgent::drop_tagged(int node) {
+  for (Stored& c : store_) {
+    if (c.dead || c.chain) continue;
+    if (c.tag0 == node || c.tag1 == node) {
+      c.dead = true;
+      ++dead_count_;
+    }
+  }
+}
+
+void PlatformAgent::compact() {
+  if (dead_count_ < 512 || dead_count_ * 2 < store_.size()) return;
+  std::vector<int> remap(store_.size(), -1);
+  std::vector<Stored> kept;
+  for (std::size_t i = 0; i < store_.size(); ++i) {
+    if (store_[i].dead) continue;
+    remap[i] = static_cast<int>(kept.size());
+    kept.push_back(store_[i]);
+  }
+  store_ = std::move(kept);
+  for (auto& a : adj_) a.clear();
+  floor_ids_.clear();
+  for (std::size_t i = 0; i < store_.size(); ++i) {
+    if (store_[i].to == kOriginVar)
+      floor_ids_.push_back(static_cast<int>(i));
+    else
+      adj_[store_[i].to].push_back(static_cast<int>(i));
+  }
+  for (int& sid : chain_sids_) sid = remap[sid];
+  std::vector<int> t2;
+  for (int sid : touched_)
+    if (remap[sid] >= 0) t2.push_back(remap[sid]);
+  touched_ = std::move(t2);
+  if (deadline_sid_ >= 0) deadline_sid_ = remap[deadline_sid_];
+  dead_count_ = 0;
+}
+
+void PlatformAgent::push(int v) {
+  if (!in_queue_[v]) {
+    in_queue_[v] = 1;
+    queue_.push_back(v);
+  }
+}
+
+void PlatformAgent::relax_local(int v, std::int64_t cand, int h) {
+  if (cand <= lb_[v]) return;
+  lb_[v] = cand;
+  hops_[v] = h;
+  hop_stamp_[v] = cs_.id;
+  if (h > rt_.hop_bound) {
+    fail_check();
+    return;
+  }
+  push(v);
+}
+
+void PlatformAgent::apply_touched() {
+  for (int sid : touched_) {
+    const Stored& c = store_[sid];
+    if (!active(c)) continue;
+    if (c.to == kOriginVar)
+      relax_local(c.from, -c.w, 1);
+    else
+      push(c.to);
+    if (cs_.failed) break;
+  }
+  touched_.clear();
+}
+
+void PlatformAgent::reset_labels() {
+  std::fill(lb_.begin(), lb_.end(), 0);
+  for (int v = 0; v < static_cast<int>(adj_.size()); ++v)
+    if (!adj_[v].empty()) push(v);
+  for (int sid : floor_ids_) {
+    const Stored& c = store_[sid];
+    if (active(c)) relax_local(c.from, -c.w, 1);
+  }
+  touched_.clear();
+}
+
+void PlatformAgent::propagate() {
+  std::size_t head = 0;
+  while (head < queue_.size() && !cs_.failed) {
+    const int v = queue_[head++];
+    in_queue_[v] = 0;
+    const int h = hops(v) + 1;
+    for (int sid : adj_[v]) {
+      const Stored& c = store_[sid];
+      if (!active(c)) continue;
+      const std::int64_t cand = lb_[v] - c.w;
+      if (c.from == kOriginVar) {
+        if (cand > 0) {
+          fail_check();
+          break;
+        }
+      } else if (c.from_owner == pid_) {
+        relax_local(c.from, cand, h);
+        if (cs_.failed) break;
+      } else {
+        auto& slot = out_[c.from_owner];
+        auto it = slot.find(c.from);
+        if (it == slot.end() || it->second.first < cand) slot[c.from] = {cand, h};
+      }
+    }
+  }
+  for (int v : queue_) in_queue_[v] = 0;
+  queue_.clear();
+}
+
+void PlatformAgent::fail_check() {
+  if (cs_.failed) return;
+  cs_.failed = true;
+  out_.clear();
+  if (cs_.is_initiator) {
+    cs_.done = true;
+    return;
+  }
+  Msg m;
+  m.perf = Perf::kInconsistent;
+  m.value = cs_.id;
+  send(cs_.initiator, m);
+}
+
+void PlatformAgent::flush() {
+  if (cs_.failed) {
+    out_.clear();
+    pending_posts_.clear();
+    return;
+  }
+  std::set<int> dests;
+  for (auto& [p, v] : out_) dests.insert(p);
+  for (auto& [p, v] : pending_posts_) dests.insert(p);
+  for (int p : dests) {
+    Msg m;
+    const bool empty = (out_.count(p) == 0 || out_[p].empty()) && pending_posts_.count(p) == 0;
+    m.perf = empty ? Perf::kCheckReset : Perf::kValues;
+    m.sub = cs_.reset ? kSubReset : 0;
+    m.value = cs_.id;
+    m.a = cs_.initiator;
+    auto pp = pending_posts_.find(p);
+    const std::size_t nposts = pp == pending_posts_.end() ? 0 : pp->second.size();
+    m.b = static_cast<int>(nposts);
+    if (pp != pending_posts_.end())
+      for (auto& [c, owner] : pp->second) put_constraint(m.ints, c, owner);
+    auto ov = out_.find(p);
+    if (ov != out_.end())
+      for (auto& [var, ch] : ov->second) m.ints.insert(m.ints.end(), {var, ch.first, ch.second});
+    ++cs_.deficit;
+    send(p, m);
+  }
+  out_.clear();
+  pending_posts_.clear();
+}
+
+void PlatformAgent::begin_check(std::uint32_t id, int initiator, bool reset) {
+  cs_ = CheckState{};
+  cs_.id = id;
+  cs_.initiator = initiator;
+  cs_.reset = reset;
+  cs_.is_initiator = initiator == pid_;
+  if (reset) reset_labels();
+}
+
+bool PlatformAgent::run_check() {
+  ++rt_.stats.checks;
+  compact();
+  const bool reset = tok_.dirty;
+  if (reset) ++rt_.stats.full_checks;
+  const std::uint32_t id = tok_.next_check++;
+  begin_check(id, pid_, reset);
+  apply_touched();
+  propagate();
+  if (reset && !cs_.failed) {
+    for (int i = 0; i < rt_.pb.n; ++i) {
+      const int p = tok_.owner[i];
+      if (p >= 0 && p != pid_) out_[p];  // every holder restarts from scratch
+    }
+  }
+  flush();
+  if (cs_.deficit == 0) cs_.done = true;
+  rt_.wait_until([this] { return cs_.done; });
+  const bool ok = !cs_.failed;
+  tok_.dirty = !ok;
+  rt_.observe_check(tok_, ok);
+  return ok;
+}
+
+void PlatformAgent::on_check_message(int from, const Msg& m) {
+  const auto id = static_cast<std::uint32_t>(m.value);
+  if (id < cs_.id) return;  // a stale message of an abandoned check
+  if (id > cs_.id) {
+    compact();
+    begin_check(id, m.a, (m.sub & kSubReset) != 0);
+  }
+  if (cs_.failed) return;
+  const bool first = !cs_.engaged && !cs_.is_initiator;
+  if (first) {
+    cs_.engaged = true;
+    cs_.parent = from;
+  }
+  const std::size_t nposts = static_cast<std::size_t>(m.b);
+  for (std::size_t i = 0; i < nposts; ++i) {
+    const std::int64_t* c = &m.ints[6 * i];
+    add_store({static_cast<int>(c[0]), static_cast<int>(c[1]), c[2], static_cast<int>(c[3]),
+               static_cast<int>(c[4])},
+              static_cast<int>(c[5]), false);
+  }
+  apply_touched();
+  for (std::size_t i = 6 * nposts; i + 3 <= m.ints.size() && !cs_.failed; i += 3) {
+    const int var = static_cast<int>(m.ints[i]);
+    relax_local(var, m.ints[i + 1], static_cast<int>(m.ints[i + 2]));
+  }
+  propagate();
+  flush();
+  if (!first && !cs_.failed) {
+    Msg a;
+    a.perf = Perf::kCheckAck;
+    a.value = cs_.id;
+    send(from, a);
+  }
+  maybe_release();
+}
+
+void PlatformAgent::on_check_ack(const Msg& m) {
+  if (static_cast<std::uint32_t>(m.value) != cs_.id || cs_.failed) return;
+  --cs_.deficit;
+  TSTSIM_DEMAND(cs_.deficit >= 0);
+  if (cs_.is_initiator) {
+    if (cs_.deficit == 0) cs_.done = true;
+    return;
+  }
+  maybe_release();
+}
+
+void PlatformAgent::maybe_release() {
+  if (cs_.failed || cs_.is_initiator || !cs_.engaged || cs_.deficit != 0) return;
+  cs_.engaged = false;
+  Msg a;
+  a.perf = Perf::kCheckAck;
+  a.value = cs_.id;
+  send(cs_.parent, a);
+}
+
+// ------------------------------------------------------------------------------------------
+// OperatorAgent
+
+OperatorAgent::OperatorAgent(Runtime& rt, int id, const OperatorSpec& spec,
+                             std::vector<int> own_platforms)
+    : Agent(rt, id, spec.name),
+      spec_(spec),
+      own_(std::move(own_platforms)),
+      rng_(des::RandomStream::derive(rt.cfg.seed, "delegation/" + spec.name)) {}
+
+bool OperatorAgent::is_request(const Msg& m) const {
+  return m.perf == Perf::kPropose || m.perf == Perf::kRefuse;
+}
+
+void OperatorAgent::handle_now(int from, Msg&& m) {
+  if (m.perf == Perf::kRequestBorrow) {
+    Msg r;
+    r.a = m.a;
+    const bool mine = std::find(own_.begin(), own_.end(), m.a) != own_.end();
+    const bool avail = mine && rt_.platforms[m.a]->member().available;
+    r.perf = avail ? Perf::kAgreeBorrow : Perf::kRefuseBorrow;
+    if (avail) own_.erase(std::find(own_.begin(), own_.end(), m.a));
+    reply(from, m, r);
+    return;
+  }
+  if (m.perf == Perf::kCfpBid || m.perf == Perf::kQueryIf) {
+    Msg r;
+    r.perf = m.perf == Perf::kCfpBid ? Perf::kRefuseBid : Perf::kDisconfirm;
+    reply(from, m, r);
+    return;
+  }
+}
+
+void OperatorAgent::start(std::vector<int> initial_team) {
+  team = std::move(initial_team);
+  begin_round();
+}
+
+void OperatorAgent::begin_round() {
+  const Problem& pb = rt_.pb;
+  wire::Token tok;
+  tok.owner.assign(pb.n, -1);
+  tok.disc.assign(pb.n, 0);
+  tok.team.assign(team.begin(), team.end());
+  tok.hint_pid.assign(pb.n, -1);
+  tok.hint_pos.assign(pb.n, -1);
+  tok.dirty = true;
+  tok.next_check = next_check_;
+  if (last_found_) {
+    for (const auto& [p, line] : last_found_->timelines) {
+      if (std::find(team.begin(), team.end(), p) == team.end()) continue;
+      for (std::size_t a = 0; a < line.size(); ++a) {
+        int before = 0;
+        for (std::size_t b = 0; b < a; ++b) before += line[b] < line[a] ? 1 : 0;
+        tok.hint_pid[line[a]] = static_cast<std::int16_t>(p);
+        tok.hint_pos[line[a]] = static_cast<std::int16_t>(before);
+      }
+    }
+    for (int i = 0; i < pb.n; ++i) {
+      const int o = last_found_->owner[i];
+      if (!pb.primitive[i] && o >= 0 && std::find(team.begin(), team.end(), o) != team.end())
+        tok.hint_pid[i] = static_cast<std::int16_t>(o);
+    }
+  }
+  // The root: an auction among the team (everyone bids 0 for a composite node).
+  std::vector<int> order;
+  if (rt_.cfg.strategy == Strategy::kRandom) {
+    order = team;
+    for (std::size_t i = order.size(); i > 1; --i) {
+      const auto j =
+          static_cast<std::size_t>(rng_.uniform_int(0, static_cast<std::int64_t>(i) - 1));
+      std::swap(order[i - 1], order[j]);
+    }
+  } else {
+    std::vector<std::uint32_t> convs;
+    for (int p : team) {
+      Msg q;
+      q.perf = Perf::kCfpBid;
+      q.node = 0;
+      q.blob = pb.blob[0];
+      convs.push_back(send_request(p, q));
+    }
+    auto replies = wait_replies(convs);
+    std::vector<std::pair<std::int64_t, std::size_t>> bids;
+    for (std::size_t t = 0; t < team.size(); ++t)
+      if (replies[t].perf == Perf::kBid) bids.push_back({replies[t].value, t});
+    std::sort(bids.begin(), bids.end());
+    for (auto& b : bids) order.push_back(team[b.second]);
+  }
+  if (tok.hint_pid[0] >= 0) {
+    auto it = std::find(order.begin(), order.end(), tok.hint_pid[0]);
+    if (it != order.end()) std::rotate(order.begin(), it, it + 1);
+  }
+  if (order.empty()) {
+    on_proposal(false, Msg{});
+    return;
+  }
+  root_owner_ = order.front();
+  Msg q;
+  q.perf = Perf::kCfp;
+  q.sub = kSubComposite;
+  q.node = 0;
+  q.blob = pb.blob[0];
+  q.has_token = true;
+  q.token = std::move(tok);
+  send(root_owner_, q);
+}
+
+OperatorAgent::Final OperatorAgent::decode_final(const Msg& m) const {
+  const Problem& pb = rt_.pb;
+  Final f;
+  f.found = true;
+  f.owner.resize(pb.n);
+  f.ts.resize(pb.n);
+  f.te.resize(pb.n);
+  std::size_t i = 0;
+  for (int k = 0; k < pb.n; ++k, i += 3) {
+    f.owner[k] = static_cast<int>(m.ints[i]);
+    f.ts[k] = m.ints[i + 1];
+    f.te[k] = m.ints[i + 2];
+  }
+  while (i < m.ints.size()) {
+    const int p = static_cast<int>(m.ints[i]);
+    const std::int64_t done = m.ints[i + 1];
+    const auto count = static_cast<std::size_t>(m.ints[i + 2]);
+    i += 3;
+    std::vector<int> line;
+    for (std::size_t c = 0; c < count; ++c) line.push_back(static_cast<int>(m.ints[i + c]));
+    i += count;
+    if (!line.empty()) {
+      f.timelines[p] = std::move(line);
+      f.completion[p] = done;
+    }
+  }
+  f.makespan = f.completion.empty() ? f.te[0] : 0;
+  for (const auto& [p, d] : f.completion) f.makespan = std::max(f.makespan, d);
+  return f;
+}
+
+void OperatorAgent::handle_request(int, Msg&& m) {
+  if (m.has_token) next_check_ = std::max(next_check_, m.token.next_check);
+  const bool found = m.perf == Perf::kPropose;
+  on_proposal(found, m);
+}
+
+void OperatorAgent::on_proposal(bool found, const Msg& m) {
+  last_received = rt_.sim.now();
+  ProposalRecord rec;
+  rec.index = static_cast<int>(records.size());
+  rec.found = found;
+  rec.received = last_received;
+  if (found) {
+    Final f = decode_final(m);
+    rec.makespan_ns = f.makespan;
+    last_found_ = f;
+    in_place_ = true;
+    if (rt_.cfg.strategy == Strategy::kExhaustive && !rt_.stats.limit_hit) {
+      best_ = f;
+      bound_ = f.makespan;
+      rec.reason = "exhaustive search: look for a makespan below this one";
+      records.push_back(rec);
+      restart();
+      return;
+    }
+  } else {
+    in_place_ = false;
+    if (rt_.cfg.strategy == Strategy::kExhaustive && best_) {
+      // The last bound was infeasible: the best allocation found is optimal.
+      rec.reason = "exhaustive search: no allocation with a smaller makespan";
+      records.push_back(rec);
+      ProposalRecord opt;
+      opt.index = static_cast<int>(records.size());
+      opt.found = true;
+      opt.makespan_ns = best_->makespan;
+      opt.received = last_received;
+      records.push_back(opt);
+      last_found_ = best_;
+      best_.reset();
+      bound_ = -1;
+      apply_script(true);
+      return;
+    }
+    rec.reason = rt_.stats.limit_hit ? "search limit reached" : "no allocation exists";
+  }
+  records.push_back(rec);
+  apply_script(found);
+}
+
+void OperatorAgent::apply_script(bool found) {
+  ProposalRecord& rec = records.back();
+  std::string reason;
+  while (script_pos_ < spec_.script.size()) {
+    const OperatorScriptStep& s = spec_.script[script_pos_++];
+    switch (s.kind) {
+      case OperatorScriptStep::Kind::kApprove:
+        rec.approved = found;
+        rec.reason = found ? "approved by the operator" : rec.reason;
+        final_proposal = found ? last_found_ : std::nullopt;
+        if (found && root_owner_ >= 0) {
+          Msg a;
+          a.perf = Perf::kAcceptProposal;
+          a.node = 0;
+          send(root_owner_, a);
+        }
+        finished_ = true;
+        return;
+      case OperatorScriptStep::Kind::kReject:
+        rec.approved = false;
+        rec.reason = (found ? "rejected: " : "retry: ") +
+                     (reason.empty() ? std::string("operator") : reason);
+        restart();
+        return;
+      case OperatorScriptStep::Kind::kAddDeadline: {
+        deadline = s.deadline_ns;
+        char buf[64];
+        std::snprintf(buf, sizeof buf, "mission deadline %.1f min",
+                      static_cast<double>(s.deadline_ns) / 60e9);
+        if (found && last_found_ && last_found_->makespan > s.deadline_ns) {
+          char b2[64];
+          std::snprintf(b2, sizeof b2, " (makespan %.1f min)",
+                        static_cast<double>(last_found_->makespan) / 60e9);
+          reason += std::string(reason.empty() ? "" : "; ") + buf + b2;
+        } else {
+          reason += std::string(reason.empty() ? "" : "; ") + buf;
+        }
+        break;
+      }
+      case OperatorScriptStep::Kind::kAddConstraint: {
+        const tst::TemporalConstraint c = tst::normalized(s.constraint);
+        auto var = [&](const tst::TimeRef& r) {
+          if (r.is_origin()) return kOriginVar;
+          const int i = rt_.pb.index_of.at(r.node);
+          return r.point == tst::TimePoint::kStart ? rt_.pb.var_ts(i) : rt_.pb.var_te(i);
+        };
+        auto node = [&](const tst::TimeRef& r) {
+          return r.is_origin() ? -1 : rt_.pb.index_of.at(r.node);
+        };
+        // plus - minus REL bound.
+        const int p = var(c.plus), q = var(c.minus);
+        const int np = node(c.plus), nq = node(c.minus);
+        if (c.rel != tst::Relation::kGreaterEq) extra_.push_back({q, p, c.bound_ns, nq, np});
+        if (c.rel != tst::Relation::kLessEq) extra_.push_back({p, q, -c.bound_ns, np, nq});
+        reason += std::string(reason.empty() ? "" : "; ") + "constraint " + s.text;
+        break;
+      }
+      case OperatorScriptStep::Kind::kBorrow: {
+        int pid = -1;
+        for (int p = 0; p < rt_.num_platforms(); ++p)
+          if (rt_.platforms[p]->name() == s.platform) pid = p;
+        int lender = -1;
+        for (std::size_t o = 0; o < rt_.operators.size(); ++o)
+          if (rt_.operators[o]->name() == s.from)
+            lender = rt_.num_platforms() + static_cast<int>(o);
+        TSTSIM_DEMAND(pid >= 0 && lender >= 0);
+        Msg q;
+        q.perf = Perf::kRequestBorrow;
+        q.a = pid;
+        Msg r = call(lender, q);
+        if (r.perf == Perf::kAgreeBorrow) {
+          if (std::find(team.begin(), team.end(), pid) == team.end()) team.push_back(pid);
+          Msg j;
+          j.perf = Perf::kInformJoin;
+          send(pid, j);
+          reason += std::string(reason.empty() ? "" : "; ") + "borrowed " + s.platform + " from " +
+                    s.from;
+        } else {
+          reason +=
+              std::string(reason.empty() ? "" : "; ") + s.from + " refused to lend " + s.platform;
+        }
+        break;
+      }
+      case OperatorScriptStep::Kind::kWithdraw: {
+        for (int p = 0; p < rt_.num_platforms(); ++p) {
+          if (rt_.platforms[p]->name() != s.platform) continue;
+          auto it = std::find(team.begin(), team.end(), p);
+          if (it != team.end()) team.erase(it);
+          Msg w;
+          w.perf = Perf::kInformWithdraw;
+          send(p, w);
+        }
+        reason += std::string(reason.empty() ? "" : "; ") + "withdrew " + s.platform;
+        break;
+      }
+    }
+  }
+  // Script exhausted: approve what there is.
+  rec.approved = found;
+  if (found) {
+    rec.reason = "approved (script exhausted)";
+    if (root_owner_ >= 0) {
+      Msg a;
+      a.perf = Perf::kAcceptProposal;
+      a.node = 0;
+      send(root_owner_, a);
+    }
+  }
+  final_proposal = found ? last_found_ : std::nullopt;
+  finished_ = true;
+}
+
+void OperatorAgent::restart() {
+  const Problem& pb = rt_.pb;
+  // Drop the allocation held by the team.
+  if (in_place_ && root_owner_ >= 0) {
+    Msg q;
+    q.perf = Perf::kRejectProposal;
+    q.sub = kSubFinal;
+    q.node = 0;
+    (void)call(root_owner_, q);
+    in_place_ = false;
+  }
+  // Inform every platform of the constraints in force (operator constraints, deadline, bound).
+  std::int64_t d = deadline;
+  bool has_d = deadline >= 0;
+  if (bound_ >= 0) {
+    d = has_d ? std::min(d, bound_ - 1) : bound_ - 1;
+    has_d = true;
+  }
+  Msg inf;
+  inf.perf = Perf::kInformConstraint;
+  inf.value = d;
+  inf.a = has_d ? 1 : 0;
+  for (const TConstraint& c : extra_)
+    inf.ints.insert(inf.ints.end(), {c.from, c.to, c.w, c.n0, c.n1});
+  if (has_d) inf.ints.insert(inf.ints.end(), {kOriginVar, pb.var_te(0), d, 0, -1});
+  std::vector<std::uint32_t> convs;
+  for (int p = 0; p < rt_.num_platforms(); ++p) convs.push_back(send_request(p, inf));
+  (void)wait_replies(convs);
+  begin_round();
+}
+
+}  // namespace tstsim::delegation::detail

@@ -1,0 +1,387 @@
+#pragma once
+// The agents of the delegation protocol and the runtime that connects them to des::Network.
+// Internal to delegation/: the public entry points are in delegation/allocator.h.
+//
+// Each PlatformAgent owns: its timeline, its constraint store (the constraints whose target
+// variable it owns, plus its timeline's constraints), the lower-bound labels of its variables,
+// the search decisions of the nodes it allocates (it is in charge of their parent) and the
+// position iterators of the primitive nodes it took. Agents never touch each other's members:
+// everything crosses the network as wire::Msg bytes. The Runtime only routes deliveries and
+// keeps statistics; its instrumentation (the consistency-check hook) reads the stores for tests.
+
+#include <cstdint>
+#include <deque>
+#include <functional>
+#include <map>
+#include <memory>
+#include <optional>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "delegation/allocator.h"
+#include "delegation/protocol.h"
+#include "des/network.h"
+#include "des/random.h"
+#include "des/simulator.h"
+#include "tst/tst.h"
+#include "vehicles/cost_model.h"
+
+namespace tstsim::delegation::detail {
+
+/// The origin variable in agent var numbering.
+inline constexpr int kOriginVar = -1;
+
+/// A difference constraint `to - from <= w` over agent variables (node indices n0, n1 it
+/// involves, -1 for none; vars -1 = origin).
+struct TConstraint {
+  int from = kOriginVar;
+  int to = kOriginVar;
+  std::int64_t w = 0;
+  int n0 = -1, n1 = -1;
+};
+
+/// The mission as every agent knows it (the TST the cfp messages carry), in pre-order indices.
+struct Problem {
+  const tst::Tst* tst = nullptr;
+  int n = 0;                       ///< nodes
+  int num_platforms = 0;           ///< team members (all, available or not)
+  std::vector<tst::NodeId> order;  ///< pre-order
+  std::vector<int> index_of;       ///< NodeId -> index (-1)
+  std::vector<int> parent, end;    ///< parent index (-1 root), end of subtree (exclusive)
+  std::vector<std::vector<int>> children;
+  std::vector<char> primitive;
+  std::vector<std::vector<std::string>> caps;
+  std::vector<vehicles::ActionRequest> request;
+  std::vector<std::string> name;
+  std::vector<std::string> blob;  ///< compact text of the sub-TST, carried by cfp
+  std::vector<TConstraint> tcs;   ///< the TST's own constraints
+  std::vector<std::vector<int>> tcs_of;
+  // Re-allocation: nodes pinned to a platform (-1: free) and times; mission "now".
+  std::vector<int> fixed_pid;
+  std::int64_t t0 = 0;
+
+  [[nodiscard]] int var_ts(int i) const { return 2 * i; }
+  [[nodiscard]] int var_te(int i) const { return 2 * i + 1; }
+  [[nodiscard]] int var_done(int pid) const { return 2 * n + pid; }
+  [[nodiscard]] int num_vars() const { return 2 * n + num_platforms; }
+  [[nodiscard]] int node_of_var(int v) const { return v >= 0 && v < 2 * n ? v / 2 : -1; }
+  /// A node whose allocation is a real choice (a free primitive action).
+  [[nodiscard]] bool decision(int i) const { return primitive[i] && fixed_pid[i] < 0; }
+};
+
+/// Builds the problem (TST constraints through tst::build_tst_network). Fixed nodes are pinned
+/// to their times; free primitive nodes start at or after t0.
+[[nodiscard]] Problem make_problem(const tst::Tst& tst, const std::vector<TeamMember>& team,
+                                   const std::map<tst::NodeId, FixedNode>& fixed, std::int64_t t0);
+
+struct Stats {
+  std::uint64_t backtracks = 0, backjumps = 0, skipped = 0, checks = 0, full_checks = 0;
+  bool limit_hit = false;
+};
+
+class Runtime;
+
+/// Base of both agent kinds.
+class Agent {
+ public:
+  Agent(Runtime& rt, int id, std::string name) : rt_(rt), id_(id), name_(std::move(name)) {}
+  virtual ~Agent() = default;
+  Agent(const Agent&) = delete;
+  Agent& operator=(const Agent&) = delete;
+
+  [[nodiscard]] int id() const { return id_; }
+  [[nodiscard]] const std::string& name() const { return name_; }
+  /// Called at delivery (inside a simulator event): replies are stored, requests queued,
+  /// everything else handled at once.
+  void deliver(int from, wire::Msg&& m);
+  /// A queued request, run outside simulator events (it may wait for replies).
+  virtual void handle_request(int from, wire::Msg&& m) = 0;
+
+ protected:
+  /// Non-blocking messages.
+  virtual void handle_now(int from, wire::Msg&& m) = 0;
+  /// Whether a message that is not an awaited reply must be queued as a request.
+  [[nodiscard]] virtual bool is_request(const wire::Msg& m) const = 0;
+
+  std::uint32_t new_conv() {
+    return (static_cast<std::uint32_t>(id_) << 22) | (++conv_ & 0x3fffff);
+  }
+  /// Sends and registers a reply slot.
+  std::uint32_t send_request(int to, wire::Msg m);
+  /// Waits until every conversation has its reply; returns them in order.
+  std::vector<wire::Msg> wait_replies(const std::vector<std::uint32_t>& convs);
+  wire::Msg call(int to, wire::Msg m) { return wait_replies({send_request(to, std::move(m))})[0]; }
+  void send(int to, const wire::Msg& m);
+  void reply(int to, const wire::Msg& request, wire::Msg r) {
+    r.conv = request.conv;
+    send(to, r);
+  }
+
+  Runtime& rt_;
+  int id_;
+  std::string name_;
+
+ private:
+  std::uint32_t conv_ = 0;
+  std::set<std::uint32_t> awaiting_;
+  std::map<std::uint32_t, wire::Msg> replies_;
+};
+
+/// A constraint in a platform's store.
+struct Stored {
+  int from = kOriginVar, to = kOriginVar;
+  std::int64_t w = 0;
+  int tag0 = -1, tag1 = -1;  ///< nodes it depends on
+  int from_owner = -1;       ///< platform owning `from` (-1: origin)
+  bool dead = false;
+  bool chain = false;  ///< a timeline constraint (rebuilt with the timeline)
+};
+
+/// One platform's agent.
+class PlatformAgent final : public Agent {
+ public:
+  PlatformAgent(Runtime& rt, int pid, const TeamMember& member);
+  void handle_request(int from, wire::Msg&& m) override;
+
+  // Instrumentation for the check hook and the final report (never used by other agents).
+  void collect_active(const wire::Token& view, std::vector<Stored>& out) const;
+  [[nodiscard]] std::int64_t label(int var) const { return lb_[var]; }
+  [[nodiscard]] const TeamMember& member() const { return member_; }
+
+ protected:
+  void handle_now(int from, wire::Msg&& m) override;
+  [[nodiscard]] bool is_request(const wire::Msg& m) const override;
+
+ private:
+  struct Decision {
+    std::vector<int> cands;
+    std::size_t next = 0;
+    int current = -1;
+  };
+  struct PrimState {
+    std::vector<int> positions;
+    std::size_t next = 0;
+  };
+  struct ChainInfo {
+    std::int64_t travel = 0, dur = 0;
+    vehicles::PlatformState after;
+  };
+  struct PathStep {
+    int var;
+    std::int64_t w;  // lower bound from the previous step
+  };
+  struct ChainPath {
+    std::vector<PathStep> steps;
+    std::vector<std::pair<int, std::int64_t>> max_edges;  // (index, max duration)
+  };
+  struct CheckState {
+    std::uint32_t id = 0;
+    int initiator = -1;
+    bool reset = false;
+    bool engaged = false;
+    int parent = -1;
+    int deficit = 0;
+    bool failed = false;
+    bool done = false;
+    bool is_initiator = false;
+  };
+
+  // --- search (allocator role)
+  void forward(int k);
+  bool advance(int next, int T, int* out);
+  std::vector<int> candidates(int k);
+  bool try_candidates(int k, Decision& d);
+  bool cfp_primitive(int c, int k, bool trial);
+  void retry(int k);
+  void backtrack_from(int k);
+  void dead_end(int k);
+  void su_level(int F, int M, int b);
+  void sd_level(int F, int M, int b);
+  void sd_inner(int F, int T);
+  bool activation(int F);
+  bool activation_trial(int F);
+  void resolve_culprit(int c, int F);
+  void resolve_to(int j);
+  void global_failure();
+  void finish();
+  [[nodiscard]] int allocator_of(int k) const;
+  std::vector<int> allocated_in(int lo, int hi) const;
+  void change(wire::Perf perf, const std::vector<int>& nodes);
+
+  // --- contractor role
+  bool contract_primitive(int k, bool trial, PrimState& s);
+  bool take_composite(int k, bool trial);
+  void undo_composite(int k);
+  bool try_insert(int k, int pos);
+  void acquire(int k);
+  void undo_insert(int k);
+  std::vector<int> order_positions(int k);
+  void post_constraints(int k);
+  void retract(int k);
+  [[nodiscard]] bool capable(int k) const;
+
+  // --- timeline
+  bool rebuild_chain(ChainPath* path);
+  [[nodiscard]] static bool loosened(const ChainPath& before, const ChainPath& after);
+  [[nodiscard]] std::int64_t completion_estimate(int k, int pos, bool* feasible);
+  [[nodiscard]] std::vector<int> connected_timeline() const;
+
+  // --- constraint store and distributed Bellman-Ford
+  void add_store(const TConstraint& c, int from_owner, bool chain);
+  [[nodiscard]] bool active(const Stored& c) const;
+  [[nodiscard]] int owner_of_var(int v) const;
+  void drop_tagged(int node);
+  void compact();
+  bool run_check();
+  void begin_check(std::uint32_t id, int initiator, bool reset);
+  void reset_labels();
+  void apply_touched();
+  void push(int v);
+  void relax_local(int v, std::int64_t cand, int hops);
+  void propagate();
+  void fail_check();
+  void flush();
+  void on_check_message(int from, const wire::Msg& m);
+  void on_check_ack(const wire::Msg& m);
+  void maybe_release();
+  [[nodiscard]] int hops(int v) const { return hop_stamp_[v] == cs_.id ? hops_[v] : 0; }
+  void adopt(const wire::Token& t);
+  void set_extra(const std::vector<std::int64_t>& ints, std::optional<std::int64_t> deadline);
+
+  int pid_;
+  TeamMember member_;
+  des::RandomStream rng_;
+  wire::Token tok_;
+  std::vector<char> disc_;  // my view of disconnected nodes
+  // Store.
+  std::vector<Stored> store_;
+  std::vector<std::vector<int>> adj_;  // by target var: store ids
+  std::vector<int> floor_ids_;
+  std::size_t dead_count_ = 0;
+  std::vector<int> touched_;                // store ids added since the last propagation
+  std::map<int, std::set<int>> posted_to_;  // node -> remote platforms holding its constraints
+  std::map<int, std::vector<std::pair<TConstraint, int>>> pending_posts_;  // pid -> (c, owner)
+  std::vector<TConstraint> extra_;                                         // operator constraints
+  std::vector<std::vector<int>> extra_of_;
+  int deadline_sid_ = -1;
+  // Labels.
+  std::vector<std::int64_t> lb_;
+  std::vector<int> hops_;
+  std::vector<std::uint32_t> hop_stamp_;
+  std::vector<int> queue_;
+  std::vector<char> in_queue_;
+  std::map<int, std::map<int, std::pair<std::int64_t, int>>> out_;  // pid -> var -> (cand, hops)
+  CheckState cs_;
+  // Timeline.
+  std::vector<int> tl_;  // node indices in execution order (connected or not)
+  std::vector<int> chain_sids_;
+  std::vector<ChainInfo> chain_info_;  // per connected entry
+  std::optional<vehicles::PlatformState> chain_end_state_;
+  std::int64_t chain_home_ = 0;
+  // Search.
+  std::map<int, Decision> decisions_;
+  std::map<int, PrimState> prim_;
+};
+
+/// One operator's agent.
+class OperatorAgent final : public Agent {
+ public:
+  OperatorAgent(Runtime& rt, int id, const OperatorSpec& spec, std::vector<int> own_platforms);
+  void handle_request(int from, wire::Msg&& m) override;
+  /// Begins the allocation (mission operator only).
+  void start(std::vector<int> team);
+  [[nodiscard]] bool finished() const { return finished_; }
+
+  // Outcome.
+  std::vector<ProposalRecord> records;
+  struct Final {
+    bool found = false;
+    std::vector<int> owner;
+    std::vector<std::int64_t> ts, te;
+    std::map<int, std::vector<int>> timelines;
+    std::map<int, std::int64_t> completion;
+    std::int64_t makespan = 0;
+  };
+  std::optional<Final> final_proposal;
+  des::Time last_received;
+  std::vector<int> team;
+  std::int64_t deadline = -1;
+
+ protected:
+  void handle_now(int from, wire::Msg&& m) override;
+  [[nodiscard]] bool is_request(const wire::Msg& m) const override;
+
+ private:
+  void begin_round();
+  void on_proposal(bool found, const wire::Msg& m);
+  void apply_script(bool found);
+  void restart();
+  Final decode_final(const wire::Msg& m) const;
+
+  OperatorSpec spec_;
+  std::vector<int> own_;  // platforms it controls (and may lend)
+  std::size_t script_pos_ = 0;
+  bool finished_ = false;
+  bool in_place_ = false;  // an allocation is held by the platforms
+  int root_owner_ = -1;
+  std::optional<Final> last_found_;
+  std::optional<Final> best_;
+  std::int64_t bound_ = -1;  // exhaustive: makespan must be below this
+  std::uint32_t next_check_ = 1;
+  std::vector<TConstraint> extra_;
+  std::string pending_reason_;
+  des::RandomStream rng_;
+};
+
+/// Routes deliveries between agents and the network; runs the simulator while agents wait.
+class Runtime {
+ public:
+  Runtime(des::Simulator& sim, des::Network& net, const Problem& pb,
+          const vehicles::CostModel& cost, const AllocationConfig& cfg,
+          const std::vector<TeamMember>& team, const std::vector<OperatorSpec>& ops,
+          int mission_operator);
+  ~Runtime();
+  Runtime(const Runtime&) = delete;
+  Runtime& operator=(const Runtime&) = delete;
+
+  /// Runs the protocol until the mission operator is done.
+  void run(std::vector<int> team);
+
+  void send(int from, int to, const wire::Msg& m);
+  void enqueue(int to, int from, wire::Msg&& m) { requests_.push_back({to, from, std::move(m)}); }
+  void wait_until(const std::function<bool()>& done);
+  /// Called by the initiator when a check ends (instrumentation).
+  void observe_check(const wire::Token& view, bool consistent);
+  [[nodiscard]] bool limit_reached() const {
+    return cfg.max_checks != 0 && stats.checks >= cfg.max_checks;
+  }
+
+  des::Simulator& sim;
+  const Problem& pb;
+  const vehicles::CostModel& cost;
+  const AllocationConfig& cfg;
+  Stats stats;
+  std::vector<std::string> trace;
+  std::vector<std::unique_ptr<PlatformAgent>> platforms;
+  std::vector<std::unique_ptr<OperatorAgent>> operators;
+  int mission_operator = 0;  ///< agent id
+  int hop_bound = 0;
+  std::vector<std::uint32_t> cap_mask;  // per platform: capability bit set (instrumentation-free)
+
+  [[nodiscard]] Agent& agent(int id);
+  [[nodiscard]] int num_platforms() const { return static_cast<int>(platforms.size()); }
+  [[nodiscard]] const std::string& agent_name(int id);
+
+ private:
+  struct Request {
+    int to, from;
+    wire::Msg msg;
+  };
+  des::Network& net_;
+  std::vector<des::EndpointId> endpoint_;  // by agent id
+  std::map<des::EndpointId, int> agent_of_;
+  std::deque<Request> requests_;
+};
+
+}  // namespace tstsim::delegation::detail

@@ -1,0 +1,306 @@
+#include "delegation/allocator.h"
+
+#include <ctime>
+#include <set>
+
+#include "common/error.h"
+#include "delegation/agents.h"
+#include "des/random.h"
+
+namespace tstsim::delegation {
+
+std::string_view to_string(Strategy s) {
+  switch (s) {
+    case Strategy::kAuction:
+      return "auction";
+    case Strategy::kRandom:
+      return "random";
+    case Strategy::kExhaustive:
+      return "exhaustive";
+  }
+  return "?";
+}
+
+std::string_view to_string(Backtracking b) {
+  return b == Backtracking::kBackjump ? "backjump" : "chronological";
+}
+
+std::string_view to_string(AllocationStatus s) {
+  switch (s) {
+    case AllocationStatus::kAllocated:
+      return "allocated";
+    case AllocationStatus::kNoAllocation:
+      return "no_allocation";
+    case AllocationStatus::kSearchLimit:
+      return "search_limit";
+  }
+  return "?";
+}
+
+Strategy strategy_from_string(std::string_view text, const std::string& where) {
+  if (text == "auction") return Strategy::kAuction;
+  if (text == "random") return Strategy::kRandom;
+  if (text == "exhaustive") return Strategy::kExhaustive;
+  throw InputError(where, "unknown strategy '" + std::string(text) +
+                              "' (expected auction, random or exhaustive)");
+}
+
+Backtracking backtracking_from_string(std::string_view text, const std::string& where) {
+  if (text == "backjump") return Backtracking::kBackjump;
+  if (text == "chronological") return Backtracking::kChronological;
+  throw InputError(where, "unknown backtracking '" + std::string(text) +
+                              "' (expected backjump or chronological)");
+}
+
+vehicles::ActionRequest action_request(const tst::Node& node) {
+  vehicles::ActionRequest r;
+  r.type = node.action;
+  for (const auto& [key, p] : node.params) {
+    if (p.kind == tst::Param::Kind::kText) {
+      if (key == "from")
+        r.from = p.text;
+      else if (key == "to")
+        r.to = p.text;
+      else if (key == "area")
+        r.area = p.text;
+      else if (key == "place")
+        r.to = p.text;
+      else if (key == "box")
+        r.box = p.text;
+      else if (key == "carrier")
+        r.carrier = p.text;
+    } else if (p.kind == tst::Param::Kind::kPoint && key == "to" && p.point.size() >= 2) {
+      r.to_position = vehicles::Vec3{p.point[0], p.point[1], p.point.size() > 2 ? p.point[2] : 0.0};
+    } else if (p.kind == tst::Param::Kind::kPolygon && key == "area") {
+      for (const auto& v : p.polygon) r.polygon.push_back({v.x, v.y});
+    } else if (p.kind == tst::Param::Kind::kNumber) {
+      if (key == "speed")
+        r.speed_mps = p.number;
+      else if (key == "altitude")
+        r.altitude_agl_m = p.number;
+    } else if (p.kind == tst::Param::Kind::kRange) {
+      // An open range: the platform picks; the cost model caps at the model's speed.
+      if (key == "speed")
+        r.speed_mps = p.max;
+      else if (key == "altitude")
+        r.altitude_agl_m = p.min;
+    }
+  }
+  return r;
+}
+
+namespace {
+
+double thread_cpu_s() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + static_cast<double>(ts.tv_nsec) * 1e-9;
+}
+
+AllocationResult run(des::Simulator& sim, des::Network& net, const tst::Tst& tst,
+                     const std::map<tst::NodeId, FixedNode>& fixed, des::Time now,
+                     const std::vector<TeamMember>& team_in,
+                     const std::vector<OperatorSpec>& operators, const vehicles::CostModel& cost,
+                     const AllocationConfig& config) {
+  const double cpu0 = thread_cpu_s();
+  if (tst.empty()) throw InputError("tst", "empty TST");
+  if (config.link.loss != 0.0 || config.link.duplication != 0.0)
+    throw InputError("network",
+                     "the allocation protocol needs reliable links: loss and "
+                     "duplication must be 0");
+  if (operators.empty()) throw InputError("operators", "no operator");
+  std::vector<TeamMember> team = team_in;
+  std::set<std::string> names;
+  for (auto& m : team) {
+    if (m.operator_name.empty()) m.operator_name = m.model.operator_name;
+    if (!names.insert(m.model.name).second)
+      throw InputError("fleet", "duplicate platform name '" + m.model.name + "'");
+  }
+  int mission_op = -1;
+  for (std::size_t o = 0; o < operators.size(); ++o) {
+    if (!names.insert(operators[o].name).second)
+      throw InputError("operators", "name '" + operators[o].name + "' used twice");
+    if (operators[o].name == config.mission_operator) mission_op = static_cast<int>(o);
+  }
+  if (config.mission_operator.empty()) mission_op = 0;
+  if (mission_op < 0)
+    throw InputError("mission_operator", "unknown operator '" + config.mission_operator + "'");
+  for (const auto& op : operators)
+    for (const auto& s : op.script) {
+      if (s.kind != OperatorScriptStep::Kind::kBorrow &&
+          s.kind != OperatorScriptStep::Kind::kWithdraw)
+        continue;
+      bool ok = false;
+      for (const auto& m : team) ok |= m.model.name == s.platform;
+      if (!ok)
+        throw InputError("operator " + op.name + " script",
+                         "unknown platform '" + s.platform + "'");
+      if (s.kind == OperatorScriptStep::Kind::kBorrow) {
+        bool lender = false;
+        for (const auto& o2 : operators) lender |= o2.name == s.from;
+        if (!lender)
+          throw InputError("operator " + op.name + " script",
+                           "unknown lending operator '" + s.from + "'");
+      }
+    }
+
+  const detail::Problem pb = detail::make_problem(tst, team, fixed, now.count_ns());
+  const auto base_a = net.counters("auction");
+  const auto base_d = net.counters("delegation");
+  const auto base_c = net.counters("constraint");
+  detail::Runtime rt(sim, net, pb, cost, config, team, operators, mission_op);
+  std::vector<int> initial;
+  for (int p = 0; p < static_cast<int>(team.size()); ++p)
+    if (team[p].available && team[p].operator_name == operators[mission_op].name)
+      initial.push_back(p);
+  rt.run(initial);
+
+  AllocationResult r;
+  const auto& op = *rt.operators[mission_op];
+  r.proposals = op.records;
+  r.protocol_time = op.last_received;
+  r.seed = config.seed;
+  r.strategy = config.strategy;
+  r.backtracking = config.backtracking;
+  r.backtracks = rt.stats.backtracks;
+  r.backjumps = rt.stats.backjumps;
+  r.nodes_skipped = rt.stats.skipped;
+  r.consistency_checks = rt.stats.checks;
+  r.full_checks = rt.stats.full_checks;
+  r.trace = std::move(rt.trace);
+  for (int p : op.team) r.team.push_back(team[p].model.name);
+  if (op.deadline >= 0) r.deadline_ns = op.deadline;
+  auto delta = [](const des::CategoryCounters& now_c, const des::CategoryCounters& base) {
+    return CategoryStats{now_c.sent_messages - base.sent_messages,
+                         now_c.sent_bytes - base.sent_bytes};
+  };
+  r.auction = delta(net.counters("auction"), base_a);
+  r.delegation = delta(net.counters("delegation"), base_d);
+  r.constraint = delta(net.counters("constraint"), base_c);
+  r.total_bytes = r.auction.bytes + r.delegation.bytes + r.constraint.bytes;
+  if (op.final_proposal && op.final_proposal->found) {
+    const auto& f = *op.final_proposal;
+    r.status = AllocationStatus::kAllocated;
+    for (int i = 0; i < pb.n; ++i) {
+      const tst::NodeId id = pb.order[i];
+      r.allocation[id] = team[f.owner[i]].model.name;
+      ScheduledNode s;
+      s.node = id;
+      s.name = pb.name[i];
+      s.platform = team[f.owner[i]].model.name;
+      s.primitive = pb.primitive[i] != 0;
+      s.start_ns = f.ts[i];
+      s.end_ns = f.te[i];
+      r.schedule.push_back(s);
+    }
+    for (const auto& [p, line] : f.timelines) {
+      auto& out = r.timelines[team[p].model.name];
+      for (int i : line) out.push_back(pb.order[i]);
+      r.platform_completion_ns[team[p].model.name] = f.completion.at(p);
+    }
+    r.makespan_ns = f.makespan;
+  } else {
+    r.status =
+        rt.stats.limit_hit ? AllocationStatus::kSearchLimit : AllocationStatus::kNoAllocation;
+  }
+  if (rt.stats.limit_hit && config.strategy == Strategy::kExhaustive &&
+      r.status == AllocationStatus::kAllocated)
+    r.status = AllocationStatus::kSearchLimit;
+  r.cpu_time_s = thread_cpu_s() - cpu0;
+  return r;
+}
+
+}  // namespace
+
+nlohmann::json to_json(const AllocationResult& r, const tst::Tst& tst) {
+  using nlohmann::json;
+  auto node_name = [&](tst::NodeId id) {
+    return tst.contains(id) ? tst.node(id).name : std::to_string(id);
+  };
+  json alloc = json::object();
+  for (const auto& [id, p] : r.allocation) alloc[node_name(id)] = p;
+  json sched = json::array();
+  for (const auto& s : r.schedule)
+    sched.push_back({{"node", s.name.empty() ? node_name(s.node) : s.name},
+                     {"platform", s.platform},
+                     {"primitive", s.primitive},
+                     {"start_s", static_cast<double>(s.start_ns) / 1e9},
+                     {"end_s", static_cast<double>(s.end_ns) / 1e9},
+                     {"start_ns", s.start_ns},
+                     {"end_ns", s.end_ns}});
+  json tl = json::object();
+  for (const auto& [p, line] : r.timelines) {
+    json a = json::array();
+    for (auto id : line) a.push_back(node_name(id));
+    tl[p] = a;
+  }
+  json completion = json::object();
+  for (const auto& [p, t] : r.platform_completion_ns) completion[p] = static_cast<double>(t) / 1e9;
+  json props = json::array();
+  for (const auto& p : r.proposals)
+    props.push_back({{"index", p.index},
+                     {"found", p.found},
+                     {"makespan_s", static_cast<double>(p.makespan_ns) / 1e9},
+                     {"approved", p.approved},
+                     {"reason", p.reason},
+                     {"received_s", p.received.to_seconds()}});
+  json team = json::array();
+  for (const auto& t : r.team) team.push_back(t);
+  json j = {
+      {"status", std::string(to_string(r.status))},
+      {"allocation", alloc},
+      {"timelines", tl},
+      {"schedule", sched},
+      {"completion_s", completion},
+      {"makespan_s", static_cast<double>(r.makespan_ns) / 1e9},
+      {"messages",
+       {{"auction", r.auction.messages},
+        {"delegation", r.delegation.messages},
+        {"constraint", r.constraint.messages},
+        {"bytes", r.total_bytes},
+        {"auction_bytes", r.auction.bytes},
+        {"delegation_bytes", r.delegation.bytes},
+        {"constraint_bytes", r.constraint.bytes}}},
+      {"backjumps", r.backjumps},
+      {"backtracks", r.backtracks},
+      {"nodes_skipped", r.nodes_skipped},
+      {"consistency_checks", r.consistency_checks},
+      {"full_checks", r.full_checks},
+      {"protocol_time_s", r.protocol_time.to_seconds()},
+      {"cpu_time_s", r.cpu_time_s},
+      {"seed", r.seed},
+      {"strategy", std::string(to_string(r.strategy))},
+      {"backtracking", std::string(to_string(r.backtracking))},
+      {"team", team},
+      {"proposals", props},
+  };
+  if (r.deadline_ns) j["deadline_s"] = static_cast<double>(*r.deadline_ns) / 1e9;
+  return j;
+}
+
+nlohmann::json to_json(const AllocationResult& r) { return to_json(r, tst::Tst{}); }
+
+AllocationResult allocate_mission(des::Simulator& sim, des::Network& net, const tst::Tst& tst,
+                                  const std::vector<TeamMember>& team,
+                                  const std::vector<OperatorSpec>& operators,
+                                  const vehicles::CostModel& cost, const AllocationConfig& config) {
+  return run(sim, net, tst, {}, des::Time::zero(), team, operators, cost, config);
+}
+
+AllocationResult allocate_mission(const tst::Tst& tst, const std::vector<TeamMember>& team,
+                                  const std::vector<OperatorSpec>& operators,
+                                  const vehicles::CostModel& cost, const AllocationConfig& config) {
+  des::Simulator sim;
+  des::Network net(sim, des::RandomStream::derive(config.seed, "delegation/network"), config.link);
+  return run(sim, net, tst, {}, des::Time::zero(), team, operators, cost, config);
+}
+
+AllocationResult reallocate(des::Simulator& sim, des::Network& net, const tst::Tst& tst,
+                            const std::map<tst::NodeId, FixedNode>& fixed, des::Time now,
+                            const std::vector<TeamMember>& team,
+                            const std::vector<OperatorSpec>& operators,
+                            const vehicles::CostModel& cost, const AllocationConfig& config) {
+  return run(sim, net, tst, fixed, now, team, operators, cost, config);
+}
+
+}  // namespace tstsim::delegation

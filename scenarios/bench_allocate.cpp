@@ -1,0 +1,151 @@
+// `tstsim bench allocate`: cpu time and messages of the distributed allocation on LogK-nP
+// instances (table cost model shaped like the case study), a scaling sweep up to 200+ nodes x
+// 10 platforms, and the auction strategy's makespan against the exhaustive optimum where the
+// exhaustive search finishes.
+#include <cstdio>
+#include <ostream>
+#include <string>
+#include <vector>
+
+#include "delegation/allocator.h"
+#include "scenarios/cli.h"
+#include "scenarios/logistics.h"
+#include "scenarios/runner.h"
+#include "scenarios/scenario.h"
+
+namespace tstsim::cli {
+namespace {
+
+struct Instance {
+  std::unique_ptr<scenarios::Scenario> scenario;
+  std::vector<delegation::TeamMember> team;
+  std::vector<delegation::OperatorSpec> ops;
+  std::string mission_operator;
+};
+
+Instance make_instance(int boxes, int platforms, std::uint64_t seed) {
+  scenarios::LogisticsSpec spec;
+  spec.boxes = boxes;
+  spec.platforms = platforms;
+  spec.seed = seed;
+  spec.cost = "table";
+  const nlohmann::json j = scenarios::make_logistics_scenario(spec);
+  Instance in;
+  in.scenario = scenarios::scenario_from_json(j, "bench", ".");
+  in.team = scenarios::make_team(*in.scenario);
+  in.ops = scenarios::make_operators(*in.scenario);
+  for (auto& op : in.ops) op.script.clear();  // the allocation alone: approve the first proposal
+  in.mission_operator = in.scenario->mission_operator;
+  return in;
+}
+
+delegation::AllocationResult allocate(const Instance& in, delegation::Strategy s,
+                                      std::uint64_t max_checks = 0) {
+  delegation::AllocationConfig c;
+  c.strategy = s;
+  c.backtracking = delegation::Backtracking::kBackjump;
+  c.seed = in.scenario->seed;
+  c.link = in.scenario->link;
+  c.mission_operator = in.mission_operator;
+  c.record_trace = false;
+  c.max_checks = max_checks;
+  return delegation::allocate_mission(in.scenario->tst, in.team, in.ops, *in.scenario->cost_model,
+                                      c);
+}
+
+}  // namespace
+
+nlohmann::json bench_allocate(std::ostream& out) {
+  nlohmann::json j;
+  char line[256];
+  out << "distributed allocation (auction strategy, backjumping, table cost model)\n";
+  out << "scenario      nodes  cpu_ms   A     D     C     kB     checks  backjumps  makespan_s\n";
+  struct Case {
+    const char* key;
+    int boxes, platforms;
+  };
+  const std::vector<Case> cases = {
+      {"log5_2p", 5, 2}, {"log5_4p", 5, 4}, {"log17_2p", 17, 2}, {"log17_4p", 17, 4}};
+  for (const Case& c : cases) {
+    const Instance in = make_instance(c.boxes, c.platforms, 1);
+    // Best of three runs (cpu time is noisy on a shared machine; the result is deterministic).
+    delegation::AllocationResult r = allocate(in, delegation::Strategy::kAuction);
+    double cpu = r.cpu_time_s;
+    for (int rep = 0; rep < 2; ++rep)
+      cpu = std::min(cpu, allocate(in, delegation::Strategy::kAuction).cpu_time_s);
+    const int nodes = static_cast<int>(in.scenario->tst.size());
+    std::snprintf(line, sizeof line,
+                  "%-12s  %5d  %6.1f  %4llu  %4llu  %4llu  %6.1f  %6llu  %9llu  %10.1f%s\n", c.key,
+                  nodes, cpu * 1e3, static_cast<unsigned long long>(r.auction.messages),
+                  static_cast<unsigned long long>(r.delegation.messages),
+                  static_cast<unsigned long long>(r.constraint.messages),
+                  static_cast<double>(r.total_bytes) / 1e3,
+                  static_cast<unsigned long long>(r.consistency_checks),
+                  static_cast<unsigned long long>(r.backjumps),
+                  static_cast<double>(r.makespan_ns) / 1e9,
+                  r.status == delegation::AllocationStatus::kAllocated ? "" : "  (not allocated)");
+    out << line;
+    const std::string k = c.key;
+    j[k + "_nodes"] = nodes;
+    j[k + "_cpu_ms"] = cpu * 1e3;
+    j[k + "_messages_auction"] = r.auction.messages;
+    j[k + "_messages_delegation"] = r.delegation.messages;
+    j[k + "_messages_constraint"] = r.constraint.messages;
+    j[k + "_kB"] = static_cast<double>(r.total_bytes) / 1e3;
+    j[k + "_checks"] = r.consistency_checks;
+    j[k + "_makespan_s"] = static_cast<double>(r.makespan_ns) / 1e9;
+    j[k + "_protocol_time_s"] = r.protocol_time.to_seconds();
+    j[k + "_allocated"] = r.status == delegation::AllocationStatus::kAllocated;
+  }
+
+  out << "\nscaling sweep (auction, backjumping)\n";
+  out << "boxes  platforms  nodes  cpu_s    messages  checks\n";
+  struct Sweep {
+    int boxes, platforms;
+  };
+  const std::vector<Sweep> sweep = {{9, 4}, {33, 6}, {49, 8}, {67, 10}};
+  for (const Sweep& s : sweep) {
+    const Instance in = make_instance(s.boxes, s.platforms, 1);
+    const delegation::AllocationResult r = allocate(in, delegation::Strategy::kAuction);
+    const int nodes = static_cast<int>(in.scenario->tst.size());
+    const auto msgs = r.auction.messages + r.delegation.messages + r.constraint.messages;
+    std::snprintf(line, sizeof line, "%5d  %9d  %5d  %6.3f  %8llu  %6llu%s\n", s.boxes, s.platforms,
+                  nodes, r.cpu_time_s, static_cast<unsigned long long>(msgs),
+                  static_cast<unsigned long long>(r.consistency_checks),
+                  r.status == delegation::AllocationStatus::kAllocated ? "" : "  (not allocated)");
+    out << line;
+    const std::string k = "scale_" + std::to_string(nodes) + "x" + std::to_string(s.platforms);
+    j[k + "_cpu_s"] = r.cpu_time_s;
+    j[k + "_messages"] = msgs;
+    if (s.platforms == 10) {
+      j["scale_200x10_cpu_s"] = r.cpu_time_s;
+      j["scale_200x10_nodes"] = nodes;
+    }
+  }
+
+  out << "\nauction vs exhaustive (branch and bound, at most 200000 consistency checks)\n";
+  out << "scenario     auction_s  exhaustive_s  finished  checks\n";
+  struct Small {
+    const char* key;
+    int boxes, platforms;
+  };
+  for (const Small& c : std::vector<Small>{
+           {"log1_2p", 1, 2}, {"log2_2p", 2, 2}, {"log3_3p", 3, 3}, {"log5_2p", 5, 2}}) {
+    const Instance in = make_instance(c.boxes, c.platforms, 1);
+    const auto a = allocate(in, delegation::Strategy::kAuction);
+    const auto e = allocate(in, delegation::Strategy::kExhaustive, 200000);
+    const bool finished = e.status == delegation::AllocationStatus::kAllocated;
+    std::snprintf(line, sizeof line, "%-11s  %9.1f  %12.1f  %8s  %6llu\n", c.key,
+                  static_cast<double>(a.makespan_ns) / 1e9,
+                  static_cast<double>(e.makespan_ns) / 1e9, finished ? "yes" : "no",
+                  static_cast<unsigned long long>(e.consistency_checks));
+    out << line;
+    const std::string k = std::string(c.key);
+    j[k + "_auction_makespan_s"] = static_cast<double>(a.makespan_ns) / 1e9;
+    j[k + "_exhaustive_makespan_s"] = static_cast<double>(e.makespan_ns) / 1e9;
+    j[k + "_exhaustive_finished"] = finished;
+  }
+  return j;
+}
+
+}  // namespace tstsim::cli

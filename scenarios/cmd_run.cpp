@@ -1,0 +1,67 @@
+// `tstsim run SCENARIO [--seed N] [--out DIR] [--video FILE]`: allocate (the operator scripts
+// included), execute in the physics-backed DES, write DIR/report.json, DIR/mission.jsonl and
+// DIR/gantt.svg, and print the mission's timeline and summary (`tstsim replay` reprints it).
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <memory>
+#include <string>
+
+#include "common/error.h"
+#include "render/mission_log.h"
+#include "render/video.h"
+#include "scenarios/cli.h"
+#include "scenarios/execution.h"
+#include "scenarios/runner.h"
+#include "scenarios/scenario.h"
+
+namespace tstsim::cli {
+
+void add_run_command(CLI::App& app) {
+  struct Args {
+    std::string scenario;
+    std::optional<std::uint64_t> seed;
+    std::string out = "out";
+    std::string video;
+  };
+  auto a = std::make_shared<Args>();
+  auto* cmd = app.add_subcommand(
+      "run",
+      "allocate a scenario's TST, fly it in the physics-backed simulation, write "
+      "report.json, mission.jsonl and gantt.svg");
+  cmd->add_option("scenario", a->scenario, "scenario file (JSON)")->required();
+  cmd->add_option("--seed", a->seed, "run seed (default: the scenario's)");
+  cmd->add_option("--out", a->out, "output folder (created if missing)");
+  cmd->add_option("--video", a->video,
+                  "also render the mission log to this video (1280x720, 30 fps, 60x speed)");
+  cmd->callback([a] {
+    const auto s = scenarios::load_scenario(a->scenario);
+    std::filesystem::create_directories(a->out);
+    scenarios::RunOptions o;
+    o.seed = a->seed;
+    o.log_dir = a->out;
+    const scenarios::RunOutput r = scenarios::run_mission(*s, o);
+    scenarios::write_allocation_outputs(a->out, r.report,
+                                        scenarios::allocation_gantt(*s, r.allocation));
+    scenarios::write_file_atomic(a->out + "/mission.jsonl", r.mission_log);
+    std::cout << r.printed << std::flush;
+    const auto& e = r.execution;
+    if (e.physics_wall_s > 0) {
+      std::fprintf(stderr, "physics: %.1f s simulated in %.2f s wall (%.0fx real time)\n",
+                   e.physics_sim_s, e.physics_wall_s, e.physics_sim_s / e.physics_wall_s);
+    }
+    std::fprintf(stderr, "wrote %s/report.json, %s/mission.jsonl, %s/gantt.svg\n", a->out.c_str(),
+                 a->out.c_str(), a->out.c_str());
+    if (!a->video.empty()) {
+      // Rendered from the log just written (render/ reads logs only).
+      render::RenderJob job;
+      job.out = a->video;
+      const auto timeline = render::read_mission_log(a->out + "/mission.jsonl");
+      const auto res = render::render_mission(timeline, job);
+      std::fprintf(stderr, "rendered %lld frames to %s\n", static_cast<long long>(res.frames),
+                   a->video.c_str());
+    }
+  });
+}
+
+}  // namespace tstsim::cli

@@ -1,0 +1,359 @@
+// run_mission (allocation + execution on one simulator, with the mission log) and mission_text
+// (what `tstsim run` prints and `tstsim replay` reprints from the log alone).
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+#include <map>
+#include <sstream>
+
+#include "common/error.h"
+#include "des/random.h"
+#include "scenarios/execution.h"
+#include "scenarios/runner.h"
+
+namespace tstsim::scenarios {
+namespace {
+
+using oj = nlohmann::ordered_json;
+
+const char* category_name(std::string_view c) {
+  if (c == "auction") return "auction";
+  if (c == "delegation") return "delegation";
+  if (c == "constraint") return "constraint";
+  return nullptr;
+}
+
+const char* kind_of(world::PlaceKind k) {
+  switch (k) {
+    case world::PlaceKind::kDepot:
+      return "depot";
+    case world::PlaceKind::kCarrierStart:
+      return "carrier";
+    case world::PlaceKind::kSurvivor:
+      return "survivor";
+    case world::PlaceKind::kOperator:
+      return "operator";
+    case world::PlaceKind::kStart:
+      return "start";
+    default:
+      return "other";
+  }
+}
+
+oj header_fields(const Scenario& s, std::uint64_t seed, const std::string& log_dir) {
+  oj h;
+  h["format"] = "tstsim-mission/1";
+  h["scenario"] = s.name;
+  h["seed"] = seed;
+  std::string hm = s.heightmap_path;
+  if (!hm.empty() && !log_dir.empty()) {
+    std::error_code ec;
+    const auto r = std::filesystem::relative(std::filesystem::absolute(hm),
+                                             std::filesystem::absolute(log_dir), ec);
+    if (!ec && !r.empty()) hm = r.string();
+  } else if (!hm.empty()) {
+    hm = std::filesystem::absolute(hm).lexically_normal().string();
+  }
+  h["terrain"] = {{"heightmap", hm},
+                  {"metres_per_pixel", s.heightmap_spec.metres_per_pixel},
+                  {"height_scale", s.heightmap_spec.height_scale},
+                  {"height_offset", s.heightmap_spec.height_offset},
+                  {"origin", {s.heightmap_spec.origin.x, s.heightmap_spec.origin.y}}};
+  oj places = oj::array(), areas = oj::array();
+  for (const auto& p : s.places.all()) {
+    if (p.kind == world::PlaceKind::kArea) {
+      oj poly = oj::array();
+      for (const auto& v : p.area) poly.push_back({v.x, v.y});
+      areas.push_back({{"name", p.name}, {"polygon", poly}});
+    } else {
+      places.push_back({{"name", p.name},
+                        {"kind", kind_of(p.kind)},
+                        {"pos", {p.position.x, p.position.y, p.position.z}}});
+    }
+  }
+  h["places"] = places;
+  h["areas"] = areas;
+  static const double kColors[][3] = {{0.90, 0.30, 0.20}, {0.20, 0.50, 0.90}, {0.20, 0.75, 0.30},
+                                      {0.90, 0.70, 0.10}, {0.60, 0.30, 0.80}, {0.10, 0.70, 0.70}};
+  oj plats = oj::array();
+  int k = 0;
+  for (const auto& f : s.fleet) {
+    const auto* c = kColors[k++ % 6];
+    oj caps = oj::array();
+    for (const auto& cap : f.model.capabilities) caps.push_back(cap);
+    plats.push_back({{"name", f.model.name},
+                     {"operator", f.model.operator_name},
+                     {"capabilities", caps},
+                     {"color", {c[0], c[1], c[2]}}});
+  }
+  h["platforms"] = plats;
+  std::vector<std::string> boxes, carriers;
+  for (tst::NodeId n : s.tst.preorder()) {
+    const auto& nd = s.tst.node(n);
+    for (const char* key : {"box", "carrier"}) {
+      auto it = nd.params.find(key);
+      if (it == nd.params.end() || it->second.kind != tst::Param::Kind::kText) continue;
+      auto& v = std::string(key) == "box" ? boxes : carriers;
+      if (std::find(v.begin(), v.end(), it->second.text) == v.end()) v.push_back(it->second.text);
+    }
+  }
+  oj bj = oj::array(), cj = oj::array();
+  for (const auto& b : boxes) bj.push_back({{"name", b}});
+  for (const auto& c : carriers) cj.push_back({{"name", c}, {"slots", 4}});
+  h["boxes"] = bj;
+  h["carriers"] = cj;
+  h["pose_rate_hz"] = s.execution.pose_rate_hz;
+  return h;
+}
+
+// "[   12.345678s] P1 -> P2 cfp delegation 213B N3" -> "cfp"
+std::string performative_of(const std::string& trace_line) {
+  std::istringstream in(trace_line.substr(trace_line.find(']') + 1));
+  std::string from, arrow, to, perf;
+  in >> from >> arrow >> to >> perf;
+  return perf;
+}
+
+std::string fixed1(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.1f", v);
+  return b;
+}
+
+std::string pad(std::string s, std::size_t w) {
+  if (s.size() < w) s.resize(w, ' ');
+  return s;
+}
+
+std::string num_or_dash(const nlohmann::json& v) {
+  return v.is_number() ? fixed1(v.get<double>()) : std::string("-");
+}
+
+}  // namespace
+
+RunOutput run_mission(const Scenario& s, const RunOptions& options) {
+  if (!s.cost_model) throw InputError(s.path, "the scenario has no cost model");
+  RunOutput out;
+  AllocateOverrides ov;
+  ov.seed = options.seed;
+  delegation::AllocationConfig config = make_config(s, ov);
+  const std::uint64_t seed = config.seed;
+  des::Simulator sim;
+  des::Network net(sim, des::RandomStream::derive(seed, "network"), config.link);
+  MissionLogWriter log;
+  log.line(0, "header", header_fields(s, seed, options.log_dir));
+
+  // Every message: the allocation's are buffered to take their performative from the
+  // protocol trace (one trace line per send, in send order).
+  struct Msg {
+    std::int64_t t;
+    std::string from, to, category, event;
+    std::size_t bytes;
+    std::uint64_t id;
+  };
+  std::vector<Msg> msgs;
+  bool buffering = true;
+  std::map<std::uint64_t, std::string> perf_by_id;
+  auto write_msg = [&](const Msg& m, const std::string& perf) {
+    log.line(m.t, "message",
+             {{"from", m.from},
+              {"to", m.to},
+              {"category", m.category},
+              {"performative", perf},
+              {"bytes", m.bytes},
+              {"event", m.event}});
+  };
+  des::TraceFn trace = [&](const des::TraceEvent& e) {
+    Msg m;
+    m.t = e.time.count_ns();
+    m.from = e.from >= 0 ? net.endpoint_name(e.from) : "";
+    m.to = e.to >= 0 ? net.endpoint_name(e.to) : "";
+    const char* c = category_name(e.category);
+    m.category = c ? c : (e.category == "execution" ? "execution" : "other");
+    m.event = e.kind == des::TraceEvent::Kind::kSend      ? "send"
+              : e.kind == des::TraceEvent::Kind::kDeliver ? "deliver"
+                                                          : "drop";
+    m.bytes = e.size;
+    m.id = e.message_id;
+    if (buffering) {
+      msgs.push_back(std::move(m));
+    } else {
+      std::string perf;
+      if (m.category == "execution") perf = "inform";
+      write_msg(m, perf);
+    }
+  };
+  net.set_trace(trace);
+  out.allocation = delegation::allocate_mission(sim, net, s.tst, make_team(s), make_operators(s),
+                                                *s.cost_model, config);
+  const auto& r = out.allocation;
+  {
+    std::size_t k = 0;
+    for (const auto& m : msgs)
+      if (m.event == "send" && k < r.trace.size()) perf_by_id[m.id] = performative_of(r.trace[k++]);
+    for (const auto& m : msgs) {
+      auto it = perf_by_id.find(m.id);
+      write_msg(m, it != perf_by_id.end() ? it->second : std::string());
+    }
+    msgs.clear();
+    buffering = false;
+  }
+  const std::string root = s.tst.empty() ? std::string() : s.tst.node(s.tst.root()).name;
+  for (const auto& p : r.proposals) {
+    const std::int64_t t = p.received.count_ns();
+    log.line(t, "allocation",
+             {{"step", "proposal"},
+              {"node", root},
+              {"platform", ""},
+              {"text", p.found ? "proposal " + std::to_string(p.index) + ": makespan " +
+                                     fixed1(static_cast<double>(p.makespan_ns) * 1e-9) + " s"
+                               : "proposal " + std::to_string(p.index) + ": no allocation"}});
+    log.line(t, "allocation",
+             {{"step", p.approved ? "approve" : "reject"},
+              {"node", root},
+              {"platform", ""},
+              {"text", p.reason}});
+  }
+  const std::int64_t tp = std::max(r.protocol_time.count_ns(), sim.now().count_ns());
+  for (const auto& [n, platform] : r.allocation) {
+    if (!s.tst.contains(n)) continue;
+    log.line(
+        tp, "allocation",
+        {{"step", "allocate"}, {"node", s.tst.node(n).name}, {"platform", platform}, {"text", ""}});
+  }
+  log.line(tp, "allocation_summary", {{"text", allocation_summary(s, r)}});
+  out.report = allocation_report(s, r);
+  if (r.status == delegation::AllocationStatus::kAllocated) {
+    ExecutionOptions eo;
+    eo.seed = seed;
+    eo.config = config;
+    eo.config.record_trace = false;
+    eo.faults = options.faults;
+    eo.check_custody_every_step = options.check_custody_every_step;
+    eo.on_step = options.on_step;
+    eo.trace = trace;
+    out.execution = execute_mission(s, r, sim, net, &log, eo);
+    log.line(std::max(log.max_t_ns(), sim.now().count_ns()), "summary",
+             out.execution.to_json(false));
+    out.report["execution"] = out.execution.to_json(true);
+  } else {
+    log.line(std::max(log.max_t_ns(), tp), "summary",
+             {{"status", "not-executed"},
+              {"text", "no allocation: " + std::string(delegation::to_string(r.status))}});
+    out.report["execution"] = {{"status", "not-executed"}};
+  }
+  out.mission_log = log.text();
+  out.printed = mission_text(parse_mission_log(out.mission_log, "mission.jsonl"));
+  return out;
+}
+
+std::string mission_text(const std::vector<nlohmann::json>& lines) {
+  std::ostringstream o;
+  const auto& h = lines.front();
+  o << "mission " << h.value("scenario", "") << " (seed " << h.value("seed", 0) << ")\n";
+  std::int64_t t0 = 0;
+  for (const auto& l : lines)
+    if (l["type"] == "schedule") {
+      t0 = l["t_ns"].get<std::int64_t>();
+      break;
+    }
+  for (const auto& l : lines)
+    if (l["type"] == "allocation_summary") o << l.value("text", "");
+  o << "\ntimeline (mission time since the execution start):\n";
+  auto stamp = [&](const nlohmann::json& l) {
+    char b[32];
+    std::snprintf(b, sizeof b, "[%8.1fs] ",
+                  static_cast<double>(l["t_ns"].get<std::int64_t>() - t0) * 1e-9);
+    return std::string(b);
+  };
+  const nlohmann::json* summary = nullptr;
+  for (const auto& l : lines) {
+    const std::string type = l["type"];
+    if (type == "node_start") {
+      o << stamp(l) << l.value("platform", "") << " starts " << l.value("node", "") << " "
+        << l.value("action", "");
+      if (l.contains("planned_ts_ns"))
+        o << " (planned "
+          << fixed1(static_cast<double>(l["planned_ts_ns"].get<std::int64_t>() - t0) * 1e-9)
+          << "s)";
+      o << "\n";
+    } else if (type == "node_end") {
+      o << stamp(l) << l.value("platform", "") << " " << l.value("status", "") << " "
+        << l.value("node", "");
+      if (l.contains("planned_te_ns"))
+        o << " (planned end "
+          << fixed1(static_cast<double>(l["planned_te_ns"].get<std::int64_t>() - t0) * 1e-9)
+          << "s)";
+      if (l.contains("text")) o << ": " << l["text"].get<std::string>();
+      o << "\n";
+    } else if (type == "custody") {
+      if (l.value("reason", "") == "add") continue;
+      o << stamp(l) << l.value("box", "") << " -> " << l.value("kind", "") << " "
+        << l.value("where", "") << "\n";
+    } else if (type == "fault") {
+      o << stamp(l) << "FAULT " << l.value("kind", "") << " " << l.value("target", "") << ": "
+        << l.value("text", "") << "\n";
+    } else if (type == "repair") {
+      o << stamp(l) << "REPAIR after " << l.value("failed_node", "") << " ("
+        << l.value("status", "") << "): " << l.value("text", "") << "\n";
+      for (const auto& x : l.value("reallocated", nlohmann::json::array()))
+        o << "             " << x.value("node", "") << " -> " << x.value("platform", "") << "\n";
+      for (const auto& x : l.value("impossible", nlohmann::json::array()))
+        o << "             " << x.value("node", "") << " cannot be done: " << x.value("reason", "")
+          << "\n";
+    } else if (type == "event" && l.value("kind", "") == "failure" &&
+               l.value("text", "").rfind("fault:", 0) != 0) {
+      o << stamp(l) << "ERROR " << l.value("text", "") << "\n";
+    } else if (type == "summary") {
+      summary = &l;
+    }
+  }
+  if (summary == nullptr) return o.str();
+  const auto& s = *summary;
+  o << "\nexecution: " << s.value("status", "") << "\n";
+  if (!s.contains("nodes")) {
+    o << s.value("text", "") << "\n";
+    return o.str();
+  }
+  o << "  makespan " << num_or_dash(s["makespan_s"]) << " s (planned "
+    << num_or_dash(s["planned_makespan_s"]) << " s)";
+  if (s["deadline_s"].is_number())
+    o << ", deadline " << num_or_dash(s["deadline_s"]) << " s "
+      << (s["met_deadline"].get<bool>() ? "met" : "missed");
+  o << "\n";
+  const auto& boxes = s["boxes"];
+  o << "  boxes delivered " << boxes["delivered"].size() << ": ";
+  for (const auto& b : boxes["delivered"]) o << b.get<std::string>() << " ";
+  o << "\n  boxes lost " << boxes["lost"].size() << ": ";
+  for (const auto& b : boxes["lost"]) o << b.get<std::string>() << " ";
+  o << "\n\n  " << pad("node", 6) << pad("action", 16) << pad("platform", 9) << pad("planned", 18)
+    << pad("actual", 18) << "status\n";
+  for (const auto& n : s["nodes"]) {
+    o << "  " << pad(n.value("node", ""), 6) << pad(n.value("action", ""), 16)
+      << pad(n.value("platform", ""), 9)
+      << pad(num_or_dash(n["planned_start_s"]) + "-" + num_or_dash(n["planned_end_s"]), 18)
+      << pad(num_or_dash(n["actual_start_s"]) + "-" + num_or_dash(n["actual_end_s"]), 18)
+      << n.value("status", "");
+    if (n.contains("reason")) o << " (" << n["reason"].get<std::string>() << ")";
+    o << "\n";
+  }
+  o << "\n  cost model, flown vs predicted (%):\n";
+  for (const auto& e : s["cost_model_error"]) {
+    char b[160];
+    std::snprintf(b, sizeof b, "    %-22s n=%-3d mean %+6.1f  max |%5.1f|\n",
+                  e.value("type", "").c_str(), e.value("count", 0), e.value("mean_error_pct", 0.0),
+                  e.value("max_abs_error_pct", 0.0));
+    o << b;
+  }
+  o << "  faults " << s["faults"].size() << ", repairs " << s["repairs"].size()
+    << ", execution errors " << s["execution_errors"].size() << "\n";
+  o << "  custody checks " << s["custody"].value("checks", 0) << ", violation: "
+    << (s["custody"].value("violation", "").empty() ? std::string("none")
+                                                    : s["custody"].value("violation", ""))
+    << "\n";
+  o << "  physics " << s["physics"].value("steps", 0) << " steps, "
+    << fixed1(s["physics"].value("sim_time_s", 0.0)) << " s simulated\n";
+  return o.str();
+}
+
+}  // namespace tstsim::scenarios

@@ -1,0 +1,316 @@
+// Tests of delegation/allocator.h: soundness and completeness against an independent brute
+// force, the distributed consistency check against the oracle, backjumping vs chronological
+// backtracking, the operator script, determinism.
+#include "delegation/allocator.h"
+
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <set>
+
+#include "delegation/protocol.h"
+#include "tests/delegation/test_scenarios.h"
+#include "tst/stn_oracle.h"
+
+namespace tstsim::delegation {
+namespace {
+
+using testing::Scenario;
+
+AllocationConfig config(Strategy s, Backtracking b, std::uint64_t seed = 7) {
+  AllocationConfig c;
+  c.strategy = s;
+  c.backtracking = b;
+  c.seed = seed;
+  c.link.base_latency = des::Time::ms(5);
+  c.link.bandwidth_bytes_per_s = 1e6;
+  c.record_trace = false;
+  return c;
+}
+
+// The returned allocation is valid: the oracle accepts its network, and the schedule is the
+// earliest one.
+void expect_valid(const Scenario& sc, const AllocationResult& r,
+                  std::optional<std::int64_t> deadline = std::nullopt) {
+  std::vector<std::vector<tst::NodeId>> lines(sc.team.size());
+  std::set<tst::NodeId> seen;
+  for (std::size_t p = 0; p < sc.team.size(); ++p) {
+    auto it = r.timelines.find(sc.team[p].model.name);
+    if (it != r.timelines.end()) lines[p] = it->second;
+    for (auto id : lines[p]) {
+      EXPECT_TRUE(seen.insert(id).second) << "node on two timelines";
+      EXPECT_EQ(r.allocation.at(id), sc.team[p].model.name);
+      for (const auto& c : sc.tst.required_capabilities(id))
+        EXPECT_TRUE(sc.team[p].model.has(c)) << "incapable platform";
+    }
+  }
+  for (auto id : sc.tst.node_ids())
+    if (sc.tst.node(id).kind == tst::NodeKind::kAction) {
+      EXPECT_TRUE(seen.count(id));
+    }
+  std::map<tst::NodeId, std::pair<std::int64_t, std::int64_t>> earliest;
+  auto m = testing::evaluate(sc, lines, deadline, &earliest);
+  ASSERT_TRUE(m.has_value()) << "returned allocation is inconsistent by the oracle";
+  EXPECT_EQ(*m, r.makespan_ns);
+  for (const auto& s : r.schedule) {
+    EXPECT_EQ(s.start_ns, earliest[s.node].first) << s.name;
+    EXPECT_EQ(s.end_ns, earliest[s.node].second) << s.name;
+  }
+}
+
+TEST(AllocatorTest, SmallMissionIsAllocated) {
+  Scenario sc = testing::random_scenario(11, 5);
+  // Make it surely feasible: drop deadlines and precedences.
+  Scenario easy;
+  easy.team = sc.team;
+  easy.cost = sc.cost;
+  easy.tst.add_root(tst::NodeKind::kSequence);
+  for (int i = 0; i < 3; ++i) {
+    auto id = easy.tst.add_action(easy.tst.root(), "deliver-box");
+    easy.tst.set_param(id, "from", tst::Param::of_text("L0"));
+    easy.tst.set_param(id, "to", tst::Param::of_text("L" + std::to_string(i + 1)));
+  }
+  auto r = allocate_mission(easy.tst, easy.team, testing::one_operator(), easy.cost,
+                            config(Strategy::kAuction, Backtracking::kBackjump));
+  ASSERT_EQ(r.status, AllocationStatus::kAllocated);
+  expect_valid(easy, r);
+  EXPECT_GT(r.delegation.messages + r.auction.messages + r.constraint.messages, 0u);
+  ASSERT_EQ(r.proposals.size(), 1u);
+  EXPECT_TRUE(r.proposals[0].approved);
+}
+
+// Soundness and completeness on random small scenarios; also the distributed check against the
+// oracle on every check made, and backjumping vs chronological verdicts.
+TEST(AllocatorTest, AgreesWithBruteForceOnRandomScenarios) {
+  int feasible = 0, infeasible = 0;
+  std::uint64_t checks_seen = 0;
+  const char* only = std::getenv("TSTSIM_TEST_SEED");
+  for (std::uint64_t seed = 1; seed <= 300; ++seed) {
+    if (only && std::to_string(seed) != only) continue;
+    if (std::getenv("TSTSIM_TEST_VERBOSE"))
+      std::fprintf(stderr, "seed %d\n", static_cast<int>(seed));
+    SCOPED_TRACE("seed " + std::to_string(seed));
+    const Scenario sc = testing::random_scenario(seed);
+    const testing::BruteForce bf = testing::brute_force(sc);
+    (bf.feasible ? feasible : infeasible) += 1;
+    for (Strategy s : {Strategy::kAuction, Strategy::kRandom, Strategy::kExhaustive}) {
+      for (Backtracking b : {Backtracking::kBackjump, Backtracking::kChronological}) {
+        if (s == Strategy::kExhaustive && b == Backtracking::kChronological && seed % 3 != 0)
+          continue;
+        AllocationConfig cfg = config(s, b, seed);
+        cfg.on_check = [&](const CheckObservation& obs) {
+          ++checks_seen;
+          const tst::StnResult o = tst::oracle_check(*obs.network);
+          ASSERT_EQ(o.consistent, obs.consistent) << "distributed check disagrees with oracle";
+          if (!o.consistent) return;
+          for (std::size_t v = 1; v < o.earliest.size(); ++v) {
+            if (o.earliest[v] == -tst::kUnbounded) continue;
+            ASSERT_EQ(o.earliest[v], obs.earliest[v]) << "earliest time of var " << v;
+          }
+        };
+        const AllocationResult r =
+            allocate_mission(sc.tst, sc.team, testing::one_operator(), sc.cost, cfg);
+        SCOPED_TRACE(std::string(to_string(s)) + "/" + std::string(to_string(b)));
+        ASSERT_EQ(r.status == AllocationStatus::kAllocated, bf.feasible);
+        if (bf.feasible) {
+          expect_valid(sc, r);
+          if (s == Strategy::kExhaustive) {
+            EXPECT_EQ(r.makespan_ns, bf.best);
+          } else {
+            EXPECT_GE(r.makespan_ns, bf.best);
+          }
+        }
+      }
+    }
+  }
+  EXPECT_GT(feasible, 60);
+  EXPECT_GT(infeasible, 60);
+  EXPECT_GT(checks_seen, 1000u);
+}
+
+TEST(AllocatorTest, DeterministicResultAndTrace) {
+  const Scenario sc = testing::random_scenario(42);
+  for (Strategy s : {Strategy::kAuction, Strategy::kRandom}) {
+    AllocationConfig cfg = config(s, Backtracking::kBackjump, 5);
+    cfg.record_trace = true;
+    cfg.link.jitter = des::Time::ms(3);
+    auto a = allocate_mission(sc.tst, sc.team, testing::one_operator(), sc.cost, cfg);
+    auto b = allocate_mission(sc.tst, sc.team, testing::one_operator(), sc.cost, cfg);
+    auto ja = to_json(a, sc.tst), jb = to_json(b, sc.tst);
+    ja.erase("cpu_time_s");
+    jb.erase("cpu_time_s");
+    EXPECT_EQ(ja.dump(), jb.dump());
+    EXPECT_EQ(a.trace, b.trace);
+    EXPECT_FALSE(a.trace.empty());
+  }
+}
+
+TEST(ProtocolTest, RoundTrip) {
+  wire::Msg m;
+  m.perf = wire::Perf::kValues;
+  m.sub = 3;
+  m.conv = 123456;
+  m.node = 17;
+  m.a = -4;
+  m.b = 9;
+  m.value = -987654321012LL;
+  m.ints = {1, -2, 300000000000LL};
+  m.blob = "N1:S;";
+  m.has_token = true;
+  m.token.next_check = 77;
+  m.token.dirty = true;
+  m.token.owner = {-1, 2, 0, -1};
+  m.token.disc = {0, 1, 0, 0};
+  m.token.team = {0, 2};
+  m.token.hint_pid = {1, -1, -1, 0};
+  m.token.hint_pos = {3, -1, -1, 0};
+  const auto bytes = wire::encode(m);
+  const wire::Msg d = wire::decode(bytes);
+  EXPECT_EQ(d.perf, m.perf);
+  EXPECT_EQ(d.sub, m.sub);
+  EXPECT_EQ(d.conv, m.conv);
+  EXPECT_EQ(d.node, m.node);
+  EXPECT_EQ(d.a, m.a);
+  EXPECT_EQ(d.b, m.b);
+  EXPECT_EQ(d.value, m.value);
+  EXPECT_EQ(d.ints, m.ints);
+  EXPECT_EQ(d.blob, m.blob);
+  EXPECT_EQ(d.token.owner, m.token.owner);
+  EXPECT_EQ(d.token.disc, m.token.disc);
+  EXPECT_EQ(d.token.team, m.token.team);
+  EXPECT_EQ(d.token.hint_pid, m.token.hint_pid);
+  EXPECT_EQ(d.token.hint_pos, m.token.hint_pos);
+  EXPECT_EQ(d.token.next_check, 77u);
+  EXPECT_TRUE(d.token.dirty);
+}
+
+}  // namespace
+}  // namespace tstsim::delegation
+
+namespace tstsim::delegation {
+namespace {
+
+TeamMember member(const std::string& name, const std::string& op, std::set<std::string> caps,
+                  const std::string& start) {
+  TeamMember m;
+  m.model.name = name;
+  m.model.operator_name = op;
+  m.model.capabilities = {caps.begin(), caps.end()};
+  m.model.capabilities.insert("fly");
+  m.model.capabilities.insert("carry-box");
+  m.model.start_place = start;
+  m.start.place = start;
+  m.start.airborne = true;
+  m.operator_name = op;
+  return m;
+}
+
+tst::NodeId deliver(tst::Tst& t, tst::NodeId parent, const std::string& from, const std::string& to,
+                    std::vector<std::string> caps) {
+  const tst::NodeId id = t.add_action(parent, "deliver-box");
+  t.set_param(id, "from", tst::Param::of_text(from));
+  t.set_param(id, "to", tst::Param::of_text(to));
+  caps.push_back("fly");
+  caps.push_back("carry-box");
+  t.node(id).capabilities = caps;
+  return id;
+}
+
+// The culprit of the dead end (A, on the platform that must later reach Z) sits two composite
+// branches before the failure point Z: chronological backtracking retries every allocation of
+// the branches in between, backjumping finds A with a few activations.
+Scenario culprit_far_back() {
+  Scenario sc;
+  sc.team = {member("P1", "OP1", {"a", "z"}, "D"), member("P2", "OP1", {"a"}, "D"),
+             member("P3", "OP1", {"c"}, "W"), member("P4", "OP1", {"c"}, "W")};
+  for (const auto& p : sc.team)
+    for (const char* a : {"D", "F", "W", "Z"})
+      for (const char* b : {"D", "F", "W", "Z"})
+        sc.cost.set_travel(p.model.name, a, b, std::string(a) == b ? 0 : 50);
+  sc.cost.set_travel("P1", "F", "Z", 1000);
+  sc.cost.set_duration("P1", "deliver-box@D>F", 10);
+  sc.cost.set_duration("P2", "deliver-box@D>F", 20);
+  sc.cost.set_duration("*", "deliver-box@W>W", 5);
+  sc.cost.set_duration("*", "deliver-box@Z>Z", 5);
+  sc.tst.add_root(tst::NodeKind::kSequence);
+  deliver(sc.tst, sc.tst.root(), "D", "F", {"a"});
+  for (int c = 0; c < 2; ++c) {
+    const tst::NodeId comp = sc.tst.add_node(sc.tst.root(), tst::NodeKind::kConcurrent);
+    for (int k = 0; k < 2; ++k) deliver(sc.tst, comp, "W", "W", {"c"});
+  }
+  const tst::NodeId z = deliver(sc.tst, sc.tst.root(), "Z", "Z", {"z"});
+  sc.tst.set_time_bounds(z, tst::TimePoint::kEnd, {std::nullopt, 200'000'000'000});
+  return sc;
+}
+
+TEST(BackjumpTest, FewerChecksThanChronologicalSameVerdict) {
+  const Scenario sc = culprit_far_back();
+  ASSERT_TRUE(testing::brute_force(sc).feasible);
+  const auto bj = allocate_mission(sc.tst, sc.team, testing::one_operator(), sc.cost,
+                                   config(Strategy::kAuction, Backtracking::kBackjump));
+  const auto ch = allocate_mission(sc.tst, sc.team, testing::one_operator(), sc.cost,
+                                   config(Strategy::kAuction, Backtracking::kChronological));
+  ASSERT_EQ(bj.status, AllocationStatus::kAllocated);
+  ASSERT_EQ(ch.status, AllocationStatus::kAllocated);
+  expect_valid(sc, bj);
+  expect_valid(sc, ch);
+  EXPECT_GE(bj.backjumps, 1u);
+  EXPECT_GE(bj.nodes_skipped, 2u);
+  EXPECT_LT(bj.consistency_checks, ch.consistency_checks);
+  std::printf(
+      "backjump: %llu checks, %llu backjumps; chronological: %llu checks, %llu backtracks\n",
+      static_cast<unsigned long long>(bj.consistency_checks),
+      static_cast<unsigned long long>(bj.backjumps),
+      static_cast<unsigned long long>(ch.consistency_checks),
+      static_cast<unsigned long long>(ch.backtracks));
+  EXPECT_EQ(bj.allocation.at(sc.tst.preorder()[1]), "P2");  // A moved off P1
+}
+
+TEST(OperatorTest, DeadlineAndBorrowedPlatformRepairTheAllocation) {
+  Scenario sc;
+  sc.team = {member("P1", "OP1", {}, "D"), member("P3", "OP2", {}, "D"),
+             member("P4", "OP2", {}, "D")};
+  sc.team[2].available = false;  // busy elsewhere
+  for (const auto& p : sc.team)
+    for (const char* a : {"D", "S1", "S2"})
+      for (const char* b : {"D", "S1", "S2"})
+        sc.cost.set_travel(p.model.name, a, b, std::string(a) == b ? 0 : 100);
+  sc.tst.add_root(tst::NodeKind::kConcurrent);
+  deliver(sc.tst, sc.tst.root(), "D", "S1", {});
+  deliver(sc.tst, sc.tst.root(), "D", "S2", {});
+  OperatorSpec op1{"OP1", {}};
+  OperatorScriptStep dl;
+  dl.kind = OperatorScriptStep::Kind::kAddDeadline;
+  dl.deadline_ns = 250'000'000'000;
+  OperatorScriptStep borrow;
+  borrow.kind = OperatorScriptStep::Kind::kBorrow;
+  borrow.platform = "P3";
+  borrow.from = "OP2";
+  OperatorScriptStep reject;
+  reject.kind = OperatorScriptStep::Kind::kReject;
+  OperatorScriptStep approve;
+  approve.kind = OperatorScriptStep::Kind::kApprove;
+  op1.script = {dl, borrow, reject, approve};
+  const std::vector<OperatorSpec> ops = {op1, OperatorSpec{"OP2", {}}};
+  AllocationConfig cfg = config(Strategy::kAuction, Backtracking::kBackjump);
+  cfg.mission_operator = "OP1";
+  cfg.record_trace = true;
+  const auto r = allocate_mission(sc.tst, sc.team, ops, sc.cost, cfg);
+  ASSERT_EQ(r.status, AllocationStatus::kAllocated);
+  ASSERT_EQ(r.proposals.size(), 2u);
+  EXPECT_FALSE(r.proposals[0].approved);
+  EXPECT_GT(r.proposals[0].makespan_ns, 250'000'000'000);
+  EXPECT_TRUE(r.proposals[1].approved);
+  EXPECT_LE(r.makespan_ns, 250'000'000'000);
+  EXPECT_EQ(r.timelines.size(), 2u);
+  EXPECT_EQ(r.team, (std::vector<std::string>{"P1", "P3"}));
+  expect_valid(sc, r, 250'000'000'000);
+  bool saw_borrow = false;
+  for (const auto& line : r.trace)
+    saw_borrow |= line.find("OP1 -> OP2 request-borrow") != std::string::npos;
+  EXPECT_TRUE(saw_borrow);
+}
+
+}  // namespace
+}  // namespace tstsim::delegation

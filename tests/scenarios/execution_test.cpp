@@ -1,0 +1,336 @@
+// Tests of scenarios/execution.h: executing allocated missions in the physics-backed DES.
+// The two-box scenario (the case-study world, two deliver-box nodes) keeps the heavy parts short
+// under ASan; the full case study runs once fault-free and once with a crash.
+#include "scenarios/execution.h"
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <set>
+
+#include <gtest/gtest.h>
+
+#include "carrier/custody.h"
+#include "common/error.h"
+#include "scenarios/mission_log.h"
+#include "scenarios/runner.h"
+
+namespace tstsim::scenarios {
+namespace {
+using nlohmann::json;
+
+const std::string kData = std::string(TSTSIM_SOURCE_DIR) + "/scenarios/data";
+
+json case_study_json() {
+  std::ifstream f(kData + "/case-study.json");
+  return json::parse(f);
+}
+
+// Two boxes delivered straight from the depot by P1 and P2 (no operator steps).
+json two_box_json() {
+  json j = case_study_json();
+  j["name"] = "two-box";
+  for (auto& op : j["operators"]) op["script"] = json::array();
+  json fleet = json::array();
+  for (const auto& p : j["fleet"])
+    if (p["name"] == "P1" || p["name"] == "P2") fleet.push_back(p);
+  j["fleet"] = fleet;
+  j["operators"][0]["platforms"] = {"P1", "P2"};
+  j["operators"][1]["platforms"] = json::array();
+  j["tst"] = {{"format", "tstsim-tst/1"},
+              {"nodes",
+               {{{"id", 0}, {"name", "N0"}, {"kind", "concurrent"}, {"children", {"N1", "N2"}}},
+                {{"id", 1},
+                 {"name", "N1"},
+                 {"kind", "action"},
+                 {"action", "deliver-box"},
+                 {"params", {{"from", "depot"}, {"to", "S4"}, {"box", "B1"}}}},
+                {{"id", 2},
+                 {"name", "N2"},
+                 {"kind", "action"},
+                 {"action", "deliver-box"},
+                 {"params", {{"from", "depot"}, {"to", "S1"}, {"box", "B2"}}}}}},
+              {"constraints", json::array()}};
+  return j;
+}
+
+std::unique_ptr<Scenario> load(const json& j) { return scenario_from_json(j, "test.json#", kData); }
+
+// An oracle independent of the ledger's own check: every box is physically where its custody
+// says (near its place, on its platform's hook, in its carrier), counted once.
+struct CustodyOracle {
+  std::uint64_t steps = 0;
+  std::string first_failure;
+  void check(const carrier::CustodyLedger& l, std::int64_t t) {
+    ++steps;
+    if (!first_failure.empty()) return;
+    std::set<std::string> seen;
+    for (const auto& b : l.boxes()) {
+      if (!seen.insert(b).second) first_failure = "box listed twice: " + b;
+      const auto w = l.where(b);
+      if (!w) {
+        first_failure = "box nowhere: " + b + " at " + std::to_string(t);
+        continue;
+      }
+      if (w->kind == carrier::Location::Kind::kSlot && !l.box_in_slot(w->holder, w->slot)) {
+        first_failure = "slot table disagrees for " + b;
+      }
+      if (w->kind == carrier::Location::Kind::kPlatform) {
+        const auto on = l.boxes_on(w->holder);
+        if (std::find(on.begin(), on.end(), b) == on.end())
+          first_failure = "hook disagrees for " + b;
+      }
+    }
+  }
+};
+
+class TwoBox : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() { scenario_ = load(two_box_json()).release(); }
+  static void TearDownTestSuite() {
+    delete scenario_;
+    scenario_ = nullptr;
+  }
+  static Scenario* scenario_;
+};
+Scenario* TwoBox::scenario_ = nullptr;
+
+TEST_F(TwoBox, DeliversBothBoxesWithCustodyCheckedEveryStep) {
+  CustodyOracle oracle;
+  RunOptions o;
+  o.check_custody_every_step = true;
+  o.on_step = [&](const carrier::CustodyLedger& l, std::int64_t t) { oracle.check(l, t); };
+  const RunOutput r = run_mission(*scenario_, o);
+  ASSERT_EQ(r.allocation.status, delegation::AllocationStatus::kAllocated);
+  const auto& e = r.execution;
+  EXPECT_TRUE(e.completed);
+  EXPECT_TRUE(e.all_succeeded);
+  EXPECT_EQ(e.boxes_delivered, (std::vector<std::string>{"B1", "B2"}));
+  EXPECT_TRUE(e.boxes_lost.empty());
+  EXPECT_EQ(e.box_final.at("B1"), "place:S4");
+  EXPECT_EQ(e.box_final.at("B2"), "place:S1");
+  // Every physics step was checked, by the ledger and by the oracle.
+  EXPECT_GT(e.physics_steps, 50'000);
+  EXPECT_EQ(e.custody_checks, static_cast<std::uint64_t>(e.physics_steps));
+  EXPECT_EQ(oracle.steps, static_cast<std::uint64_t>(e.physics_steps));
+  EXPECT_EQ(e.custody_violation, "");
+  EXPECT_EQ(oracle.first_failure, "");
+  // Each node starts no earlier than planned and ends after it starts.
+  for (const auto& n : e.nodes) {
+    ASSERT_TRUE(n.actual_ts_ns && n.actual_te_ns && n.planned_ts_ns) << n.name;
+    EXPECT_GE(*n.actual_ts_ns, *n.planned_ts_ns) << n.name;
+    EXPECT_GT(*n.actual_te_ns, *n.actual_ts_ns) << n.name;
+  }
+  // No terrain contact; the legs keep well clear of the ground.
+  ASSERT_FALSE(e.legs.empty());
+  for (const auto& l : e.legs) EXPECT_GT(l.min_clearance_m, 2.0) << l.platform << " " << l.node;
+  // The log has the expected kinds of lines.
+  const auto lines = parse_mission_log(r.mission_log, "mission.jsonl");
+  std::map<std::string, int> types;
+  for (const auto& l : lines) ++types[l["type"].get<std::string>()];
+  EXPECT_EQ(lines.front()["type"], "header");
+  EXPECT_EQ(lines.back()["type"], "summary");
+  EXPECT_EQ(types["node_start"], 2);
+  EXPECT_EQ(types["node_end"], 2);
+  EXPECT_GE(types["custody"], 4);  // added, picked, delivered (x2)
+  EXPECT_GT(types["pose"], 100);
+  EXPECT_GT(types["message"], 0);
+  // Time order.
+  for (std::size_t i = 1; i < lines.size(); ++i)
+    ASSERT_LE(lines[i - 1]["t_ns"].get<std::int64_t>(), lines[i]["t_ns"].get<std::int64_t>()) << i;
+}
+
+TEST_F(TwoBox, SameSeedGivesByteIdenticalLogAndReplayPrintsTheSame) {
+  const RunOutput a = run_mission(*scenario_, {});
+  const RunOutput b = run_mission(*scenario_, {});
+  EXPECT_EQ(a.mission_log, b.mission_log);
+  EXPECT_EQ(a.printed, b.printed);
+  EXPECT_EQ(mission_text(parse_mission_log(a.mission_log, "m")), a.printed);
+  // Through a file, as `tstsim replay` reads it.
+  const auto dir = std::filesystem::temp_directory_path() / "tstsim_exec_test";
+  std::filesystem::create_directories(dir);
+  write_file_atomic((dir / "mission.jsonl").string(), a.mission_log);
+  EXPECT_EQ(mission_text(read_mission_log_file((dir / "mission.jsonl").string())), a.printed);
+  EXPECT_NE(a.printed.find("execution: succeeded"), std::string::npos) << a.printed;
+}
+
+TEST_F(TwoBox, CrashWithABoxOnBoardLosesItAndReportsTheNodeImpossible) {
+  // Find when P1 has its box on the hook, then crash it then.
+  const RunOutput plain = run_mission(*scenario_, {});
+  std::string p1_node;
+  std::int64_t start = 0;
+  for (const auto& n : plain.execution.nodes)
+    if (n.platform == "P1") {
+      p1_node = n.name;
+      start = *n.actual_ts_ns;
+    }
+  ASSERT_FALSE(p1_node.empty());
+  FaultSpec crash;
+  crash.kind = "crash";
+  crash.target = "P1";
+  crash.time_ns = start + 60'000'000'000;  // after the 30 s pick-up: box on board
+  RunOptions o;
+  o.faults = std::vector<FaultSpec>{crash};
+  o.check_custody_every_step = true;
+  const RunOutput r = run_mission(*scenario_, o);
+  const auto& e = r.execution;
+  EXPECT_TRUE(e.completed);
+  EXPECT_FALSE(e.all_succeeded);
+  ASSERT_EQ(e.boxes_lost.size(), 1u);
+  EXPECT_EQ(e.boxes_delivered.size(), 1u);
+  EXPECT_EQ(e.custody_violation, "");
+  ASSERT_EQ(e.repairs.size(), 1u);
+  const auto& rep = e.repairs[0];
+  EXPECT_EQ(rep.failed_node, p1_node);
+  EXPECT_EQ(rep.lost_boxes, e.boxes_lost);
+  // The failed node is reported with its reason: the box went down with P1.
+  bool reported = false;
+  for (const auto& [node, why] : rep.impossible)
+    if (node == p1_node && why.find("lost") != std::string::npos) reported = true;
+  EXPECT_TRUE(reported);
+  // The log says so too.
+  EXPECT_NE(r.mission_log.find("\"type\":\"repair\""), std::string::npos);
+  EXPECT_NE(r.mission_log.find("\"kind\":\"lost\""), std::string::npos);
+}
+
+TEST_F(TwoBox, CrashBeforePickupReallocatesTheNodeToTheSurvivor) {
+  FaultSpec crash;
+  crash.kind = "crash";
+  crash.target = "P2";
+  crash.time_ns = 10'000'000'000;  // spooling up / taking off: holds nothing
+  RunOptions o;
+  o.faults = std::vector<FaultSpec>{crash};
+  o.check_custody_every_step = true;
+  const RunOutput r = run_mission(*scenario_, o);
+  const auto& e = r.execution;
+  EXPECT_TRUE(e.completed);
+  EXPECT_TRUE(e.boxes_lost.empty());
+  EXPECT_EQ(e.boxes_delivered, (std::vector<std::string>{"B1", "B2"}));
+  ASSERT_GE(e.repairs.size(), 1u);
+  ASSERT_FALSE(e.repairs[0].reallocated.empty());
+  for (const auto& [node, platform] : e.repairs[0].reallocated) EXPECT_EQ(platform, "P1");
+  EXPECT_EQ(e.custody_violation, "");
+}
+
+TEST_F(TwoBox, SlowedPlatformIsLateAndMonitored) {
+  FaultSpec slow;
+  slow.kind = "slowed";
+  slow.target = "P1";
+  slow.time_ns = 0;
+  slow.factor = 0.4;
+  RunOptions o;
+  o.faults = std::vector<FaultSpec>{slow};
+  const RunOutput r = run_mission(*scenario_, o);
+  const auto& e = r.execution;
+  EXPECT_TRUE(e.all_succeeded);
+  EXPECT_FALSE(e.execution_errors.empty());
+  bool late = false;
+  for (const auto& x : e.execution_errors) late = late || x.find("late") != std::string::npos;
+  EXPECT_TRUE(late);
+}
+
+TEST_F(TwoBox, PartitionDelaysNothingWithoutCrossPlatformPrecedence) {
+  FaultSpec part;
+  part.kind = "partition";
+  part.target = "P1-P2";
+  part.time_ns = 0;
+  part.duration_ns = 120'000'000'000;
+  RunOptions o;
+  o.faults = std::vector<FaultSpec>{part};
+  const RunOutput r = run_mission(*scenario_, o);
+  EXPECT_TRUE(r.execution.all_succeeded);
+  EXPECT_EQ(r.execution.faults.size(), 1u);
+  // Execution messages crossing the partition were dropped and re-sent.
+  EXPECT_NE(r.mission_log.find("\"category\":\"execution\""), std::string::npos);
+  EXPECT_NE(r.mission_log.find("\"event\":\"drop\""), std::string::npos);
+}
+
+// The full case study: the operator script (deadline 30 min, borrow P3, reject, approve), then
+// the whole mission in physics. Slow under sanitizers (~900k steps x 3 helicopters).
+class CaseStudy : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() { scenario_ = load(case_study_json()).release(); }
+  static void TearDownTestSuite() {
+    delete scenario_;
+    scenario_ = nullptr;
+  }
+  static Scenario* scenario_;
+};
+Scenario* CaseStudy::scenario_ = nullptr;
+
+TEST_F(CaseStudy, FaultFreeDeliversAllFiveBoxesAndTheModelPredictsTheLegs) {
+  CustodyOracle oracle;
+  RunOptions o;
+  o.check_custody_every_step = true;
+  o.on_step = [&](const carrier::CustodyLedger& l, std::int64_t t) { oracle.check(l, t); };
+  const RunOutput r = run_mission(*scenario_, o);
+  ASSERT_EQ(r.allocation.status, delegation::AllocationStatus::kAllocated);
+  const auto& e = r.execution;
+  EXPECT_TRUE(e.all_succeeded) << r.printed;
+  EXPECT_EQ(e.boxes_delivered, (std::vector<std::string>{"B1", "B2", "B3", "B4", "B5"}));
+  EXPECT_EQ(e.custody_violation, "");
+  EXPECT_EQ(oracle.first_failure, "");
+  EXPECT_EQ(oracle.steps, static_cast<std::uint64_t>(e.physics_steps));
+  // Flown leg times within +-10% of the cost model's prediction, empty, with a box and with the
+  // carrier; no terrain contact.
+  std::set<std::string> loads;
+  for (const auto& l : e.legs) {
+    loads.insert(l.load);
+    ASSERT_GT(l.predicted_motion_s, 0) << l.node;
+    EXPECT_NEAR(l.flown_s, l.predicted_motion_s, 0.10 * l.predicted_motion_s)
+        << l.platform << " " << l.node << " " << l.load;
+    EXPECT_GT(l.min_clearance_m, 2.0) << l.platform << " " << l.node;
+  }
+  EXPECT_EQ(loads, (std::set<std::string>{"box", "carrier", "empty"}));
+  EXPECT_TRUE(e.repairs.empty());
+}
+
+TEST_F(CaseStudy, CrashMidMissionIsRepaired) {
+  // P2 crashes ten minutes in; whatever it held is lost, the rest is re-allocated.
+  FaultSpec crash;
+  crash.kind = "crash";
+  crash.target = "P2";
+  crash.time_ns = 600'000'000'000;
+  RunOptions o;
+  o.faults = std::vector<FaultSpec>{crash};
+  o.check_custody_every_step = true;
+  const RunOutput r = run_mission(*scenario_, o);
+  const auto& e = r.execution;
+  EXPECT_TRUE(e.completed) << r.printed;
+  ASSERT_GE(e.repairs.size(), 1u) << r.printed;
+  EXPECT_EQ(e.custody_violation, "");
+  // Every box is accounted for: delivered, or lost with a reason in the repair.
+  EXPECT_EQ(e.boxes_delivered.size() + e.boxes_lost.size(), 5u) << r.printed;
+  for (const auto& b : e.boxes_lost) {
+    bool explained = false;
+    for (const auto& rep : e.repairs)
+      explained = explained || std::find(rep.lost_boxes.begin(), rep.lost_boxes.end(), b) !=
+                                   rep.lost_boxes.end();
+    EXPECT_TRUE(explained) << b;
+  }
+  // Every node not succeeded says why.
+  for (const auto& n : e.nodes) {
+    if (n.status != tst::NodeStatus::kSucceeded) {
+      EXPECT_FALSE(n.reason.empty()) << n.name;
+    }
+  }
+  // The record keeps the repair on the node the crashed platform was doing or heading for.
+  const auto failed = scenario_->tst.find(e.repairs[0].failed_node);
+  ASSERT_TRUE(failed.has_value());
+  const auto* entry = e.record.find(*failed);
+  ASSERT_NE(entry, nullptr);
+  bool has_repair = false;
+  for (const auto& h : entry->history)
+    has_repair = has_repair || h.kind == tst::ExecutionEvent::Kind::kRepair;
+  EXPECT_TRUE(has_repair);
+  // The crashed platform is out of every later node.
+  for (const auto& n : e.nodes) {
+    if (n.actual_ts_ns && *n.actual_ts_ns > crash.time_ns) {
+      EXPECT_NE(n.platform, "P2") << n.name;
+    }
+  }
+}
+
+}  // namespace
+}  // namespace tstsim::scenarios
