@@ -17,8 +17,9 @@ void add_allocate_command(CLI::App& app) {
   };
   auto o = std::make_shared<Opts>();
   auto* cmd = app.add_subcommand(
-      "allocate", "allocate a scenario's TST to its team with the distributed search and print "
-                  "the schedule");
+      "allocate",
+      "allocate a scenario's TST to its team with the distributed search and print "
+      "the schedule");
   cmd->add_option("scenario", o->scenario, "scenario file (docs/scenario-format.md)")->required();
   auto* strategy = cmd->add_option("--strategy", o->strategy, "auction | random | exhaustive")
                        ->check(CLI::IsMember({"auction", "random", "exhaustive"}));
@@ -42,7 +43,10 @@ void add_allocate_command(CLI::App& app) {
       std::cout << report.dump(2) << '\n';
     } else {
       std::cout << scenarios::allocation_summary(*s, result);
-      if (!o->out.empty()) std::cout << "wrote " << o->out << "/report.json, " << o->out << "/gantt.svg\n";
+      // CPU time is not deterministic: reported here and in report.json, never in logs.
+      std::cout << "cpu        " << result.cpu_time_s << " s\n";
+      if (!o->out.empty())
+        std::cout << "wrote " << o->out << "/report.json, " << o->out << "/gantt.svg\n";
     }
     if (result.status != delegation::AllocationStatus::kAllocated) exit_with(1);
   });

@@ -19,10 +19,10 @@ struct BenchEntry {
 // Add a row here when a module gains its benchmark.
 const std::vector<BenchEntry>& benches() {
   static const std::vector<BenchEntry> kBenches = {
-      {"allocate", "distributed allocation: Log5/Log17 x 2P/4P, scaling to 200 nodes x 10 platforms",
+      {"allocate",
+       "distributed allocation: Log5/Log17 x 2P/4P, scaling to 200 nodes x 10 platforms",
        &bench_allocate},
-      {"des", "event queue (hold model, 10k pending) and simulated network throughput",
-       &bench_des},
+      {"des", "event queue (hold model, 10k pending) and simulated network throughput", &bench_des},
       {"render", "end-to-end render + encode fps at 1280x720 (case-study scene)", &bench_render},
       {"legs", "flight legs on the case-study world: one query, cached repeat, 20x4 table, OcTree",
        &bench_legs},
@@ -54,8 +54,8 @@ void add_bench_command(CLI::App& app) {
       }
       return;
     }
-    throw InputError("bench NAME", "unknown benchmark '" + *name + "' (expected one of: " +
-                                       names + ")");
+    throw InputError("bench NAME",
+                     "unknown benchmark '" + *name + "' (expected one of: " + names + ")");
   });
 }
 

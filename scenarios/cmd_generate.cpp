@@ -15,8 +15,9 @@ void add_generate_command(CLI::App& app) {
   auto spec = std::make_shared<scenarios::LogisticsSpec>();
   auto out = std::make_shared<std::string>();
   auto* log = gen->add_subcommand(
-      "logistics", "a LogK-nP scenario shaped like the case study: carrier groups of four boxes "
-                   "plus direct deliveries (Log5 = 14 nodes, Log17 = 50)");
+      "logistics",
+      "a LogK-nP scenario shaped like the case study: carrier groups of four boxes "
+      "plus direct deliveries (Log5 = 14 nodes, Log17 = 50)");
   log->add_option("--boxes", spec->boxes, "number of boxes K")->required();
   log->add_option("--platforms", spec->platforms, "number of platforms n")->required();
   log->add_option("--seed", spec->seed, "seed of the places and capabilities");
@@ -28,7 +29,8 @@ void add_generate_command(CLI::App& app) {
   log->callback([spec, out] {
     const auto doc = scenarios::make_logistics_scenario(*spec);
     // The document must load: check it before writing (no world build, fast).
-    (void)scenarios::scenario_from_json(doc, "generated#", "", {.build_world = false, .check_files = false});
+    (void)scenarios::scenario_from_json(doc, "generated#", "",
+                                        {.build_world = false, .check_files = false});
     const std::string text = doc.dump(2) + "\n";
     if (out->empty()) {
       std::cout << text;

@@ -19,10 +19,10 @@ struct PaperRow {
   double makespan, lo, hi;
 };
 constexpr PaperRow kPaper[] = {
-    {"Log5-2P-A", 12, 16, 6, 52, 253, 0, 0},      {"Log5-2P-R", -1, 13, 6, 27, 289, 257, 321},
-    {"Log5-4P-A", 31, 18, 7, 89, 224, 0, 0},      {"Log5-4P-R", -1, 20, 6, 142, 221, 201, 242},
-    {"Log17-2P-A", 40, 46, 32, 177, 543, 0, 0},   {"Log17-2P-R", -1, 49, 32, 114, 561, 451, 679},
-    {"Log17-4P-A", 141, 78, 18, 160, 365, 0, 0},  {"Log17-4P-R", -1, 73, 24, 142, 389, 311, 511},
+    {"Log5-2P-A", 12, 16, 6, 52, 253, 0, 0},     {"Log5-2P-R", -1, 13, 6, 27, 289, 257, 321},
+    {"Log5-4P-A", 31, 18, 7, 89, 224, 0, 0},     {"Log5-4P-R", -1, 20, 6, 142, 221, 201, 242},
+    {"Log17-2P-A", 40, 46, 32, 177, 543, 0, 0},  {"Log17-2P-R", -1, 49, 32, 114, 561, 451, 679},
+    {"Log17-4P-A", 141, 78, 18, 160, 365, 0, 0}, {"Log17-4P-R", -1, 73, 24, 142, 389, 311, 511},
 };
 
 }  // namespace
@@ -35,8 +35,9 @@ void add_table1_command(CLI::App& app) {
   };
   auto o = std::make_shared<Opts>();
   auto* cmd = app.add_subcommand(
-      "table1", "run Log5/Log17 x 2P/4P x auction/random and print the rows beside the paper's "
-                "Table 1");
+      "table1",
+      "run Log5/Log17 x 2P/4P x auction/random and print the rows beside the paper's "
+      "Table 1");
   cmd->add_option("--runs", o->runs, "random-order runs per row (the paper used 10)")
       ->check(CLI::Range(1, 1000));
   cmd->add_option("--seed", o->seed, "seed of the generated instances");
@@ -91,7 +92,10 @@ void add_table1_command(CLI::App& app) {
           else
             std::snprintf(ours_ms, sizeof ours_ms, "%.0f", ms / found);
           char pa[16];
-          if (p.a < 0) std::snprintf(pa, sizeof pa, "-"); else std::snprintf(pa, sizeof pa, "%d", p.a);
+          if (p.a < 0)
+            std::snprintf(pa, sizeof pa, "-");
+          else
+            std::snprintf(pa, sizeof pa, "%d", p.a);
           std::printf("%-11s | %4s %4d %4d %5d %-14s | %5.0f %5.0f %6.0f %7.1f %-18s\n", p.scenario,
                       pa, p.d, p.c, p.kb, paper_ms, random ? a / runs : a, d / runs, c / runs,
                       kb / runs, ours_ms);
@@ -99,7 +103,8 @@ void add_table1_command(CLI::App& app) {
       }
     }
     std::printf(
-        "\nPaper makespans have no stated unit; ours are seconds of mission time. Our C counts every\n"
+        "\nPaper makespans have no stated unit; ours are seconds of mission time. Our C counts "
+        "every\n"
         "message of the distributed Bellman-Ford consistency check (see docs/delegation.md).\n");
   });
 }

@@ -40,10 +40,13 @@ std::string validate_tst_file(const std::string& path) {
 }
 
 void add_validate_command(CLI::App& app) {
-  auto* cmd = app.add_subcommand("validate", "check a TST or scenario file and print a one-line summary");
+  auto* cmd =
+      app.add_subcommand("validate", "check a TST or scenario file and print a one-line summary");
   auto path = std::make_shared<std::string>();
   auto verbose = std::make_shared<bool>(false);
-  cmd->add_option("FILE", *path, "TST or scenario file (JSON, see docs/tst-format.md, docs/scenario-format.md)")->required();
+  cmd->add_option("FILE", *path,
+                  "TST or scenario file (JSON, see docs/tst-format.md, docs/scenario-format.md)")
+      ->required();
   cmd->add_flag("-v,--verbose", *verbose, "when inconsistent, also print the negative cycle");
   cmd->callback([path, verbose] {
     const nlohmann::json j = read_json_file(*path);

@@ -1367,6 +1367,23 @@ void Executor::repair(NodeId failed, const std::string& why) {
       m.operator_name = m.model.operator_name;
       team.push_back(std::move(m));
     }
+    // Platforms that are gone but did nodes that stay pinned (done before the failure) take
+    // part as unavailable members, so the pinned nodes keep their platform.
+    for (const auto& [n, f] : fixed) {
+      (void)n;
+      if (std::find(live.begin(), live.end(), f.platform) != live.end()) continue;
+      if (std::any_of(team.begin(), team.end(),
+                      [&](const delegation::TeamMember& t) { return t.model.name == f.platform; }))
+        continue;
+      const Agent& ag = *agents_[f.platform];
+      delegation::TeamMember m;
+      m.model = *ag.model;
+      m.model.home_place.reset();
+      m.start = ag.nominal;
+      m.operator_name = m.model.operator_name;
+      m.available = false;
+      team.push_back(std::move(m));
+    }
     std::vector<delegation::OperatorSpec> ops;
     for (const auto& o : s_.operators) ops.push_back({o.name, {}});
     delegation::AllocationConfig cfg = opt_.config;

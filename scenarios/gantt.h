@@ -9,10 +9,10 @@
 namespace tstsim::scenarios {
 
 struct GanttBar {
-  std::string label;        ///< Node name, e.g. "N3".
-  std::string detail;       ///< Tooltip text, e.g. "load-box B1 at depot".
-  double start_s = 0;       ///< Scheduled start (s since mission start).
-  double end_s = 0;         ///< Scheduled end (s).
+  std::string label;          ///< Node name, e.g. "N3".
+  std::string detail;         ///< Tooltip text, e.g. "load-box B1 at depot".
+  double start_s = 0;         ///< Scheduled start (s since mission start).
+  double end_s = 0;           ///< Scheduled end (s).
   double travel_from_s = -1;  ///< Start of the repositioning flight before it (< 0: none).
 };
 

@@ -133,17 +133,19 @@ json make_logistics_scenario(const LogisticsSpec& spec) {
 
   const std::string name =
       "Log" + std::to_string(spec.boxes) + "-" + std::to_string(spec.platforms) + "P";
-  json s = {{"format", "tstsim-scenario/1"},
-            {"name", name},
-            {"description", "LogK-nP logistics instance shaped like the case study (generated, seed " +
-                                std::to_string(spec.seed) + ")"},
-            {"seed", spec.seed},
-            {"platform_types", {{"rmax", json::object()}}},
-            {"fleet", fleet},
-            {"operators", json::array({{{"name", "OP1"}, {"script", json::array({{{"do", "approve"}}})}}})},
-            {"mission_operator", "OP1"},
-            {"network", {{"base_latency", "20ms"}, {"bandwidth_bytes_per_s", 250000}, {"jitter", "2ms"}}},
-            {"tst", tst::tst_to_json(t)}};
+  json s = {
+      {"format", "tstsim-scenario/1"},
+      {"name", name},
+      {"description", "LogK-nP logistics instance shaped like the case study (generated, seed " +
+                          std::to_string(spec.seed) + ")"},
+      {"seed", spec.seed},
+      {"platform_types", {{"rmax", json::object()}}},
+      {"fleet", fleet},
+      {"operators",
+       json::array({{{"name", "OP1"}, {"script", json::array({{{"do", "approve"}}})}}})},
+      {"mission_operator", "OP1"},
+      {"network", {{"base_latency", "20ms"}, {"bandwidth_bytes_per_s", 250000}, {"jitter", "2ms"}}},
+      {"tst", tst::tst_to_json(t)}};
   json world = {{"places", places}};
   if (spec.cost == "physics") {
     world["heightmap"] = spec.heightmap;

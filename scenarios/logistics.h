@@ -13,9 +13,9 @@
 namespace tstsim::scenarios {
 
 struct LogisticsSpec {
-  int boxes = 5;                 ///< K >= 1.
-  int platforms = 2;             ///< n >= 1; P1 (and every second platform after it) can fly a carrier.
-  std::uint64_t seed = 1;        ///< Places and capabilities are drawn from this seed.
+  int boxes = 5;           ///< K >= 1.
+  int platforms = 2;       ///< n >= 1; P1 (and every second platform after it) can fly a carrier.
+  std::uint64_t seed = 1;  ///< Places and capabilities are drawn from this seed.
   /// "physics": places on the case-study terrain (heightmap given by `heightmap`, relative to
   /// the output file); "table": an abstract instance with a table cost model computed from
   /// straight-line distances (no terrain).

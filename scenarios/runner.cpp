@@ -34,8 +34,9 @@ std::vector<delegation::OperatorSpec> make_operators(const Scenario& s) {
 
 delegation::AllocationConfig make_config(const Scenario& s, const AllocateOverrides& o) {
   delegation::AllocationConfig c;
-  c.strategy = delegation::strategy_from_string(o.strategy.value_or(s.allocation.strategy),
-                                                o.strategy ? "--strategy" : s.path + "#/allocation/strategy");
+  c.strategy = delegation::strategy_from_string(
+      o.strategy.value_or(s.allocation.strategy),
+      o.strategy ? "--strategy" : s.path + "#/allocation/strategy");
   c.backtracking = delegation::backtracking_from_string(
       o.backtracking.value_or(s.allocation.backtracking),
       o.backtracking ? "--backtracking" : s.path + "#/allocation/backtracking");
@@ -92,7 +93,8 @@ GanttChart allocation_gantt(const Scenario& s, const delegation::AllocationResul
       }
     }
     const auto c = r.platform_completion_ns.find(name);
-    if (c != r.platform_completion_ns.end()) row.completion_s = static_cast<double>(c->second) * 1e-9;
+    if (c != r.platform_completion_ns.end())
+      row.completion_s = static_cast<double>(c->second) * 1e-9;
     g.rows.push_back(std::move(row));
   }
   return g;
@@ -134,21 +136,21 @@ std::string allocation_summary(const Scenario& s, const delegation::AllocationRe
       o << buf;
     }
     std::snprintf(buf, sizeof buf, "\nmakespan   %.1f min (%.1f s)\n",
-                  static_cast<double>(r.makespan_ns) / 60e9, static_cast<double>(r.makespan_ns) * 1e-9);
+                  static_cast<double>(r.makespan_ns) / 60e9,
+                  static_cast<double>(r.makespan_ns) * 1e-9);
     o << buf;
   }
   std::snprintf(buf, sizeof buf,
                 "messages   A %llu  D %llu  C %llu  (%.1f kB)\n"
                 "search     %llu consistency checks, %llu backjumps, %llu backtracks\n"
-                "protocol   %.3f s simulated, %.3f s cpu\n",
+                "protocol   %.3f s simulated\n",
                 static_cast<unsigned long long>(r.auction.messages),
                 static_cast<unsigned long long>(r.delegation.messages),
                 static_cast<unsigned long long>(r.constraint.messages),
                 static_cast<double>(r.total_bytes) / 1000.0,
                 static_cast<unsigned long long>(r.consistency_checks),
                 static_cast<unsigned long long>(r.backjumps),
-                static_cast<unsigned long long>(r.backtracks), r.protocol_time.to_seconds(),
-                r.cpu_time_s);
+                static_cast<unsigned long long>(r.backtracks), r.protocol_time.to_seconds());
   o << buf;
   return o.str();
 }

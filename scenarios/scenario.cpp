@@ -203,7 +203,8 @@ des::LinkModel parse_link(const json& j, const std::string& where) {
   if (j.contains("bandwidth_bytes_per_s"))
     m.bandwidth_bytes_per_s =
         Reader::positive(j["bandwidth_bytes_per_s"], where + "/bandwidth_bytes_per_s");
-  if (j.contains("jitter")) m.jitter = des::Time::ns(Reader::duration(j["jitter"], where + "/jitter"));
+  if (j.contains("jitter"))
+    m.jitter = des::Time::ns(Reader::duration(j["jitter"], where + "/jitter"));
   if (j.contains("loss")) m.loss = Reader::probability(j["loss"], where + "/loss");
   if (j.contains("duplication"))
     m.duplication = Reader::probability(j["duplication"], where + "/duplication");
@@ -223,7 +224,7 @@ FaultSpec parse_fault(const json& j, const std::string& where) {
   if (!j.contains("kind")) throw InputError(where, "missing key \"kind\"");
   f.time_ns = Reader::duration(j["time"], where + "/time");
   f.kind = Reader::string(j["kind"], where + "/kind");
-  static const std::set<std::string> kKinds = {"crash",     "slowed",    "gust",
+  static const std::set<std::string> kKinds = {"crash",      "slowed",    "gust",
                                                "radio-loss", "partition", "message-loss"};
   if (!kKinds.count(f.kind))
     throw InputError(where + "/kind",
@@ -254,7 +255,8 @@ std::unique_ptr<Scenario> scenario_from_json(const json& j, const std::string& w
   if (j.contains("format")) {
     const std::string f = Reader::string(j["format"], where + "/format");
     if (f != "tstsim-scenario/1")
-      throw InputError(where + "/format", "unknown format '" + f + "' (expected tstsim-scenario/1)");
+      throw InputError(where + "/format",
+                       "unknown format '" + f + "' (expected tstsim-scenario/1)");
   }
   if (!j.contains("name")) throw InputError(where, "missing key \"name\"");
   s.name = Reader::string(j["name"], where + "/name");
@@ -271,7 +273,8 @@ std::unique_ptr<Scenario> scenario_from_json(const json& j, const std::string& w
                     {"heightmap", "metres_per_pixel", "height_scale", "height_offset", "origin",
                      "voxel_m", "octree", "places", "planner"});
   if (w.contains("metres_per_pixel"))
-    s.heightmap_spec.metres_per_pixel = Reader::positive(w["metres_per_pixel"], ww + "/metres_per_pixel");
+    s.heightmap_spec.metres_per_pixel =
+        Reader::positive(w["metres_per_pixel"], ww + "/metres_per_pixel");
   if (w.contains("height_scale"))
     s.heightmap_spec.height_scale = Reader::positive(w["height_scale"], ww + "/height_scale");
   if (w.contains("height_offset"))
@@ -305,19 +308,22 @@ std::unique_ptr<Scenario> scenario_from_json(const json& j, const std::string& w
   std::string octree_path;
   if (w.contains("octree")) {
     octree_path = resolve(base_dir, Reader::string(w["octree"], ww + "/octree"));
-    if (options.check_files && !fs::exists(octree_path)) throw InputError(ww + "/octree", "file not found: " + octree_path);
+    if (options.check_files && !fs::exists(octree_path))
+      throw InputError(ww + "/octree", "file not found: " + octree_path);
   }
   if (options.build_world && (!s.heightmap_path.empty() || !octree_path.empty())) {
     std::optional<world::Heightmap> hm;
     if (!s.heightmap_path.empty()) hm = world::Heightmap::load(s.heightmap_path, s.heightmap_spec);
     if (!octree_path.empty()) {
-      s.terrain = std::make_unique<world::Terrain>(world::Terrain::load(octree_path, std::move(hm)));
-    } else {
       s.terrain =
-          std::make_unique<world::Terrain>(world::Terrain::from_heightmap(std::move(*hm), s.voxel_m));
+          std::make_unique<world::Terrain>(world::Terrain::load(octree_path, std::move(hm)));
+    } else {
+      s.terrain = std::make_unique<world::Terrain>(
+          world::Terrain::from_heightmap(std::move(*hm), s.voxel_m));
     }
   }
-  if (w.contains("places")) s.places = world::parse_places(w["places"], ww + "/places", s.terrain.get());
+  if (w.contains("places"))
+    s.places = world::parse_places(w["places"], ww + "/places", s.terrain.get());
 
   // Fleet: entries may name a platform type (a template merged under the entry's own keys).
   std::map<std::string, json> types;
@@ -337,7 +343,8 @@ std::unique_ptr<Scenario> scenario_from_json(const json& j, const std::string& w
     Reader::expect_object(entry, fw);
     bool available = true;
     if (entry.contains("available")) {
-      if (!entry["available"].is_boolean()) throw InputError(fw + "/available", "expected true or false");
+      if (!entry["available"].is_boolean())
+        throw InputError(fw + "/available", "expected true or false");
       available = entry["available"].get<bool>();
       entry.erase("available");
     }
@@ -357,7 +364,8 @@ std::unique_ptr<Scenario> scenario_from_json(const json& j, const std::string& w
     fe.available = available;
     if (!platform_names.insert(fe.model.name).second)
       throw InputError(fw + "/name", "duplicate platform name '" + fe.model.name + "'");
-    if (!fe.model.start_place.empty() && s.places.size() > 0 && !s.places.find(fe.model.start_place))
+    if (!fe.model.start_place.empty() && s.places.size() > 0 &&
+        !s.places.find(fe.model.start_place))
       throw InputError(fw + "/start_place", "unknown place '" + fe.model.start_place + "'");
     if (fe.model.home_place && s.places.size() > 0 && !s.places.find(*fe.model.home_place))
       throw InputError(fw + "/home_place", "unknown place '" + *fe.model.home_place + "'");
@@ -420,7 +428,8 @@ std::unique_ptr<Scenario> scenario_from_json(const json& j, const std::string& w
   if (j.contains("mission_operator")) {
     s.mission_operator = Reader::string(j["mission_operator"], where + "/mission_operator");
     if (!s.find_operator(s.mission_operator))
-      throw InputError(where + "/mission_operator", "unknown operator '" + s.mission_operator + "'");
+      throw InputError(where + "/mission_operator",
+                       "unknown operator '" + s.mission_operator + "'");
   } else if (!s.operators.empty()) {
     s.mission_operator = s.operators.front().name;
   } else {
@@ -473,7 +482,8 @@ std::unique_ptr<Scenario> scenario_from_json(const json& j, const std::string& w
       s.execution.pose_rate_hz = Reader::positive(e["pose_rate_hz"], ew + "/pose_rate_hz");
     if (e.contains("physics_step_s"))
       s.execution.physics_step_s = Reader::positive(e["physics_step_s"], ew + "/physics_step_s");
-    if (e.contains("wind_mps")) s.execution.wind_mps = Reader::number(e["wind_mps"], ew + "/wind_mps");
+    if (e.contains("wind_mps"))
+      s.execution.wind_mps = Reader::number(e["wind_mps"], ew + "/wind_mps");
   }
 
   // The TST: inline or in its own file.
@@ -490,10 +500,9 @@ std::unique_ptr<Scenario> scenario_from_json(const json& j, const std::string& w
     for (std::size_t k = 0; k < s.operators[i].script.size(); ++k) {
       auto& st = s.operators[i].script[k];
       if (st.kind != delegation::OperatorScriptStep::Kind::kAddConstraint) continue;
-      st.constraint = s.tst.parse_constraint(
-          st.text, tst::kNoNode,
-          where + "/operators/" + std::to_string(i) + "/script/" + std::to_string(k) +
-              "/constraint");
+      st.constraint = s.tst.parse_constraint(st.text, tst::kNoNode,
+                                             where + "/operators/" + std::to_string(i) +
+                                                 "/script/" + std::to_string(k) + "/constraint");
     }
   }
   // Every place a node names must exist in the world (when the world has places).
@@ -526,13 +535,14 @@ std::unique_ptr<Scenario> scenario_from_json(const json& j, const std::string& w
     Reader::only_keys(cm, cw, {"kind"});
     if (options.build_world) {
       if (!s.terrain)
-        throw InputError(cw + "/kind",
-                         "the physics cost model needs a terrain (world.heightmap or world.octree)");
+        throw InputError(
+            cw + "/kind",
+            "the physics cost model needs a terrain (world.heightmap or world.octree)");
       s.cost_model = std::make_unique<vehicles::PhysicsCostModel>(*s.terrain, s.places, s.planner);
     }
   } else {
-    throw InputError(cw + "/kind", "unknown cost model '" + s.cost_model_kind +
-                                       "' (expected physics or table)");
+    throw InputError(cw + "/kind",
+                     "unknown cost model '" + s.cost_model_kind + "' (expected physics or table)");
   }
 
   if (j.contains("faults")) {

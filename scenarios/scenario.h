@@ -18,9 +18,9 @@
 #include "des/time.h"
 #include "tst/tst.h"
 #include "vehicles/cost_model.h"
+#include "vehicles/physics_cost_model.h"
 #include "vehicles/platform_model.h"
 #include "world/heightmap.h"
-#include "vehicles/physics_cost_model.h"
 #include "world/places.h"
 #include "world/terrain.h"
 
@@ -43,9 +43,9 @@ struct FleetEntry {
 
 /// A fault to inject during execution.
 struct FaultSpec {
-  std::int64_t time_ns = 0;  ///< Mission time of the fault (ns).
-  std::string kind;          ///< crash, slowed, gust, radio-loss, partition, message-loss.
-  std::string target;        ///< Platform, pair "P1-P2", or "*".
+  std::int64_t time_ns = 0;      ///< Mission time of the fault (ns).
+  std::string kind;              ///< crash, slowed, gust, radio-loss, partition, message-loss.
+  std::string target;            ///< Platform, pair "P1-P2", or "*".
   std::int64_t duration_ns = 0;  ///< For radio-loss / partition / gust (0 = until the end).
   double factor = 1.0;           ///< slowed: speed factor; message-loss: probability;
                                  ///< gust: wind speed (m/s).
@@ -59,9 +59,9 @@ struct AllocationSettings {
 
 /// Settings of the execution stage.
 struct ExecutionSettings {
-  double pose_rate_hz = 10.0;      ///< Pose samples per second in mission.jsonl.
-  double physics_step_s = 0.002;   ///< ODE step (s).
-  double wind_mps = 0.0;           ///< Constant wind speed (m/s), blowing toward +x.
+  double pose_rate_hz = 10.0;     ///< Pose samples per second in mission.jsonl.
+  double physics_step_s = 0.002;  ///< ODE step (s).
+  double wind_mps = 0.0;          ///< Constant wind speed (m/s), blowing toward +x.
 };
 
 /// A loaded scenario. Pinned in memory (the cost model refers to the terrain and the places),
@@ -113,12 +113,14 @@ struct LoadOptions {
 [[nodiscard]] bool is_scenario_json(const nlohmann::json& j);
 
 /// Load and validate a scenario file. Relative paths inside it are relative to its folder.
-[[nodiscard]] std::unique_ptr<Scenario> load_scenario(const std::string& path, const LoadOptions& options = {});
+[[nodiscard]] std::unique_ptr<Scenario> load_scenario(const std::string& path,
+                                                      const LoadOptions& options = {});
 /// Same from an already parsed document; `where` prefixes error locations ("file.json#"),
 /// `base_dir` resolves relative paths.
-[[nodiscard]] std::unique_ptr<Scenario> scenario_from_json(const nlohmann::json& j, const std::string& where,
-                                          const std::string& base_dir,
-                                          const LoadOptions& options = {});
+[[nodiscard]] std::unique_ptr<Scenario> scenario_from_json(const nlohmann::json& j,
+                                                           const std::string& where,
+                                                           const std::string& base_dir,
+                                                           const LoadOptions& options = {});
 
 /// Read a JSON file; syntax errors are InputErrors at "<file>:<line>:<column>".
 [[nodiscard]] nlohmann::json read_json_file(const std::string& path);

@@ -10,7 +10,8 @@ GanttChart chart() {
   g.title = "t <&>";
   g.makespan_s = 1800;
   g.deadline_s = 1700;
-  g.rows.push_back({"P1", {{"N3", "load-box", 10, 100, 0}, {"N4", "load-box", 150, 300, 100}}, 400});
+  g.rows.push_back(
+      {"P1", {{"N3", "load-box", 10, 100, 0}, {"N4", "load-box", 150, 300, 100}}, 400});
   g.rows.push_back({"P2", {}, -1});
   return g;
 }
