@@ -115,6 +115,17 @@ void MissionLogWriter::line(std::int64_t t_ns, const std::string& type,
   end();
 }
 
+namespace {
+// A name, or JSON null when empty (pose.node, carrier_pose.attached_to).
+void append_string_or_null(std::string& out, const std::string& s) {
+  if (s.empty()) {
+    out += "null";
+  } else {
+    append_string(out, s);
+  }
+}
+}  // namespace
+
 void MissionLogWriter::pose(std::int64_t t_ns, const std::string& platform, const double pos[3],
                             const double quat[4], const double vel[3], double rotor_rad,
                             const std::string& node) {
@@ -130,11 +141,7 @@ void MissionLogWriter::pose(std::int64_t t_ns, const std::string& platform, cons
   text_ += ",\"rotor\":";
   append_number(text_, rotor_rad, 4);
   text_ += ",\"node\":";
-  if (node.empty()) {
-    text_ += "null";
-  } else {
-    append_string(text_, node);
-  }
+  append_string_or_null(text_, node);
   text_ += "}\n";
   end();
 }
@@ -150,11 +157,7 @@ void MissionLogWriter::carrier_pose(std::int64_t t_ns, const std::string& carrie
   text_ += ",\"quat\":";
   vec(text_, quat, 4, 6);
   text_ += ",\"attached_to\":";
-  if (attached_to.empty()) {
-    text_ += "null";
-  } else {
-    append_string(text_, attached_to);
-  }
+  append_string_or_null(text_, attached_to);
   text_ += "}\n";
   end();
 }
