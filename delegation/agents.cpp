@@ -29,6 +29,8 @@ constexpr std::uint8_t kSubFinal = 5;      // propose/refuse to the operator; op
 constexpr std::uint8_t kSubUp = 6;         // propose of a completed composite sub-TST
 constexpr std::uint8_t kSubSU = 7;         // backjump-search: Search Upwards
 constexpr std::uint8_t kSubSD = 8;         // backjump-search: Search Downwards
+constexpr std::uint8_t kSubRepair = 9;     // operator reject: repair the allocation in place
+constexpr std::uint8_t kSubRepairAt = 10;  // reject-proposal: re-allocate this last decision
 constexpr std::uint8_t kSubReset = 1;      // values / check-reset of a check from scratch
 
 void put_constraint(std::vector<std::int64_t>& ints, const TConstraint& c, int owner) {
@@ -567,6 +569,14 @@ void PlatformAgent::handle_request(int from, Msg&& m) {
         retry(k);
         return;
       }
+      if (m.sub == kSubRepair) {
+        repair(m);
+        return;
+      }
+      if (m.sub == kSubRepairAt) {
+        retry(k, true);
+        return;
+      }
       if (m.sub == kSubFinal) {  // operator rejects: drop everything
         change(Perf::kRemove, allocated_in(0, rt_.pb.n));
         Msg r;
@@ -612,11 +622,12 @@ void PlatformAgent::handle_request(int from, Msg&& m) {
 // ------------------------------------------------------------------------------------------
 // Search: allocator role
 
-std::vector<int> PlatformAgent::candidates(int k) {
+std::vector<int> PlatformAgent::candidates(int k) { return candidates(k, tok_.team); }
+
+std::vector<int> PlatformAgent::candidates(int k, const std::vector<std::int16_t>& team) {
   const Problem& pb = rt_.pb;
   std::vector<int> out;
   if (pb.fixed_pid[k] >= 0) return {pb.fixed_pid[k]};
-  const auto& team = tok_.team;
   const bool composite = !pb.primitive[k];
   if (rt_.cfg.strategy == Strategy::kRandom) {
     std::vector<std::uint32_t> convs;
@@ -740,6 +751,7 @@ void PlatformAgent::forward(int k) {
       Decision& d = decisions_[k];
       d = Decision{};
       d.cands = candidates(k);
+      d.team_seen = tok_.team.size();
       if (!try_candidates(k, d)) {
         decisions_.erase(k);
         dead_end(k);
@@ -801,7 +813,51 @@ bool PlatformAgent::advance(int next, int T, int* out) {
   }
 }
 
-void PlatformAgent::retry(int k) {
+void PlatformAgent::extend_candidates(int k, Decision& d) {
+  // Members who joined after the candidates were drawn (a borrowed platform): they bid now and
+  // are tried after the remaining ones.
+  if (tok_.team.size() <= d.team_seen || rt_.pb.fixed_pid[k] >= 0) return;
+  const std::vector<std::int16_t> joined(tok_.team.begin() + static_cast<std::ptrdiff_t>(d.team_seen),
+                                         tok_.team.end());
+  d.team_seen = tok_.team.size();
+  for (int c : candidates(k, joined))
+    if (std::find(d.cands.begin(), d.cands.end(), c) == d.cands.end()) d.cands.push_back(c);
+}
+
+void PlatformAgent::repair(const Msg& m) {
+  // The operator rejected the proposal after adding constraints (or borrowing platforms): the
+  // allocation stays in place and the depth-first search resumes from its last decision, as in
+  // paper §6.2 ("the last allocated node must therefore be re-allocated").
+  const Problem& pb = rt_.pb;
+  tok_.team.clear();
+  for (auto p : m.ints) tok_.team.push_back(static_cast<std::int16_t>(p));
+  tok_.dirty = true;
+  if (run_check()) {  // still consistent: the same allocation is proposed again
+    finish();
+    return;
+  }
+  int last = -1;
+  for (int i = pb.n - 1; i >= 0 && last < 0; --i)
+    if (pb.decision(i) && tok_.owner[i] >= 0) last = i;
+  if (last < 0) {
+    global_failure();
+    return;
+  }
+  const int a = allocator_of(last);
+  if (a == pid_) {
+    retry(last, true);
+    return;
+  }
+  Msg q;
+  q.perf = Perf::kRejectProposal;
+  q.sub = kSubRepairAt;
+  q.node = last;
+  q.has_token = true;
+  q.token = tok_;
+  send(a, q);
+}
+
+void PlatformAgent::retry(int k, bool leaf) {
   const Problem& pb = rt_.pb;
   TSTSIM_DEMAND(pb.decision(k));
   auto it = decisions_.find(k);
@@ -825,10 +881,16 @@ void PlatformAgent::retry(int k) {
     if (r.has_token) adopt(r.token);
     ok = r.perf == Perf::kPropose;
   }
-  if (!ok) ok = try_candidates(k, d);
+  if (!ok) {
+    extend_candidates(k, d);
+    ok = try_candidates(k, d);
+  }
   if (!ok) {
     decisions_.erase(k);
-    backtrack_from(k);
+    if (leaf)
+      dead_end(k);
+    else
+      backtrack_from(k);
     return;
   }
   int next = 0;
@@ -837,6 +899,7 @@ void PlatformAgent::retry(int k) {
 
 void PlatformAgent::backtrack_from(int k) {
   ++rt_.stats.backtracks;
+  tok_.pruned = true;
   int j = k - 1;
   while (j >= 0 && !rt_.pb.decision(j)) --j;
   if (j < 0) {
@@ -847,6 +910,7 @@ void PlatformAgent::backtrack_from(int k) {
 }
 
 void PlatformAgent::dead_end(int k) {
+  tok_.pruned = true;
   if (k == 0) {
     global_failure();
     return;
@@ -1753,6 +1817,8 @@ void OperatorAgent::begin_round() {
   tok.owner.assign(pb.n, -1);
   tok.disc.assign(pb.n, 0);
   tok.team.assign(team.begin(), team.end());
+  round_team_ = team;
+  extra_in_force_ = extra_;
   tok.hint_pid.assign(pb.n, -1);
   tok.hint_pos.assign(pb.n, -1);
   tok.dirty = true;
@@ -1863,6 +1929,7 @@ void OperatorAgent::on_proposal(bool found, const Msg& m) {
   if (found) {
     Final f = decode_final(m);
     rec.makespan_ns = f.makespan;
+    last_pruned_ = m.has_token && m.token.pruned;
     last_found_ = f;
     in_place_ = true;
     if (rt_.cfg.strategy == Strategy::kExhaustive && !rt_.stats.limit_hit) {
@@ -2009,18 +2076,23 @@ void OperatorAgent::apply_script(bool found) {
   finished_ = true;
 }
 
-void OperatorAgent::restart() {
-  const Problem& pb = rt_.pb;
-  // Drop the allocation held by the team.
-  if (in_place_ && root_owner_ >= 0) {
-    Msg q;
-    q.perf = Perf::kRejectProposal;
-    q.sub = kSubFinal;
-    q.node = 0;
-    (void)call(root_owner_, q);
-    in_place_ = false;
-  }
-  // Inform every platform of the constraints in force (operator constraints, deadline, bound).
+bool OperatorAgent::can_repair_in_place() const {
+  // In place when the search can go on from where it stands without losing completeness: the
+  // team only grew (a withdrawn platform's nodes would have to go first), the operator's node
+  // constraints are the ones the allocation was built with (a deadline or bound is added to
+  // every store directly), and, if the team grew, no dead end has been met since the round began
+  // (a sub-tree proven empty for the old team could hold an allocation that uses the newcomer).
+  if (!in_place_ || root_owner_ < 0) return false;
+  if (extra_ != extra_in_force_) return false;
+  if (team.size() < round_team_.size() ||
+      !std::equal(round_team_.begin(), round_team_.end(), team.begin()))
+    return false;
+  return team.size() == round_team_.size() || !last_pruned_;
+}
+
+void OperatorAgent::inform_constraints() {
+  // Inform every platform of the constraints in force (operator constraints, and the deadline
+  // or exhaustive bound on every platform's completion).
   std::int64_t d = deadline;
   bool has_d = deadline >= 0;
   if (bound_ >= 0) {
@@ -2033,10 +2105,35 @@ void OperatorAgent::restart() {
   inf.a = has_d ? 1 : 0;
   for (const TConstraint& c : extra_)
     inf.ints.insert(inf.ints.end(), {c.from, c.to, c.w, c.n0, c.n1});
-  if (has_d) inf.ints.insert(inf.ints.end(), {kOriginVar, pb.var_te(0), d, 0, -1});
   std::vector<std::uint32_t> convs;
   for (int p = 0; p < rt_.num_platforms(); ++p) convs.push_back(send_request(p, inf));
   (void)wait_replies(convs);
+}
+
+void OperatorAgent::restart() {
+  if (can_repair_in_place()) {
+    inform_constraints();
+    round_team_ = team;
+    extra_in_force_ = extra_;
+    Msg q;
+    q.perf = Perf::kRejectProposal;
+    q.sub = kSubRepair;
+    q.node = 0;
+    q.ints.assign(team.begin(), team.end());
+    send(root_owner_, q);
+    return;
+  }
+  // Drop the allocation held by the team and start a new round (with the last allocation as
+  // replay hints).
+  if (in_place_ && root_owner_ >= 0) {
+    Msg q;
+    q.perf = Perf::kRejectProposal;
+    q.sub = kSubFinal;
+    q.node = 0;
+    (void)call(root_owner_, q);
+    in_place_ = false;
+  }
+  inform_constraints();
   begin_round();
 }
 

@@ -39,6 +39,7 @@ struct TConstraint {
   int to = kOriginVar;
   std::int64_t w = 0;
   int n0 = -1, n1 = -1;
+  friend bool operator==(const TConstraint&, const TConstraint&) = default;
 };
 
 /// The mission as every agent knows it (the TST the cfp messages carry), in pre-order indices.
@@ -158,6 +159,7 @@ class PlatformAgent final : public Agent {
     std::vector<int> cands;
     std::size_t next = 0;
     int current = -1;
+    std::size_t team_seen = 0;  ///< members of tok_.team the candidates were drawn from
   };
   struct PrimState {
     std::vector<int> positions;
@@ -191,9 +193,14 @@ class PlatformAgent final : public Agent {
   void forward(int k);
   bool advance(int next, int T, int* out);
   std::vector<int> candidates(int k);
+  std::vector<int> candidates(int k, const std::vector<std::int16_t>& among);
+  void extend_candidates(int k, Decision& d);
   bool try_candidates(int k, Decision& d);
   bool cfp_primitive(int c, int k, bool trial);
-  void retry(int k);
+  /// Next alternative of decision k; when none is left: a dead end (Search Upwards) if `leaf`
+  /// (nothing below k was explored), else a chronological step back.
+  void retry(int k, bool leaf = false);
+  void repair(const wire::Msg& m);
   void backtrack_from(int k);
   void dead_end(int k);
   void su_level(int F, int M, int b);
@@ -317,6 +324,8 @@ class OperatorAgent final : public Agent {
   void on_proposal(bool found, const wire::Msg& m);
   void apply_script(bool found);
   void restart();
+  [[nodiscard]] bool can_repair_in_place() const;
+  void inform_constraints();
   Final decode_final(const wire::Msg& m) const;
 
   OperatorSpec spec_;
@@ -330,6 +339,9 @@ class OperatorAgent final : public Agent {
   std::int64_t bound_ = -1;  // exhaustive: makespan must be below this
   std::uint32_t next_check_ = 1;
   std::vector<TConstraint> extra_;
+  std::vector<TConstraint> extra_in_force_;  // the operator constraints of the last round
+  std::vector<int> round_team_;              // the team of the last round
+  bool last_pruned_ = false;                 // the last proposal's search met dead ends
   std::string pending_reason_;
   des::RandomStream rng_;
 };

@@ -136,7 +136,7 @@ std::vector<std::uint8_t> encode(const Msg& m) {
   if (m.has_token) {
     const Token& t = m.token;
     w.u(t.next_check);
-    w.u(t.dirty ? 1 : 0);
+    w.u((t.dirty ? 1U : 0U) | (t.pruned ? 2U : 0U));
     w.u(t.owner.size());
     // Sparse: only allocated indices (index delta, owner, disconnected).
     std::size_t count = 0;
@@ -189,7 +189,10 @@ Msg decode(const std::vector<std::uint8_t>& bytes) {
   if (m.has_token) {
     Token& t = m.token;
     t.next_check = static_cast<std::uint32_t>(r.u());
-    t.dirty = r.u() != 0;
+    const auto flags = r.u();
+    TSTSIM_DEMAND(flags < 4);
+    t.dirty = (flags & 1U) != 0;
+    t.pruned = (flags & 2U) != 0;
     const auto n = r.u();
     t.owner.assign(n, -1);
     t.disc.assign(n, 0);

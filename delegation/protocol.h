@@ -59,6 +59,9 @@ enum class Perf : std::uint8_t {
 struct Token {
   std::uint32_t next_check = 1;     ///< id of the next consistency check
   bool dirty = false;               ///< labels may be stale: next check from scratch
+  /// A dead end was met since the round began: some sub-trees were proven empty for the team of
+  /// the time (an in-place repair after a team change would not revisit them).
+  bool pruned = false;
   std::vector<std::int16_t> owner;  ///< per pre-order index: platform id, -1 unallocated
   std::vector<std::uint8_t> disc;   ///< per pre-order index: disconnected
   std::vector<std::int16_t> team;   ///< platform ids in the team, join order

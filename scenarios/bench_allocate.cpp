@@ -103,7 +103,7 @@ nlohmann::json bench_allocate(std::ostream& out) {
   struct Sweep {
     int boxes, platforms;
   };
-  const std::vector<Sweep> sweep = {{9, 4}, {33, 6}, {49, 8}, {67, 10}};
+  const std::vector<Sweep> sweep = {{9, 4}, {33, 6}, {49, 8}, {69, 10}};
   for (const Sweep& s : sweep) {
     const Instance in = make_instance(s.boxes, s.platforms, 1);
     const delegation::AllocationResult r = allocate(in, delegation::Strategy::kAuction);
@@ -117,7 +117,8 @@ nlohmann::json bench_allocate(std::ostream& out) {
     const std::string k = "scale_" + std::to_string(nodes) + "x" + std::to_string(s.platforms);
     j[k + "_cpu_s"] = r.cpu_time_s;
     j[k + "_messages"] = msgs;
-    if (s.platforms == 10) {
+    if (s.platforms == 10) {  // 69 boxes: 206 nodes, the "at least 200 x 10"
+      TSTSIM_DEMAND(nodes >= 200);
       j["scale_200x10_cpu_s"] = r.cpu_time_s;
       j["scale_200x10_nodes"] = nodes;
     }

@@ -26,7 +26,7 @@ void add_allocate_command(CLI::App& app) {
   auto* seed = cmd->add_option("--seed", o->seed, "run seed (default: the scenario's)");
   auto* bt = cmd->add_option("--backtracking", o->backtracking, "backjump | chronological")
                  ->check(CLI::IsMember({"backjump", "chronological"}));
-  cmd->add_option("--out", o->out, "write report.json and gantt.svg into this directory");
+  cmd->add_option("--out", o->out, "write report.json, gantt.svg and trace.log (protocol messages) into this directory");
   cmd->add_flag("--json", o->json, "print the report (JSON) instead of the table");
   cmd->callback([o, strategy, seed, bt] {
     auto s = scenarios::load_scenario(o->scenario);
@@ -38,7 +38,8 @@ void add_allocate_command(CLI::App& app) {
     const auto result = scenarios::run_allocation(*s, config);
     const auto report = scenarios::allocation_report(*s, result);
     if (!o->out.empty())
-      scenarios::write_allocation_outputs(o->out, report, scenarios::allocation_gantt(*s, result));
+      scenarios::write_allocation_outputs(o->out, report, scenarios::allocation_gantt(*s, result),
+                                          &result.trace);
     if (o->json) {
       std::cout << report.dump(2) << '\n';
     } else {
@@ -46,7 +47,8 @@ void add_allocate_command(CLI::App& app) {
       // CPU time is not deterministic: reported here and in report.json, never in logs.
       std::cout << "cpu        " << result.cpu_time_s << " s\n";
       if (!o->out.empty())
-        std::cout << "wrote " << o->out << "/report.json, " << o->out << "/gantt.svg\n";
+        std::cout << "wrote " << o->out << "/report.json, " << o->out << "/gantt.svg, " << o->out
+                  << "/trace.log\n";
     }
     if (result.status != delegation::AllocationStatus::kAllocated) exit_with(1);
   });

@@ -120,9 +120,12 @@ std::string allocation_summary(const Scenario& s, const delegation::AllocationRe
     << delegation::to_string(r.backtracking) << ", seed " << r.seed << "\n";
   o << "status     " << delegation::to_string(r.status) << "\n";
   for (const auto& p : r.proposals) {
-    std::snprintf(buf, sizeof buf, "proposal %d %s makespan %.1f min -> %s (%s)\n", p.index,
-                  p.found ? "found," : "none:", static_cast<double>(p.makespan_ns) / 60e9,
-                  p.approved ? "approved" : "rejected", p.reason.c_str());
+    if (p.found)
+      std::snprintf(buf, sizeof buf, "proposal %d found, makespan %.1f min -> %s (%s)\n", p.index,
+                    static_cast<double>(p.makespan_ns) / 60e9,
+                    p.approved ? "approved" : "rejected", p.reason.c_str());
+    else
+      std::snprintf(buf, sizeof buf, "proposal %d none (%s)\n", p.index, p.reason.c_str());
     o << buf;
   }
   if (r.status == delegation::AllocationStatus::kAllocated) {
@@ -155,12 +158,23 @@ std::string allocation_summary(const Scenario& s, const delegation::AllocationRe
   return o.str();
 }
 
-void write_allocation_outputs(const std::string& dir, const json& report, const GanttChart& gantt) {
+std::string trace_text(const std::vector<std::string>& trace) {
+  std::string out;
+  for (const auto& line : trace) {
+    out += line;
+    out += '\n';
+  }
+  return out;
+}
+
+void write_allocation_outputs(const std::string& dir, const json& report, const GanttChart& gantt,
+                              const std::vector<std::string>* trace) {
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
   if (ec) throw InputError("--out " + dir, "cannot create the directory: " + ec.message());
   write_file_atomic(dir + "/report.json", report.dump(2) + "\n");
   write_file_atomic(dir + "/gantt.svg", gantt_svg(gantt));
+  if (trace) write_file_atomic(dir + "/trace.log", trace_text(*trace));
 }
 
 }  // namespace tstsim::scenarios

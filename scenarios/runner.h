@@ -45,8 +45,12 @@ struct AllocateOverrides {
 [[nodiscard]] std::string allocation_summary(const Scenario& s,
                                              const delegation::AllocationResult& r);
 
-/// Write report.json and gantt.svg into `dir` (created if missing), atomically.
+/// Write report.json and gantt.svg into `dir` (created if missing), atomically; and trace.log
+/// (one protocol message per line) when `trace` is given.
 void write_allocation_outputs(const std::string& dir, const nlohmann::json& report,
-                              const GanttChart& gantt);
+                              const GanttChart& gantt,
+                              const std::vector<std::string>* trace = nullptr);
+/// The protocol trace as text: one line per message sent, newline-terminated.
+[[nodiscard]] std::string trace_text(const std::vector<std::string>& trace);
 
 }  // namespace tstsim::scenarios

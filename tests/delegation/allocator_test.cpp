@@ -129,6 +129,72 @@ TEST(AllocatorTest, AgreesWithBruteForceOnRandomScenarios) {
   EXPECT_GT(checks_seen, 1000u);
 }
 
+// The operator's repair (add a deadline, maybe borrow a platform, reject) on random scenarios:
+// the final verdict is brute force's on the final problem (deadline, grown team), whether the
+// search resumed in place or started a new round; exhaustive still finds the optimum.
+TEST(AllocatorTest, OperatorRepairAgreesWithBruteForce) {
+  int feasible = 0, infeasible = 0, borrowed = 0, backjumped = 0;
+  for (std::uint64_t seed = 1; seed <= 200; ++seed) {
+    SCOPED_TRACE("seed " + std::to_string(seed));
+    Scenario sc = testing::random_scenario(seed);
+    const bool borrow = sc.team.size() >= 2 && seed % 2 == 0;
+    if (borrow) {
+      sc.team.back().operator_name = "OP2";
+      sc.team.back().model.operator_name = "OP2";
+    }
+    const testing::BruteForce free_bf = testing::brute_force(sc);
+    if (!free_bf.feasible) continue;
+    // Deadlines around the optimum: some feasible, some not.
+    const std::int64_t deadline = free_bf.best + (static_cast<std::int64_t>(seed % 4) - 2) *
+                                                     (free_bf.best / 8 + 1'000'000'000);
+    if (deadline <= 0) continue;
+    const testing::BruteForce bf = testing::brute_force(sc, deadline);
+    (bf.feasible ? feasible : infeasible) += 1;
+    borrowed += borrow ? 1 : 0;
+    OperatorSpec op1{"OP1", {}};
+    OperatorScriptStep dl;
+    dl.kind = OperatorScriptStep::Kind::kAddDeadline;
+    dl.deadline_ns = deadline;
+    op1.script.push_back(dl);
+    if (borrow) {
+      OperatorScriptStep b;
+      b.kind = OperatorScriptStep::Kind::kBorrow;
+      b.platform = sc.team.back().model.name;
+      b.from = "OP2";
+      op1.script.push_back(b);
+    }
+    OperatorScriptStep reject;
+    reject.kind = OperatorScriptStep::Kind::kReject;
+    OperatorScriptStep approve;
+    approve.kind = OperatorScriptStep::Kind::kApprove;
+    op1.script.push_back(reject);
+    op1.script.push_back(approve);
+    const std::vector<OperatorSpec> ops = {op1, OperatorSpec{"OP2", {}}};
+    for (Strategy s : {Strategy::kAuction, Strategy::kRandom, Strategy::kExhaustive}) {
+      for (Backtracking b : {Backtracking::kBackjump, Backtracking::kChronological}) {
+        SCOPED_TRACE(std::string(to_string(s)) + "/" + std::string(to_string(b)));
+        AllocationConfig cfg = config(s, b, seed);
+        cfg.mission_operator = "OP1";
+        const AllocationResult r = allocate_mission(sc.tst, sc.team, ops, sc.cost, cfg);
+        ASSERT_EQ(r.status == AllocationStatus::kAllocated, bf.feasible);
+        backjumped += r.backjumps > 0 ? 1 : 0;
+        if (!bf.feasible) continue;
+        expect_valid(sc, r, deadline);
+        EXPECT_LE(r.makespan_ns, deadline);
+        if (s == Strategy::kExhaustive) {
+          EXPECT_EQ(r.makespan_ns, bf.best);
+        }
+      }
+    }
+  }
+  std::printf("repair: %d feasible, %d infeasible, %d with a borrowed platform, %d runs backjumped\n",
+              feasible, infeasible, borrowed, backjumped);
+  EXPECT_GT(feasible, 30);
+  EXPECT_GT(infeasible, 30);
+  EXPECT_GT(borrowed, 20);
+  EXPECT_GT(backjumped, 10);
+}
+
 TEST(AllocatorTest, DeterministicResultAndTrace) {
   const Scenario sc = testing::random_scenario(42);
   for (Strategy s : {Strategy::kAuction, Strategy::kRandom}) {

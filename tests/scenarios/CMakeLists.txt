@@ -17,5 +17,20 @@ if(TARGET tstsim)
             --out ${PROJECT_BINARY_DIR}/test-out/case-study)
   set_tests_properties(scenarios_cli_allocate_case_study PROPERTIES
     PASS_REGULAR_EXPRESSION
-    "proposal 0 found, makespan (3[1-9]|[4-9][0-9])\\.[0-9] min -> rejected[^\n]*\nproposal 1 found, makespan (1[0-9]|2[0-9])\\.[0-9] min -> approved")
+    "proposal 0 found, makespan (3[1-9]|[4-9][0-9])\\.[0-9] min -> rejected[^\n]*\nproposal 1 found, makespan (1[0-9]|2[0-9])\\.[0-9] min -> approved.*N13 +action +deliver-box +P3 .*search +[0-9]+ consistency checks, [1-9][0-9]* backjumps")
+  # P1 and P2 alone cannot make 30 minutes (the borrowed P3 is needed): exhaustive optimum.
+  # The exhaustive strategy first optimizes for P1 and P2 (above 30 min), then for the team
+  # with P3 (within it).
+  add_test(NAME scenarios_cli_case_study_needs_p3
+    COMMAND tstsim allocate ${PROJECT_SOURCE_DIR}/scenarios/data/case-study.json
+            --strategy exhaustive --out ${PROJECT_BINARY_DIR}/test-out/case-study-exhaustive)
+  set_tests_properties(scenarios_cli_case_study_needs_p3 PROPERTIES
+    PASS_REGULAR_EXPRESSION
+    "no allocation with a smaller makespan\\)\nproposal [0-9]+ found, makespan (3[0-9]|[4-9][0-9])\\.[0-9] min -> rejected \\(rejected: mission deadline 30\\.0 min[^\n]*borrowed P3[^\n]*\n.*no allocation with a smaller makespan\\)\nproposal [0-9]+ found, makespan 2[0-9]\\.[0-9] min -> approved")
+  add_test(NAME scenarios_golden_trace_case_study
+    COMMAND ${CMAKE_COMMAND} -DTSTSIM=$<TARGET_FILE:tstsim>
+            -DSCENARIO=${PROJECT_SOURCE_DIR}/scenarios/data/case-study.json
+            -DOUT=${PROJECT_BINARY_DIR}/test-out/case-study-golden
+            -DGOLDEN=${CMAKE_CURRENT_SOURCE_DIR}/data/case-study-trace.log
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/check_golden_trace.cmake)
 endif()
