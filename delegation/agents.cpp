@@ -63,6 +63,7 @@ Problem make_problem(const tst::Tst& tst, const std::vector<TeamMember>& team,
   pb.name.assign(pb.n, {});
   pb.blob.assign(pb.n, {});
   pb.fixed_pid.assign(pb.n, -1);
+  pb.fixed_times.assign(pb.n, 0);
   pb.tcs_of.assign(pb.n, {});
   for (int i = 0; i < pb.n; ++i) {
     const tst::Node& node = tst.node(pb.order[i]);
@@ -127,6 +128,8 @@ Problem make_problem(const tst::Tst& tst, const std::vector<TeamMember>& team,
       throw InputError("reallocate",
                        "fixed node " + pb.name[i] + ": unknown platform '" + f.platform + "'");
     if (pb.primitive[i]) pb.fixed_pid[i] = it->second;
+    if (!f.times) continue;  // a decision over its timeline position, not before t0 (below)
+    pb.fixed_times[i] = 1;
     add({pb.var_ts(i), kOriginVar, -f.start_ns, i, -1});
     add({kOriginVar, pb.var_ts(i), f.start_ns, i, -1});
     add({pb.var_te(i), kOriginVar, -f.end_ns, i, -1});
@@ -1239,8 +1242,8 @@ std::vector<int> PlatformAgent::order_positions(int k) {
 
 bool PlatformAgent::contract_primitive(int k, bool trial, PrimState& s) {
   if (s.positions.empty() && s.next == 0) {
-    if (rt_.pb.fixed_pid[k] >= 0) {
-      s.positions = {-1};  // a pinned node: no timeline entry
+    if (rt_.pb.fixed_pid[k] >= 0 && rt_.pb.fixed_times[k]) {
+      s.positions = {-1};  // pinned in time (done or running): no timeline entry
     } else {
       if (!capable(k)) return false;
       s.positions = order_positions(k);

@@ -60,6 +60,7 @@ struct Problem {
   std::vector<std::vector<int>> tcs_of;
   // Re-allocation: nodes pinned to a platform (-1: free) and times; mission "now".
   std::vector<int> fixed_pid;
+  std::vector<char> fixed_times;  ///< pinned node whose times are pinned too (done / running)
   std::int64_t t0 = 0;
 
   [[nodiscard]] int var_ts(int i) const { return 2 * i; }
@@ -67,8 +68,11 @@ struct Problem {
   [[nodiscard]] int var_done(int pid) const { return 2 * n + pid; }
   [[nodiscard]] int num_vars() const { return 2 * n + num_platforms; }
   [[nodiscard]] int node_of_var(int v) const { return v >= 0 && v < 2 * n ? v / 2 : -1; }
-  /// A node whose allocation is a real choice (a free primitive action).
-  [[nodiscard]] bool decision(int i) const { return primitive[i] && fixed_pid[i] < 0; }
+  /// A node whose allocation is a real choice: a free primitive action, or one pinned to a
+  /// platform but not in time (its timeline position is the choice).
+  [[nodiscard]] bool decision(int i) const {
+    return primitive[i] && (fixed_pid[i] < 0 || !fixed_times[i]);
+  }
 };
 
 /// Builds the problem (TST constraints through tst::build_tst_network). Fixed nodes are pinned

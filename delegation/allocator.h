@@ -116,6 +116,9 @@ struct FixedNode {
   std::string platform;
   std::int64_t start_ns = 0;
   std::int64_t end_ns = 0;
+  /// False: only the platform is pinned (a node a platform out of radio contact will do on its
+  /// own); its times are free, not before `now`, and start_ns / end_ns are ignored.
+  bool times = true;
 };
 
 /// One node of the instantiated schedule (earliest consistent times, ns since mission start).

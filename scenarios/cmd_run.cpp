@@ -61,6 +61,12 @@ void add_run_command(CLI::App& app) {
       std::fprintf(stderr, "rendered %lld frames to %s\n", static_cast<long long>(res.frames),
                    a->video.c_str());
     }
+    // The box custody invariant is checked after every physics step; a violation is a defect of
+    // the simulator, not of the scenario: say so and fail.
+    if (!e.custody_violation.empty()) {
+      std::fprintf(stderr, "error: box custody violated at %s\n", e.custody_violation.c_str());
+      exit_with(3);
+    }
   });
 }
 

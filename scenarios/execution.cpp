@@ -390,8 +390,9 @@ void Executor::setup_faults() {
     const std::int64_t t = t0_ + f.time_ns;
     const std::int64_t until = f.duration_ns > 0 ? t + f.duration_ns : kForever;
     const std::string where = s_.path + "#/faults";
-    // Radio faults hit the execution messages; the allocation protocol (repairs) assumes
-    // reliable links (delegation/allocator.h), so its endpoints are left up.
+    // Radio faults hit the execution messages, and decide who takes part in a repair (only the
+    // platforms in contact at that moment: Executor::repair). The allocation protocol itself
+    // assumes reliable links (delegation/allocator.h), so its endpoints are left up.
     auto endpoint_pair = [&](const std::string& name) {
       std::vector<des::EndpointId> eps;
       if (auto e = net_.find_endpoint("exec:" + name)) eps.push_back(*e);
@@ -1236,6 +1237,28 @@ void Executor::repair(NodeId failed, const std::string& why) {
   std::vector<std::string> live;
   for (const auto& n : team_)
     if (agents_[n]->alive) live.push_back(n);
+  // Radio: the repair runs among the live platforms in contact with each other now (greedy, in
+  // team order: endpoint up, links to every member so far up both ways). A platform cut off by
+  // a radio loss or a partition cannot hear of the repair: it carries on with its plan, so its
+  // nodes stay pinned to it at their planned times and it takes no new node.
+  std::vector<std::string> contact, cut_off;
+  {
+    const des::Time tn = des::Time::ns(now());
+    for (const auto& p : live) {
+      const des::EndpointId e = agents_[p]->endpoint;
+      bool ok = net_.endpoint_up(e, tn);
+      for (const auto& q : contact) {
+        const des::EndpointId f = agents_[q]->endpoint;
+        ok = ok && net_.link_up(e, f, tn) && net_.link_up(f, e, tn);
+      }
+      (ok ? contact : cut_off).push_back(p);
+    }
+  }
+  auto is_cut_off = [&](NodeId n) {
+    auto it = owner_.find(n);
+    return it != owner_.end() &&
+           std::find(cut_off.begin(), cut_off.end(), it->second) != cut_off.end();
+  };
 
   // What cannot be done any more.
   std::map<NodeId, std::string> impossible;
@@ -1251,6 +1274,7 @@ void Executor::repair(NodeId failed, const std::string& why) {
     if (nd.is_composite() || status(n) == NodeStatus::kSucceeded ||
         status(n) == NodeStatus::kRunning || status(n) == NodeStatus::kAborted)
       continue;
+    if (is_cut_off(n)) continue;  // stays with its platform
     const std::string box = text_param(nd, "box"), car = text_param(nd, "carrier");
     if (!box.empty()) {
       auto w = ledger.where(box);
@@ -1268,7 +1292,7 @@ void Executor::repair(NodeId failed, const std::string& why) {
     }
     bool capable = false;
     const auto caps = tst_.required_capabilities(n);
-    for (const auto& p : live) {
+    for (const auto& p : contact) {
       bool ok = true;
       for (const auto& c : caps) ok = ok && agents_[p]->model->has(c);
       capable = capable || ok;
@@ -1276,7 +1300,9 @@ void Executor::repair(NodeId failed, const std::string& why) {
     if (!capable) {
       std::string need;
       for (const auto& c : caps) need += (need.empty() ? "" : ", ") + c;
-      impossible[n] = "no live platform can do " + nd.action + " (needs " + need + ")";
+      impossible[n] = std::string(contact.size() < live.size() ? "no live platform in radio contact"
+                                                               : "no live platform") +
+                      " can do " + nd.action + " (needs " + need + ")";
     }
   }
   // In a sequence, everything after a child that cannot be done cannot be done either.
@@ -1339,6 +1365,13 @@ void Executor::repair(NodeId failed, const std::string& why) {
       fixed[n] = {owner_[n], *e->actual_ts_ns, end};
     } else if (st == NodeStatus::kAborted || impossible.count(n)) {
       if (rt.contains(n)) rt.remove_subtree(n);
+    } else if (is_cut_off(n)) {
+      // Stays with its platform; when it will happen is for the new schedule to say (it may
+      // be waiting, e.g. for news it cannot receive).
+      delegation::FixedNode f;
+      f.platform = owner_[n];
+      f.times = false;
+      fixed[n] = f;
     } else {
       todo.push_back(n);
     }
@@ -1357,14 +1390,30 @@ void Executor::repair(NodeId failed, const std::string& why) {
   }
   delegation::AllocationResult r;
   r.status = delegation::AllocationStatus::kNoAllocation;
-  if (!todo.empty() && !rt.empty() && !live.empty()) {
+  if (!todo.empty() && !rt.empty() && !contact.empty()) {
+    // Every platform flying the mission now answers to the mission operator (borrowed ones
+    // included), which runs the repair.
+    const std::string mission_op = !opt_.config.mission_operator.empty()
+                                       ? opt_.config.mission_operator
+                                       : (s_.operators.empty() ? std::string() : s_.operators[0].name);
     std::vector<delegation::TeamMember> team;
-    for (const auto& p : live) {
+    for (const auto& p : contact) {
+      delegation::TeamMember m;
+      m.model = *agents_[p]->model;
+      const Agent& ag = *agents_[p];
+      m.start = ag.phase == Phase::kAction ? ag.after_current : ag.nominal;
+      m.operator_name = mission_op.empty() ? m.model.operator_name : mission_op;
+      team.push_back(std::move(m));
+    }
+    // Platforms out of radio contact keep their plan: unavailable members holding their
+    // pinned nodes, from where they are now.
+    for (const auto& p : cut_off) {
       delegation::TeamMember m;
       m.model = *agents_[p]->model;
       const Agent& ag = *agents_[p];
       m.start = ag.phase == Phase::kAction ? ag.after_current : ag.nominal;
       m.operator_name = m.model.operator_name;
+      m.available = false;
       team.push_back(std::move(m));
     }
     // Platforms that are gone but did nodes that stay pinned (done before the failure) take
@@ -1422,17 +1471,40 @@ void Executor::repair(NodeId failed, const std::string& why) {
           set_st(n, NodeStatus::kPending, rel(now()));
         }
       }
-      // Everyone learns what the protocol carried: the nodes done so far.
-      for (const auto& p : live)
+      // Everyone in contact learns what the protocol carried: the nodes done so far. Those out
+      // of contact hear it from the first platform in contact, as execution messages re-sent
+      // until their radio is back.
+      for (const auto& p : contact)
         for (const auto& [n, f] : fixed)
           if (status(n) == NodeStatus::kSucceeded) {
             learn(*agents_[p], n, true, t0_ + f.start_ns);
             learn(*agents_[p], n, false, t0_ + f.end_ns);
           }
+      for (const auto& p : cut_off)
+        for (const auto& [n, f] : fixed)
+          if (status(n) == NodeStatus::kSucceeded && owner_[n] != p) {
+            for (const bool start : {true, false}) {
+              const std::string text = std::string(start ? "started " : "done ") +
+                                       tst_.node(n).name + " " +
+                                       std::to_string(t0_ + (start ? f.start_ns : f.end_ns));
+              sends_.push_back(std::make_unique<PendingSend>(PendingSend{p, text, 0, false}));
+              send_exec(contact.front(), sends_.back().get());
+            }
+          }
       apply_plan(r, false);
     }
   } else {
-    rec.status = todo.empty() ? "nothing-left" : "no-live-platform";
+    rec.status = todo.empty()       ? "nothing-left"
+                 : live.empty()     ? "no-live-platform"
+                 : contact.empty()  ? "no-platform-in-radio-contact"
+                                    : "nothing-left";
+  }
+  for (const auto& p : cut_off) {
+    std::string mine;
+    for (const auto& [n, f] : fixed)
+      if (f.platform == p && status(n) == NodeStatus::kPending)
+        mine += (mine.empty() ? "" : " ") + tst_.node(n).name;
+    rec.text += p + " out of radio contact" + (mine.empty() ? "" : ", keeps " + mine) + "; ";
   }
   if (rec.status != "allocated") {
     for (NodeId n : todo) {

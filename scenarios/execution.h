@@ -58,8 +58,9 @@ struct ExecutionOptions {
   delegation::AllocationConfig config;
   /// Faults to inject (default: the scenario's).
   std::optional<std::vector<FaultSpec>> faults;
-  /// Check the custody ledger's full invariant after every physics step (tests).
-  bool check_custody_every_step = false;
+  /// Check the custody ledger's full invariant after every physics step (every box at a place,
+  /// in a slot, on a platform or lost; never nowhere, never twice). Cheap: on by default.
+  bool check_custody_every_step = true;
   /// Stop the mission after this much simulated time from the execution start (ns).
   std::int64_t max_duration_ns = 4LL * 3600 * 1'000'000'000;
   /// A node running this long past its planned end raises an execution error (ns), plus 10%
@@ -171,7 +172,7 @@ struct RunOutput {
 
 struct RunOptions {
   std::optional<std::uint64_t> seed;
-  bool check_custody_every_step = false;
+  bool check_custody_every_step = true;  ///< see ExecutionOptions
   std::optional<std::vector<FaultSpec>> faults;  ///< default: the scenario's
   std::function<void(const carrier::CustodyLedger&, std::int64_t t_ns)> on_step;
   /// Where the heightmap path in the log's header is made relative to ("" = absolute path).

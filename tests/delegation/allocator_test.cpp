@@ -380,3 +380,53 @@ TEST(OperatorTest, DeadlineAndBorrowedPlatformRepairTheAllocation) {
 
 }  // namespace
 }  // namespace tstsim::delegation
+
+namespace tstsim::delegation {
+namespace {
+
+// A platform out of radio contact during a repair keeps its nodes (pinned to it, times free)
+// and takes no new one; the others plan around it. The oracle checks the result.
+TEST(ReallocateTest, NodesPinnedToAPlatformOnlyKeepItAndGetConsistentTimes) {
+  Scenario sc;
+  sc.team = {member("P1", "OP1", {}, "D"), member("P2", "OP1", {}, "D")};
+  sc.team[1].available = false;  // out of contact: holds its pinned nodes only
+  for (const auto& p : sc.team)
+    for (const char* a : {"D", "S1", "S2", "S3"})
+      for (const char* b : {"D", "S1", "S2", "S3"}) {
+        sc.cost.set_travel(p.model.name, a, b, std::string(a) == b ? 0 : 100);
+        sc.cost.set_duration(p.model.name, std::string("deliver-box@") + a + ">" + b,
+                             std::string(a) == b ? 10 : 100);
+      }
+  sc.tst.add_root(tst::NodeKind::kConcurrent);
+  const auto a = deliver(sc.tst, sc.tst.root(), "D", "S1", {});
+  const auto b = deliver(sc.tst, sc.tst.root(), "D", "S2", {});
+  const auto c = deliver(sc.tst, sc.tst.root(), "D", "S3", {});
+  FixedNode pin;
+  pin.platform = "P2";
+  pin.times = false;
+  const std::map<tst::NodeId, FixedNode> fixed = {{a, pin}, {b, pin}};
+  des::Simulator sim;
+  AllocationConfig cfg = config(Strategy::kAuction, Backtracking::kBackjump);
+  des::Network net(sim, des::RandomStream(3), cfg.link);
+  const des::Time now = des::Time::s(50);
+  const auto r = reallocate(sim, net, sc.tst, fixed, now, sc.team, testing::one_operator(),
+                            sc.cost, cfg);
+  ASSERT_EQ(r.status, AllocationStatus::kAllocated);
+  EXPECT_EQ(r.allocation.at(a), "P2");
+  EXPECT_EQ(r.allocation.at(b), "P2");
+  EXPECT_EQ(r.allocation.at(c), "P1");  // the only one taking new work
+  for (const auto& s : r.schedule)
+    if (s.primitive) {
+      EXPECT_GE(s.start_ns, now.count_ns()) << s.name;
+      EXPECT_GE(s.end_ns - s.start_ns, 100'000'000'000) << s.name;
+    }
+  // P2 does both of its nodes one after the other.
+  ASSERT_EQ(r.timelines.at("P2").size(), 2u);
+  std::map<tst::NodeId, std::pair<std::int64_t, std::int64_t>> at;
+  for (const auto& s : r.schedule) at[s.node] = {s.start_ns, s.end_ns};
+  const auto first = r.timelines.at("P2")[0], second = r.timelines.at("P2")[1];
+  EXPECT_GE(at[second].first, at[first].second + 100'000'000'000);  // travel back to D
+}
+
+}  // namespace
+}  // namespace tstsim::delegation

@@ -3,6 +3,7 @@
 // under ASan; the full case study runs once fault-free and once with a crash.
 #include "scenarios/execution.h"
 
+#include <array>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -246,6 +247,105 @@ TEST_F(TwoBox, PartitionDelaysNothingWithoutCrossPlatformPrecedence) {
   EXPECT_NE(r.mission_log.find("\"event\":\"drop\""), std::string::npos);
 }
 
+TEST_F(TwoBox, GustPushesTheHelicoptersYetBothBoxesArrive) {
+  const RunOutput calm = run_mission(*scenario_, {});
+  FaultSpec gust;
+  gust.kind = "gust";
+  gust.target = "*";
+  gust.time_ns = 30'000'000'000;
+  gust.duration_ns = 240'000'000'000;
+  gust.factor = 9.0;  // m/s, along +x
+  RunOptions o;
+  o.faults = std::vector<FaultSpec>{gust};
+  const RunOutput r = run_mission(*scenario_, o);
+  const auto& e = r.execution;
+  EXPECT_TRUE(e.all_succeeded) << r.printed;
+  ASSERT_EQ(e.faults.size(), 1u);
+  EXPECT_EQ(e.faults[0].kind, "gust");
+  EXPECT_EQ(e.custody_violation, "");
+  // The gust acted: during it the helicopters are pushed off the calm run's track (the
+  // controller leans into the wind and pulls them back), yet every leg stays clear of the
+  // ground and keeps to the model's time within 10%.
+  std::map<std::pair<std::int64_t, std::string>, std::array<double, 3>> calm_pos;
+  for (const auto& l : parse_mission_log(calm.mission_log, "calm"))
+    if (l["type"] == "pose")
+      calm_pos[{l["t_ns"].get<std::int64_t>(), l["platform"].get<std::string>()}] = {
+          l["pos"][0].get<double>(), l["pos"][1].get<double>(), l["pos"][2].get<double>()};
+  double largest = 0, during = 0;
+  for (const auto& l : parse_mission_log(r.mission_log, "gust")) {
+    if (l["type"] != "pose") continue;
+    const auto t = l["t_ns"].get<std::int64_t>();
+    auto it = calm_pos.find({t, l["platform"].get<std::string>()});
+    if (it == calm_pos.end()) continue;
+    const double d = std::hypot(l["pos"][0].get<double>() - it->second[0],
+                                l["pos"][1].get<double>() - it->second[1]);
+    largest = std::max(largest, d);
+    const std::int64_t rel_t = t - e.start_ns;
+    if (rel_t > gust.time_ns && rel_t < gust.time_ns + gust.duration_ns)
+      during = std::max(during, d);
+  }
+  std::printf("gust: largest deviation from the calm run %.2f m (%.2f m during the gust)\n", largest,
+              during);
+  EXPECT_GT(during, 0.2) << "the gust moved nobody";
+  EXPECT_LT(largest, 25.0) << "a helicopter was blown off its path";
+  ASSERT_EQ(e.legs.size(), calm.execution.legs.size());
+  for (const auto& l : e.legs) {
+    EXPECT_GT(l.min_clearance_m, 2.0) << l.node;
+    EXPECT_NEAR(l.flown_s, l.predicted_motion_s, 0.10 * l.predicted_motion_s) << l.node;
+  }
+  EXPECT_NE(r.mission_log, calm.mission_log);
+}
+
+TEST(Execution, ScanAreaIsFlownOverTheArea) {
+  json j = two_box_json();
+  j["name"] = "scan";
+  j["tst"]["nodes"][1] = {{"id", 1},
+                          {"name", "N1"},
+                          {"kind", "action"},
+                          {"action", "scan-area"},
+                          {"params", {{"area", "A2"}}}};
+  const auto sc = load(j);
+  const RunOutput r = run_mission(*sc, {});
+  const auto& e = r.execution;
+  ASSERT_EQ(r.allocation.status, delegation::AllocationStatus::kAllocated);
+  EXPECT_TRUE(e.all_succeeded) << r.printed;
+  const NodeOutcome* scan = nullptr;
+  for (const auto& n : e.nodes)
+    if (n.name == "N1") scan = &n;
+  ASSERT_NE(scan, nullptr);
+  EXPECT_EQ(scan->action, "scan-area");
+  ASSERT_TRUE(scan->actual_ts_ns && scan->actual_te_ns && scan->planned_ts_ns &&
+              scan->planned_te_ns);
+  // Flown scan time within 15% of the cost model's estimate.
+  const double planned = static_cast<double>(*scan->planned_te_ns - *scan->planned_ts_ns);
+  const double flown = static_cast<double>(*scan->actual_te_ns - *scan->actual_ts_ns);
+  EXPECT_NEAR(flown, planned, 0.15 * planned);
+  bool typed = false;
+  for (const auto& a : e.action_errors) typed = typed || a.action == "scan-area";
+  EXPECT_TRUE(typed);
+  // While scanning, the platform's pose samples sweep the area A2 (x 2800..3700, y 500..900):
+  // most are inside it, and they cover most of its width.
+  const auto lines = parse_mission_log(r.mission_log, "mission.jsonl");
+  int inside = 0, total = 0;
+  double xmin = 1e9, xmax = -1e9;
+  const std::int64_t t0 = e.start_ns;
+  for (const auto& l : lines) {
+    if (l["type"] != "pose" || l["platform"] != scan->platform) continue;
+    const std::int64_t t = l["t_ns"].get<std::int64_t>() - t0;
+    if (t < *scan->actual_ts_ns || t > *scan->actual_te_ns) continue;
+    const double x = l["pos"][0].get<double>(), y = l["pos"][1].get<double>();
+    ++total;
+    if (x > 2790 && x < 3710 && y > 490 && y < 910) {
+      ++inside;
+      xmin = std::min(xmin, x);
+      xmax = std::max(xmax, x);
+    }
+  }
+  ASSERT_GT(total, 100);
+  EXPECT_GT(inside, total * 7 / 10);
+  EXPECT_GT(xmax - xmin, 0.8 * 900.0);
+}
+
 // The full case study: the operator script (deadline 30 min, borrow P3, reject, approve), then
 // the whole mission in physics. Slow under sanitizers (~900k steps x 3 helicopters).
 class CaseStudy : public ::testing::Test {
@@ -330,6 +430,41 @@ TEST_F(CaseStudy, CrashMidMissionIsRepaired) {
       EXPECT_NE(n.platform, "P2") << n.name;
     }
   }
+}
+
+TEST_F(CaseStudy, RepairRunsAmongThePlatformsInRadioContact) {
+  // P2 crashes ten minutes in while P1 (flying the carrier) has lost its radio: the repair can
+  // only involve P3. P1 cannot hear of it and keeps its own plan (N9, N10 stay with it).
+  FaultSpec crash;
+  crash.kind = "crash";
+  crash.target = "P2";
+  crash.time_ns = 600'000'000'000;
+  FaultSpec radio;
+  radio.kind = "radio-loss";
+  radio.target = "P1";
+  radio.time_ns = 550'000'000'000;
+  radio.duration_ns = 560'000'000'000;  // back before the carrier lands
+  RunOptions o;
+  o.faults = std::vector<FaultSpec>{radio, crash};
+  const RunOutput r = run_mission(*scenario_, o);
+  const auto& e = r.execution;
+  ASSERT_GE(e.repairs.size(), 1u) << r.printed;
+  const auto& rep = e.repairs[0];
+  EXPECT_NE(rep.text.find("P1 out of radio contact"), std::string::npos) << rep.text;
+  ASSERT_FALSE(rep.reallocated.empty()) << r.printed;
+  for (const auto& [node, platform] : rep.reallocated) EXPECT_EQ(platform, "P3") << node;
+  // What P1 had planned, it did.
+  std::set<std::string> p1_planned;
+  for (const auto& [node, platform] : r.allocation.allocation)
+    if (platform == "P1" && scenario_->tst.node(node).kind == tst::NodeKind::kAction)
+      p1_planned.insert(scenario_->tst.node(node).name);
+  for (const auto& n : e.nodes)
+    if (p1_planned.count(n.name)) {
+      EXPECT_EQ(n.platform, "P1") << n.name;
+      EXPECT_EQ(n.status, tst::NodeStatus::kSucceeded) << n.name;
+    }
+  EXPECT_EQ(e.custody_violation, "");
+  EXPECT_EQ(e.boxes_delivered.size() + e.boxes_lost.size(), 5u) << r.printed;
 }
 
 }  // namespace
