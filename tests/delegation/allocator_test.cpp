@@ -430,3 +430,81 @@ TEST(ReallocateTest, NodesPinnedToAPlatformOnlyKeepItAndGetConsistentTimes) {
 
 }  // namespace
 }  // namespace tstsim::delegation
+
+namespace tstsim::delegation {
+namespace {
+
+// Why a repair after a team change cannot always resume in place. With P1 alone, the search
+// meets a dead end (Z fits nowhere after P1 takes X then Y) and backjumps to Y's other order.
+// The operator then adds a deadline that only "P1: X then Y, P2: Z" meets, and borrows P2: that
+// allocation lies in the sub-tree the first search proved empty for P1 alone, so resuming in
+// place would report no allocation; the operator starts a new round instead and finds it.
+TEST(OperatorTest, TeamGrowthAfterADeadEndStartsANewRound) {
+  Scenario sc;
+  sc.team = {member("P1", "OP1", {"x"}, "D"), member("P2", "OP2", {}, "C")};
+  sc.team[0].model.home_place = "B";
+  sc.team[0].model.landing_s = 0;
+  sc.team[1].model.landing_s = 0;
+  const std::map<std::pair<std::string, std::string>, double> travel = {
+      {{"D", "A"}, 100}, {{"D", "B"}, 100}, {{"D", "C"}, 50},
+      {{"A", "B"}, 200}, {{"A", "C"}, 300}, {{"B", "C"}, 10}};
+  for (const auto& p : sc.team)
+    for (const char* a : {"A", "B", "C", "D"})
+      for (const char* b : {"A", "B", "C", "D"}) {
+        double t = 0;
+        if (std::string(a) != b) {
+          auto it = travel.find({a, b});
+          if (it == travel.end()) it = travel.find({b, a});
+          t = it->second;
+        }
+        sc.cost.set_travel(p.model.name, a, b, t);
+      }
+  for (const auto& p : sc.team) {
+    sc.cost.set_duration(p.model.name, "deliver-box@D>A", 100);
+    sc.cost.set_duration(p.model.name, "deliver-box@D>B", 100);
+    sc.cost.set_duration(p.model.name, "deliver-box@C>C", 10);
+  }
+  const std::int64_t s = 1'000'000'000;
+  sc.tst.add_root(tst::NodeKind::kConcurrent);
+  const auto x = deliver(sc.tst, sc.tst.root(), "D", "A", {"x"});
+  const auto y = deliver(sc.tst, sc.tst.root(), "D", "B", {"x"});
+  const auto z = deliver(sc.tst, sc.tst.root(), "C", "C", {});
+  sc.tst.set_time_bounds(y, tst::TimePoint::kEnd, {std::nullopt, 350 * s});
+  sc.tst.set_time_bounds(z, tst::TimePoint::kEnd, {std::nullopt, 130 * s});
+  const std::int64_t deadline = 350 * s;
+  const testing::BruteForce bf = testing::brute_force(sc, deadline);
+  ASSERT_TRUE(bf.feasible);
+
+  OperatorSpec op1{"OP1", {}};
+  OperatorScriptStep dl;
+  dl.kind = OperatorScriptStep::Kind::kAddDeadline;
+  dl.deadline_ns = deadline;
+  OperatorScriptStep borrow;
+  borrow.kind = OperatorScriptStep::Kind::kBorrow;
+  borrow.platform = "P2";
+  borrow.from = "OP2";
+  OperatorScriptStep reject;
+  reject.kind = OperatorScriptStep::Kind::kReject;
+  OperatorScriptStep approve;
+  approve.kind = OperatorScriptStep::Kind::kApprove;
+  op1.script = {dl, borrow, reject, approve};
+  const std::vector<OperatorSpec> ops = {op1, OperatorSpec{"OP2", {}}};
+  for (Backtracking b : {Backtracking::kBackjump, Backtracking::kChronological}) {
+    SCOPED_TRACE(std::string(to_string(b)));
+    AllocationConfig cfg = config(Strategy::kAuction, b);
+    cfg.mission_operator = "OP1";
+    const auto r = allocate_mission(sc.tst, sc.team, ops, sc.cost, cfg);
+    ASSERT_EQ(r.status, AllocationStatus::kAllocated);
+    ASSERT_EQ(r.proposals.size(), 2u);
+    EXPECT_GT(r.proposals[0].makespan_ns, deadline);  // P1 alone, after a dead end
+    EXPECT_GT(r.backjumps + r.backtracks, 0u);
+    EXPECT_EQ(r.allocation.at(z), "P2");
+    EXPECT_EQ(r.timelines.at("P1"), (std::vector<tst::NodeId>{x, y}));
+    EXPECT_LE(r.makespan_ns, deadline);
+    EXPECT_EQ(r.makespan_ns, bf.best);
+    expect_valid(sc, r, deadline);
+  }
+}
+
+}  // namespace
+}  // namespace tstsim::delegation
