@@ -331,6 +331,16 @@ bool PlatformAgent::is_request(const Msg& m) const {
   }
 }
 
+Msg PlatformAgent::with_token(Perf perf, std::uint8_t sub, int node) const {
+  Msg m;
+  m.perf = perf;
+  m.sub = sub;
+  m.node = node;
+  m.has_token = true;
+  m.token = tok_;
+  return m;
+}
+
 void PlatformAgent::adopt(const wire::Token& t) {
   tok_ = t;
   for (int i = 0; i < rt_.pb.n; ++i) disc_[i] = t.disc[i];
@@ -530,12 +540,7 @@ void PlatformAgent::handle_request(int from, Msg&& m) {
         if (take_composite(k, false)) {
           forward(k + 1);
         } else {
-          Msg r;
-          r.perf = Perf::kRefuse;
-          r.sub = kSubFresh;
-          r.node = k;
-          r.has_token = true;
-          r.token = tok_;
+          Msg r = with_token(Perf::kRefuse, kSubFresh, k);
           send(allocator_of(k), r);
         }
         return;
@@ -777,13 +782,8 @@ void PlatformAgent::forward(int k) {
       ++k;  // its first child; I am in charge of it
       continue;
     }
-    Msg q;
-    q.perf = Perf::kCfp;
-    q.sub = kSubComposite;
-    q.node = k;
+    Msg q = with_token(Perf::kCfp, kSubComposite, k);
     q.blob = pb.blob[k];
-    q.has_token = true;
-    q.token = tok_;
     send(c, q);
     return;
   }
@@ -802,12 +802,7 @@ bool PlatformAgent::advance(int next, int T, int* out) {
         T = pb.parent[T];
         continue;
       }
-      Msg p;
-      p.perf = Perf::kPropose;
-      p.sub = kSubUp;
-      p.node = T;
-      p.has_token = true;
-      p.token = tok_;
+      Msg p = with_token(Perf::kPropose, kSubUp, T);
       send(a, p);
       return false;
     }
@@ -820,8 +815,8 @@ void PlatformAgent::extend_candidates(int k, Decision& d) {
   // Members who joined after the candidates were drawn (a borrowed platform): they bid now and
   // are tried after the remaining ones.
   if (tok_.team.size() <= d.team_seen || rt_.pb.fixed_pid[k] >= 0) return;
-  const std::vector<std::int16_t> joined(tok_.team.begin() + static_cast<std::ptrdiff_t>(d.team_seen),
-                                         tok_.team.end());
+  const std::vector<std::int16_t> joined(
+      tok_.team.begin() + static_cast<std::ptrdiff_t>(d.team_seen), tok_.team.end());
   d.team_seen = tok_.team.size();
   for (int c : candidates(k, joined))
     if (std::find(d.cands.begin(), d.cands.end(), c) == d.cands.end()) d.cands.push_back(c);
@@ -851,12 +846,7 @@ void PlatformAgent::repair(const Msg& m) {
     retry(last, true);
     return;
   }
-  Msg q;
-  q.perf = Perf::kRejectProposal;
-  q.sub = kSubRepairAt;
-  q.node = last;
-  q.has_token = true;
-  q.token = tok_;
+  Msg q = with_token(Perf::kRejectProposal, kSubRepairAt, last);
   send(a, q);
 }
 
@@ -874,12 +864,7 @@ void PlatformAgent::retry(int k, bool leaf) {
     ok = contract_primitive(k, false, ps->second);
     if (!ok) prim_.erase(k);
   } else {
-    Msg q;
-    q.perf = Perf::kRejectProposal;
-    q.sub = kSubRetry;
-    q.node = k;
-    q.has_token = true;
-    q.token = tok_;
+    Msg q = with_token(Perf::kRejectProposal, kSubRetry, k);
     Msg r = call(d.current, std::move(q));
     if (r.has_token) adopt(r.token);
     ok = r.perf == Perf::kPropose;
@@ -964,11 +949,7 @@ void PlatformAgent::change(Perf perf, const std::vector<int>& nodes) {
 bool PlatformAgent::activation(int F) {
   const int a = allocator_of(F);
   if (a == pid_) return activation_trial(F);
-  Msg q;
-  q.perf = Perf::kActivation;
-  q.node = F;
-  q.has_token = true;
-  q.token = tok_;
+  Msg q = with_token(Perf::kActivation, 0, F);
   Msg r = call(a, std::move(q));
   if (r.has_token) adopt(r.token);
   return r.perf == Perf::kAllocationSucceeded;
@@ -1006,14 +987,9 @@ void PlatformAgent::su_level(int F, int M, int b) {
     }
     const int a = allocator_of(M);
     if (a != pid_) {
-      Msg q;
-      q.perf = Perf::kBackjumpSearch;
-      q.sub = kSubSU;
-      q.node = pb.parent[M];
+      Msg q = with_token(Perf::kBackjumpSearch, kSubSU, pb.parent[M]);
       q.a = F;
       q.b = M;
-      q.has_token = true;
-      q.token = tok_;
       send(a, q);
       return;
     }
@@ -1049,13 +1025,8 @@ void PlatformAgent::sd_level(int F, int M, int b) {
     sd_inner(F, B);
     return;
   }
-  Msg q;
-  q.perf = Perf::kBackjumpSearch;
-  q.sub = kSubSD;
-  q.node = B;
+  Msg q = with_token(Perf::kBackjumpSearch, kSubSD, B);
   q.a = F;
-  q.has_token = true;
-  q.token = tok_;
   send(tok_.owner[B], q);
 }
 
@@ -1090,13 +1061,8 @@ void PlatformAgent::sd_inner(int F, int T) {
       return;
     }
     if (tok_.owner[found] != pid_) {
-      Msg q;
-      q.perf = Perf::kBackjumpSearch;
-      q.sub = kSubSD;
-      q.node = found;
+      Msg q = with_token(Perf::kBackjumpSearch, kSubSD, found);
       q.a = F;
-      q.has_token = true;
-      q.token = tok_;
       send(tok_.owner[found], q);
       return;
     }
@@ -1128,23 +1094,13 @@ void PlatformAgent::resolve_to(int j) {
     retry(j);
     return;
   }
-  Msg q;
-  q.perf = Perf::kRejectProposal;
-  q.sub = kSubResume;
-  q.node = j;
-  q.has_token = true;
-  q.token = tok_;
+  Msg q = with_token(Perf::kRejectProposal, kSubResume, j);
   send(a, q);
 }
 
 void PlatformAgent::global_failure() {
   change(Perf::kRemove, allocated_in(0, rt_.pb.n));
-  Msg r;
-  r.perf = Perf::kRefuse;
-  r.sub = kSubFinal;
-  r.node = 0;
-  r.has_token = true;
-  r.token = tok_;
+  Msg r = with_token(Perf::kRefuse, kSubFinal, 0);
   send(rt_.mission_operator, r);
 }
 

@@ -193,6 +193,9 @@ class PlatformAgent final : public Agent {
     bool is_initiator = false;
   };
 
+  /// A control message carrying the search token.
+  [[nodiscard]] wire::Msg with_token(wire::Perf perf, std::uint8_t sub, int node) const;
+
   // --- search (allocator role)
   void forward(int k);
   bool advance(int next, int T, int* out);

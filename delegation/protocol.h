@@ -57,8 +57,8 @@ enum class Perf : std::uint8_t {
 
 /// The token of the (sequential) search: travels with every control message and reply.
 struct Token {
-  std::uint32_t next_check = 1;     ///< id of the next consistency check
-  bool dirty = false;               ///< labels may be stale: next check from scratch
+  std::uint32_t next_check = 1;  ///< id of the next consistency check
+  bool dirty = false;            ///< labels may be stale: next check from scratch
   /// A dead end was met since the round began: some sub-trees were proven empty for the team of
   /// the time (an in-place repair after a team change would not revisit them).
   bool pruned = false;

@@ -26,7 +26,9 @@ void add_allocate_command(CLI::App& app) {
   auto* seed = cmd->add_option("--seed", o->seed, "run seed (default: the scenario's)");
   auto* bt = cmd->add_option("--backtracking", o->backtracking, "backjump | chronological")
                  ->check(CLI::IsMember({"backjump", "chronological"}));
-  cmd->add_option("--out", o->out, "write report.json, gantt.svg and trace.log (protocol messages) into this directory");
+  cmd->add_option(
+      "--out", o->out,
+      "write report.json, gantt.svg and trace.log (protocol messages) into this directory");
   cmd->add_flag("--json", o->json, "print the report (JSON) instead of the table");
   cmd->callback([o, strategy, seed, bt] {
     auto s = scenarios::load_scenario(o->scenario);

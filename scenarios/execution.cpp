@@ -1393,9 +1393,10 @@ void Executor::repair(NodeId failed, const std::string& why) {
   if (!todo.empty() && !rt.empty() && !contact.empty()) {
     // Every platform flying the mission now answers to the mission operator (borrowed ones
     // included), which runs the repair.
-    const std::string mission_op = !opt_.config.mission_operator.empty()
-                                       ? opt_.config.mission_operator
-                                       : (s_.operators.empty() ? std::string() : s_.operators[0].name);
+    const std::string mission_op =
+        !opt_.config.mission_operator.empty()
+            ? opt_.config.mission_operator
+            : (s_.operators.empty() ? std::string() : s_.operators[0].name);
     std::vector<delegation::TeamMember> team;
     for (const auto& p : contact) {
       delegation::TeamMember m;
@@ -1494,10 +1495,10 @@ void Executor::repair(NodeId failed, const std::string& why) {
       apply_plan(r, false);
     }
   } else {
-    rec.status = todo.empty()       ? "nothing-left"
-                 : live.empty()     ? "no-live-platform"
-                 : contact.empty()  ? "no-platform-in-radio-contact"
-                                    : "nothing-left";
+    rec.status = todo.empty()      ? "nothing-left"
+                 : live.empty()    ? "no-live-platform"
+                 : contact.empty() ? "no-platform-in-radio-contact"
+                                   : "nothing-left";
   }
   for (const auto& p : cut_off) {
     std::string mine;

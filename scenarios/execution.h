@@ -172,7 +172,7 @@ struct RunOutput {
 
 struct RunOptions {
   std::optional<std::uint64_t> seed;
-  bool check_custody_every_step = true;  ///< see ExecutionOptions
+  bool check_custody_every_step = true;          ///< see ExecutionOptions
   std::optional<std::vector<FaultSpec>> faults;  ///< default: the scenario's
   std::function<void(const carrier::CustodyLedger&, std::int64_t t_ns)> on_step;
   /// Where the heightmap path in the log's header is made relative to ("" = absolute path).

@@ -122,8 +122,8 @@ std::string allocation_summary(const Scenario& s, const delegation::AllocationRe
   for (const auto& p : r.proposals) {
     if (p.found)
       std::snprintf(buf, sizeof buf, "proposal %d found, makespan %.1f min -> %s (%s)\n", p.index,
-                    static_cast<double>(p.makespan_ns) / 60e9,
-                    p.approved ? "approved" : "rejected", p.reason.c_str());
+                    static_cast<double>(p.makespan_ns) / 60e9, p.approved ? "approved" : "rejected",
+                    p.reason.c_str());
     else
       std::snprintf(buf, sizeof buf, "proposal %d none (%s)\n", p.index, p.reason.c_str());
     o << buf;

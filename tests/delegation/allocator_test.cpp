@@ -29,6 +29,31 @@ AllocationConfig config(Strategy s, Backtracking b, std::uint64_t seed = 7) {
   return c;
 }
 
+// OP1's script of the case study: add a deadline, borrow `platform` from OP2 (none: skip),
+// reject, approve; OP2 has no script.
+std::vector<OperatorSpec> deadline_borrow_reject(std::int64_t deadline_ns,
+                                                 const std::string& platform) {
+  OperatorSpec op1{"OP1", {}};
+  OperatorScriptStep dl;
+  dl.kind = OperatorScriptStep::Kind::kAddDeadline;
+  dl.deadline_ns = deadline_ns;
+  op1.script.push_back(dl);
+  if (!platform.empty()) {
+    OperatorScriptStep borrow;
+    borrow.kind = OperatorScriptStep::Kind::kBorrow;
+    borrow.platform = platform;
+    borrow.from = "OP2";
+    op1.script.push_back(borrow);
+  }
+  OperatorScriptStep reject;
+  reject.kind = OperatorScriptStep::Kind::kReject;
+  op1.script.push_back(reject);
+  OperatorScriptStep approve;
+  approve.kind = OperatorScriptStep::Kind::kApprove;
+  op1.script.push_back(approve);
+  return {op1, OperatorSpec{"OP2", {}}};
+}
+
 // The returned allocation is valid: the oracle accepts its network, and the schedule is the
 // earliest one.
 void expect_valid(const Scenario& sc, const AllocationResult& r,
@@ -151,25 +176,8 @@ TEST(AllocatorTest, OperatorRepairAgreesWithBruteForce) {
     const testing::BruteForce bf = testing::brute_force(sc, deadline);
     (bf.feasible ? feasible : infeasible) += 1;
     borrowed += borrow ? 1 : 0;
-    OperatorSpec op1{"OP1", {}};
-    OperatorScriptStep dl;
-    dl.kind = OperatorScriptStep::Kind::kAddDeadline;
-    dl.deadline_ns = deadline;
-    op1.script.push_back(dl);
-    if (borrow) {
-      OperatorScriptStep b;
-      b.kind = OperatorScriptStep::Kind::kBorrow;
-      b.platform = sc.team.back().model.name;
-      b.from = "OP2";
-      op1.script.push_back(b);
-    }
-    OperatorScriptStep reject;
-    reject.kind = OperatorScriptStep::Kind::kReject;
-    OperatorScriptStep approve;
-    approve.kind = OperatorScriptStep::Kind::kApprove;
-    op1.script.push_back(reject);
-    op1.script.push_back(approve);
-    const std::vector<OperatorSpec> ops = {op1, OperatorSpec{"OP2", {}}};
+    const std::vector<OperatorSpec> ops =
+        deadline_borrow_reject(deadline, borrow ? sc.team.back().model.name : "");
     for (Strategy s : {Strategy::kAuction, Strategy::kRandom, Strategy::kExhaustive}) {
       for (Backtracking b : {Backtracking::kBackjump, Backtracking::kChronological}) {
         SCOPED_TRACE(std::string(to_string(s)) + "/" + std::string(to_string(b)));
@@ -187,8 +195,9 @@ TEST(AllocatorTest, OperatorRepairAgreesWithBruteForce) {
       }
     }
   }
-  std::printf("repair: %d feasible, %d infeasible, %d with a borrowed platform, %d runs backjumped\n",
-              feasible, infeasible, borrowed, backjumped);
+  std::printf(
+      "repair: %d feasible, %d infeasible, %d with a borrowed platform, %d runs backjumped\n",
+      feasible, infeasible, borrowed, backjumped);
   EXPECT_GT(feasible, 30);
   EXPECT_GT(infeasible, 30);
   EXPECT_GT(borrowed, 20);
@@ -345,20 +354,7 @@ TEST(OperatorTest, DeadlineAndBorrowedPlatformRepairTheAllocation) {
   sc.tst.add_root(tst::NodeKind::kConcurrent);
   deliver(sc.tst, sc.tst.root(), "D", "S1", {});
   deliver(sc.tst, sc.tst.root(), "D", "S2", {});
-  OperatorSpec op1{"OP1", {}};
-  OperatorScriptStep dl;
-  dl.kind = OperatorScriptStep::Kind::kAddDeadline;
-  dl.deadline_ns = 250'000'000'000;
-  OperatorScriptStep borrow;
-  borrow.kind = OperatorScriptStep::Kind::kBorrow;
-  borrow.platform = "P3";
-  borrow.from = "OP2";
-  OperatorScriptStep reject;
-  reject.kind = OperatorScriptStep::Kind::kReject;
-  OperatorScriptStep approve;
-  approve.kind = OperatorScriptStep::Kind::kApprove;
-  op1.script = {dl, borrow, reject, approve};
-  const std::vector<OperatorSpec> ops = {op1, OperatorSpec{"OP2", {}}};
+  const std::vector<OperatorSpec> ops = deadline_borrow_reject(250'000'000'000, "P3");
   AllocationConfig cfg = config(Strategy::kAuction, Backtracking::kBackjump);
   cfg.mission_operator = "OP1";
   cfg.record_trace = true;
@@ -409,8 +405,8 @@ TEST(ReallocateTest, NodesPinnedToAPlatformOnlyKeepItAndGetConsistentTimes) {
   AllocationConfig cfg = config(Strategy::kAuction, Backtracking::kBackjump);
   des::Network net(sim, des::RandomStream(3), cfg.link);
   const des::Time now = des::Time::s(50);
-  const auto r = reallocate(sim, net, sc.tst, fixed, now, sc.team, testing::one_operator(),
-                            sc.cost, cfg);
+  const auto r =
+      reallocate(sim, net, sc.tst, fixed, now, sc.team, testing::one_operator(), sc.cost, cfg);
   ASSERT_EQ(r.status, AllocationStatus::kAllocated);
   EXPECT_EQ(r.allocation.at(a), "P2");
   EXPECT_EQ(r.allocation.at(b), "P2");
@@ -475,20 +471,7 @@ TEST(OperatorTest, TeamGrowthAfterADeadEndStartsANewRound) {
   const testing::BruteForce bf = testing::brute_force(sc, deadline);
   ASSERT_TRUE(bf.feasible);
 
-  OperatorSpec op1{"OP1", {}};
-  OperatorScriptStep dl;
-  dl.kind = OperatorScriptStep::Kind::kAddDeadline;
-  dl.deadline_ns = deadline;
-  OperatorScriptStep borrow;
-  borrow.kind = OperatorScriptStep::Kind::kBorrow;
-  borrow.platform = "P2";
-  borrow.from = "OP2";
-  OperatorScriptStep reject;
-  reject.kind = OperatorScriptStep::Kind::kReject;
-  OperatorScriptStep approve;
-  approve.kind = OperatorScriptStep::Kind::kApprove;
-  op1.script = {dl, borrow, reject, approve};
-  const std::vector<OperatorSpec> ops = {op1, OperatorSpec{"OP2", {}}};
+  const std::vector<OperatorSpec> ops = deadline_borrow_reject(deadline, "P2");
   for (Backtracking b : {Backtracking::kBackjump, Backtracking::kChronological}) {
     SCOPED_TRACE(std::string(to_string(b)));
     AllocationConfig cfg = config(Strategy::kAuction, b);

@@ -58,6 +58,17 @@ json two_box_json() {
 
 std::unique_ptr<Scenario> load(const json& j) { return scenario_from_json(j, "test.json#", kData); }
 
+FaultSpec fault(const std::string& kind, const std::string& target, std::int64_t time_ns,
+                std::int64_t duration_ns = 0, double factor = 1.0) {
+  FaultSpec f;
+  f.kind = kind;
+  f.target = target;
+  f.time_ns = time_ns;
+  f.duration_ns = duration_ns;
+  f.factor = factor;
+  return f;
+}
+
 // An oracle independent of the ledger's own check: every box is physically where its custody
 // says (near its place, on its platform's hook, in its carrier), counted once.
 struct CustodyOracle {
@@ -167,10 +178,8 @@ TEST_F(TwoBox, CrashWithABoxOnBoardLosesItAndReportsTheNodeImpossible) {
       start = *n.actual_ts_ns;
     }
   ASSERT_FALSE(p1_node.empty());
-  FaultSpec crash;
-  crash.kind = "crash";
-  crash.target = "P1";
-  crash.time_ns = start + 60'000'000'000;  // after the 30 s pick-up: box on board
+  const FaultSpec crash =
+      fault("crash", "P1", start + 60'000'000'000);  // after the 30 s pick-up: box on board
   RunOptions o;
   o.faults = std::vector<FaultSpec>{crash};
   o.check_custody_every_step = true;
@@ -196,10 +205,8 @@ TEST_F(TwoBox, CrashWithABoxOnBoardLosesItAndReportsTheNodeImpossible) {
 }
 
 TEST_F(TwoBox, CrashBeforePickupReallocatesTheNodeToTheSurvivor) {
-  FaultSpec crash;
-  crash.kind = "crash";
-  crash.target = "P2";
-  crash.time_ns = 10'000'000'000;  // spooling up / taking off: holds nothing
+  const FaultSpec crash =
+      fault("crash", "P2", 10'000'000'000);  // spooling up / taking off: holds nothing
   RunOptions o;
   o.faults = std::vector<FaultSpec>{crash};
   o.check_custody_every_step = true;
@@ -215,11 +222,7 @@ TEST_F(TwoBox, CrashBeforePickupReallocatesTheNodeToTheSurvivor) {
 }
 
 TEST_F(TwoBox, SlowedPlatformIsLateAndMonitored) {
-  FaultSpec slow;
-  slow.kind = "slowed";
-  slow.target = "P1";
-  slow.time_ns = 0;
-  slow.factor = 0.4;
+  const FaultSpec slow = fault("slowed", "P1", 0, 0, 0.4);
   RunOptions o;
   o.faults = std::vector<FaultSpec>{slow};
   const RunOutput r = run_mission(*scenario_, o);
@@ -232,11 +235,7 @@ TEST_F(TwoBox, SlowedPlatformIsLateAndMonitored) {
 }
 
 TEST_F(TwoBox, PartitionDelaysNothingWithoutCrossPlatformPrecedence) {
-  FaultSpec part;
-  part.kind = "partition";
-  part.target = "P1-P2";
-  part.time_ns = 0;
-  part.duration_ns = 120'000'000'000;
+  const FaultSpec part = fault("partition", "P1-P2", 0, 120'000'000'000);
   RunOptions o;
   o.faults = std::vector<FaultSpec>{part};
   const RunOutput r = run_mission(*scenario_, o);
@@ -249,12 +248,7 @@ TEST_F(TwoBox, PartitionDelaysNothingWithoutCrossPlatformPrecedence) {
 
 TEST_F(TwoBox, GustPushesTheHelicoptersYetBothBoxesArrive) {
   const RunOutput calm = run_mission(*scenario_, {});
-  FaultSpec gust;
-  gust.kind = "gust";
-  gust.target = "*";
-  gust.time_ns = 30'000'000'000;
-  gust.duration_ns = 240'000'000'000;
-  gust.factor = 9.0;  // m/s, along +x
+  const FaultSpec gust = fault("gust", "*", 30'000'000'000, 240'000'000'000, 9.0);  // m/s, along +x
   RunOptions o;
   o.faults = std::vector<FaultSpec>{gust};
   const RunOutput r = run_mission(*scenario_, o);
@@ -284,8 +278,8 @@ TEST_F(TwoBox, GustPushesTheHelicoptersYetBothBoxesArrive) {
     if (rel_t > gust.time_ns && rel_t < gust.time_ns + gust.duration_ns)
       during = std::max(during, d);
   }
-  std::printf("gust: largest deviation from the calm run %.2f m (%.2f m during the gust)\n", largest,
-              during);
+  std::printf("gust: largest deviation from the calm run %.2f m (%.2f m during the gust)\n",
+              largest, during);
   EXPECT_GT(during, 0.2) << "the gust moved nobody";
   EXPECT_LT(largest, 25.0) << "a helicopter was blown off its path";
   ASSERT_EQ(e.legs.size(), calm.execution.legs.size());
@@ -388,10 +382,7 @@ TEST_F(CaseStudy, FaultFreeDeliversAllFiveBoxesAndTheModelPredictsTheLegs) {
 
 TEST_F(CaseStudy, CrashMidMissionIsRepaired) {
   // P2 crashes ten minutes in; whatever it held is lost, the rest is re-allocated.
-  FaultSpec crash;
-  crash.kind = "crash";
-  crash.target = "P2";
-  crash.time_ns = 600'000'000'000;
+  const FaultSpec crash = fault("crash", "P2", 600'000'000'000);
   RunOptions o;
   o.faults = std::vector<FaultSpec>{crash};
   o.check_custody_every_step = true;
@@ -435,15 +426,9 @@ TEST_F(CaseStudy, CrashMidMissionIsRepaired) {
 TEST_F(CaseStudy, RepairRunsAmongThePlatformsInRadioContact) {
   // P2 crashes ten minutes in while P1 (flying the carrier) has lost its radio: the repair can
   // only involve P3. P1 cannot hear of it and keeps its own plan (N9, N10 stay with it).
-  FaultSpec crash;
-  crash.kind = "crash";
-  crash.target = "P2";
-  crash.time_ns = 600'000'000'000;
-  FaultSpec radio;
-  radio.kind = "radio-loss";
-  radio.target = "P1";
-  radio.time_ns = 550'000'000'000;
-  radio.duration_ns = 560'000'000'000;  // back before the carrier lands
+  const FaultSpec crash = fault("crash", "P2", 600'000'000'000);
+  const FaultSpec radio =
+      fault("radio-loss", "P1", 550'000'000'000, 560'000'000'000);  // back before the carrier lands
   RunOptions o;
   o.faults = std::vector<FaultSpec>{radio, crash};
   const RunOutput r = run_mission(*scenario_, o);
