@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cinttypes>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <limits>
@@ -211,16 +212,93 @@ Runtime::Runtime(des::Simulator& sim_ref, des::Network& net, const Problem& prob
     des::EndpointId e = existing ? *existing : net_.add_endpoint(nm);
     endpoint_[a] = e;
     agent_of_[e] = a;
-    net_.set_receiver(e, [this, a](const des::Delivery& d) {
-      auto it = agent_of_.find(d.from);
-      TSTSIM_DEMAND(it != agent_of_.end());
-      agent(a).deliver(it->second, wire::decode(d.message.payload));
-    });
+    net_.set_receiver(e, [this, a](const des::Delivery& d) { on_delivery(a, d); });
   }
 }
 
 Runtime::~Runtime() {
   for (auto e : endpoint_) net_.set_receiver(e, {});
+  for (auto& [key, o] : outstanding_) sim.cancel(o.timer);
+}
+
+namespace {
+
+// Frames of the reliable layer. A plain message starts with its performative (a one-byte
+// varint below 0x80), so these first bytes cannot be mistaken for one.
+constexpr std::uint8_t kFrameData = 0xff;  // [0xff][seq varint][message bytes]
+constexpr std::uint8_t kFrameAck = 0xfe;   // [0xfe][seq varint]
+constexpr int kMaxTries = 200;
+
+void put_varint(std::vector<std::uint8_t>& out, std::uint64_t v) {
+  while (v >= 0x80) {
+    out.push_back(static_cast<std::uint8_t>(v | 0x80));
+    v >>= 7;
+  }
+  out.push_back(static_cast<std::uint8_t>(v));
+}
+
+std::uint64_t get_varint(const std::vector<std::uint8_t>& in, std::size_t* pos) {
+  std::uint64_t v = 0;
+  for (int shift = 0;; shift += 7) {
+    TSTSIM_DEMAND(*pos < in.size() && shift < 64);
+    const std::uint8_t b = in[(*pos)++];
+    v |= static_cast<std::uint64_t>(b & 0x7f) << shift;
+    if ((b & 0x80) == 0) return v;
+  }
+}
+
+}  // namespace
+
+void Runtime::transmit(const SeqKey& key) {
+  auto it = outstanding_.find(key);
+  if (it == outstanding_.end()) return;  // acknowledged
+  Outstanding& o = it->second;
+  const auto [from, to, seq] = key;
+  TSTSIM_DEMAND_MSG(++o.tries <= kMaxTries,
+                    "delegation: a protocol message was not acknowledged after 200 tries "
+                    "(a link that stays down? repairs run only among connected platforms)");
+  const auto id = net_.send(endpoint_[from], endpoint_[to], des::Message{o.category, o.bytes});
+  if (cfg.record_trace) performative_of[id] = o.performative;
+  // Re-sent after a round trip and a margin, unless acknowledged first.
+  const des::LinkModel& l = net_.link(endpoint_[from], endpoint_[to]);
+  const double tx_s = std::isfinite(l.bandwidth_bytes_per_s)
+                          ? static_cast<double>(o.bytes.size() + 8) / l.bandwidth_bytes_per_s
+                          : 0.0;
+  const des::Time rto = des::Time::ns(
+      2 * (l.base_latency.count_ns() + l.jitter.count_ns() + l.reorder_delay.count_ns()) +
+      static_cast<std::int64_t>(2e9 * tx_s) + 5'000'000);
+  o.timer = sim.schedule_after(rto, [this, key] { transmit(key); });
+}
+
+void Runtime::on_delivery(int to, const des::Delivery& d) {
+  auto it = agent_of_.find(d.from);
+  TSTSIM_DEMAND(it != agent_of_.end());
+  const int from = it->second;
+  const auto& bytes = d.message.payload;
+  if (!bytes.empty() && bytes[0] == kFrameAck) {
+    std::size_t pos = 1;
+    const std::uint64_t seq = get_varint(bytes, &pos);
+    auto o = outstanding_.find({to, from, seq});  // my message to `from`
+    if (o != outstanding_.end()) {
+      sim.cancel(o->second.timer);
+      outstanding_.erase(o);
+    }
+    return;
+  }
+  if (!bytes.empty() && bytes[0] == kFrameData) {
+    std::size_t pos = 1;
+    const std::uint64_t seq = get_varint(bytes, &pos);
+    std::vector<std::uint8_t> ack{kFrameAck};
+    put_varint(ack, seq);
+    const auto id =
+        net_.send(endpoint_[to], endpoint_[from], des::Message{d.message.category, std::move(ack)});
+    if (cfg.record_trace) performative_of[id] = "ack";
+    if (!seen_[{from, to}].insert(seq).second) return;  // a copy already delivered
+    agent(to).deliver(from, wire::decode(std::vector<std::uint8_t>(
+                                bytes.begin() + static_cast<std::ptrdiff_t>(pos), bytes.end())));
+    return;
+  }
+  agent(to).deliver(from, wire::decode(bytes));
 }
 
 Agent& Runtime::agent(int id) {
@@ -245,7 +323,25 @@ void Runtime::send(int from, int to, const Msg& m) {
             (m.node >= 0 && m.node < pb.n ? pb.name[m.node] : std::string("-"));
     trace.push_back(std::move(line));
   }
-  net_.send(endpoint_[from], endpoint_[to], std::move(msg));
+  // On a link that may lose or duplicate messages the protocol's reliable-link assumption is
+  // kept by a thin transport: numbered frames re-sent until acknowledged, delivered once.
+  // Retransmissions and acknowledgements count in the message statistics of their category.
+  const des::LinkModel& l = net_.link(endpoint_[from], endpoint_[to]);
+  if (l.loss > 0.0 || l.duplication > 0.0) {
+    const std::uint64_t seq = next_seq_[{from, to}]++;
+    Outstanding o;
+    o.category = msg.category;
+    o.performative = std::string(wire::perf_name(m.perf));
+    o.bytes.push_back(kFrameData);
+    put_varint(o.bytes, seq);
+    o.bytes.insert(o.bytes.end(), msg.payload.begin(), msg.payload.end());
+    const SeqKey key{from, to, seq};
+    outstanding_.emplace(key, std::move(o));
+    transmit(key);
+    return;
+  }
+  const auto id = net_.send(endpoint_[from], endpoint_[to], std::move(msg));
+  if (cfg.record_trace) performative_of[id] = std::string(wire::perf_name(m.perf));
 }
 
 void Runtime::wait_until(const std::function<bool()>& done) {
@@ -1091,7 +1187,9 @@ void PlatformAgent::resolve_to(int j) {
   change(Perf::kReconnect, rec);
   const int a = allocator_of(j);
   if (a == pid_) {
-    retry(j);
+    // Through the request queue rather than a call, so that the stack unwinds after every
+    // backtrack: a long search would otherwise nest one chain of frames per dead end.
+    rt_.enqueue_next(id_, id_, with_token(Perf::kRejectProposal, kSubResume, j));
     return;
   }
   Msg q = with_token(Perf::kRejectProposal, kSubResume, j);

@@ -17,6 +17,7 @@
 #include <optional>
 #include <set>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "delegation/allocator.h"
@@ -369,6 +370,10 @@ class Runtime {
 
   void send(int from, int to, const wire::Msg& m);
   void enqueue(int to, int from, wire::Msg&& m) { requests_.push_back({to, from, std::move(m)}); }
+  /// Queued to run next, once the current handler has returned (an agent's request to itself).
+  void enqueue_next(int to, int from, wire::Msg&& m) {
+    requests_.push_front({to, from, std::move(m)});
+  }
   void wait_until(const std::function<bool()>& done);
   /// Called by the initiator when a check ends (instrumentation).
   void observe_check(const wire::Token& view, bool consistent);
@@ -382,6 +387,7 @@ class Runtime {
   const AllocationConfig& cfg;
   Stats stats;
   std::vector<std::string> trace;
+  std::map<std::uint64_t, std::string> performative_of;  // network message id -> name (traced)
   std::vector<std::unique_ptr<PlatformAgent>> platforms;
   std::vector<std::unique_ptr<OperatorAgent>> operators;
   int mission_operator = 0;  ///< agent id
@@ -397,6 +403,19 @@ class Runtime {
     int to, from;
     wire::Msg msg;
   };
+  // Reliable delivery over lossy links (see Runtime::send).
+  struct Outstanding {
+    std::string category, performative;
+    std::vector<std::uint8_t> bytes;
+    int tries = 0;
+    des::EventHandle timer;
+  };
+  using SeqKey = std::tuple<int, int, std::uint64_t>;  // from, to, sequence number
+  void transmit(const SeqKey& key);
+  void on_delivery(int to, const des::Delivery& d);
+  std::map<SeqKey, Outstanding> outstanding_;
+  std::map<std::pair<int, int>, std::uint64_t> next_seq_;
+  std::map<std::pair<int, int>, std::set<std::uint64_t>> seen_;
   des::Network& net_;
   std::vector<des::EndpointId> endpoint_;  // by agent id
   std::map<des::EndpointId, int> agent_of_;

@@ -104,10 +104,6 @@ AllocationResult run(des::Simulator& sim, des::Network& net, const tst::Tst& tst
                      const AllocationConfig& config) {
   const double cpu0 = thread_cpu_s();
   if (tst.empty()) throw InputError("tst", "empty TST");
-  if (config.link.loss != 0.0 || config.link.duplication != 0.0)
-    throw InputError("network",
-                     "the allocation protocol needs reliable links: loss and "
-                     "duplication must be 0");
   if (operators.empty()) throw InputError("operators", "no operator");
   std::vector<TeamMember> team = team_in;
   std::set<std::string> names;
@@ -168,6 +164,7 @@ AllocationResult run(des::Simulator& sim, des::Network& net, const tst::Tst& tst
   r.consistency_checks = rt.stats.checks;
   r.full_checks = rt.stats.full_checks;
   r.trace = std::move(rt.trace);
+  r.performative_of_message = std::move(rt.performative_of);
   for (int p : op.team) r.team.push_back(team[p].model.name);
   if (op.deadline >= 0) r.deadline_ns = op.deadline;
   auto delta = [](const des::CategoryCounters& now_c, const des::CategoryCounters& base) {

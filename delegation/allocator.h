@@ -95,8 +95,9 @@ struct AllocationConfig {
   Strategy strategy = Strategy::kAuction;
   Backtracking backtracking = Backtracking::kBackjump;
   std::uint64_t seed = 1;
-  /// Link model of the team's network. The protocol assumes reliable links: loss and
-  /// duplication must be 0 (InputError otherwise); latency, bandwidth and jitter are free.
+  /// Link model of the team's network. The protocol assumes reliable links; on a link that
+  /// loses or duplicates messages, a thin transport numbers them, re-sends until acknowledged
+  /// and delivers each once (retransmissions and acks count in the message statistics).
   des::LinkModel link;
   /// The operator that invokes AllocateTST (empty: the first operator given).
   std::string mission_operator;
@@ -184,6 +185,9 @@ struct AllocationResult {
   /// Protocol trace, SimGrid style, one line per message sent:
   /// "[   12.345678s] P1 -> P2 cfp delegation 213B N3".
   std::vector<std::string> trace;
+  /// With the trace: the performative of every network message the protocol sent, by message
+  /// id (re-sent copies included; "ack" for the transport's acknowledgements on lossy links).
+  std::map<std::uint64_t, std::string> performative_of_message;
   /// Team at the end (after borrows / withdrawals), in join order.
   std::vector<std::string> team;
   /// The operator's deadline in force at the end, if any (ns).
@@ -200,7 +204,7 @@ struct AllocationResult {
 /// Allocates `tst` (fully expanded) to the team: creates its own Simulator and Network, one
 /// agent per member and per operator, runs the protocol and the operators' scripts to the end.
 /// Throws InputError on bad input (unknown mission operator, unknown platform in a script,
-/// unreliable link, goal nodes left). "No allocation" is a status, not an exception.
+/// goal nodes left). "No allocation" is a status, not an exception.
 [[nodiscard]] AllocationResult allocate_mission(const tst::Tst& tst,
                                                 const std::vector<TeamMember>& team,
                                                 const std::vector<OperatorSpec>& operators,

@@ -125,6 +125,7 @@ class Executor {
   void setup();
   void setup_cargo();
   void setup_faults();
+  void set_message_loss(const std::string& target, const des::LinkModel& model);
   // --- time and agenda ---
   [[nodiscard]] std::int64_t now() const { return world_->now_ns(); }
   [[nodiscard]] std::int64_t rel(std::int64_t abs) const { return abs - t0_; }
@@ -422,7 +423,7 @@ void Executor::setup_faults() {
         net_.set_link_down(a[i], b[i], des::Time::ns(t), des::Time::ns(until));
       text = "partition between " + f.target.substr(0, dash) + " and " + f.target.substr(dash + 1);
     } else if (f.kind == "message-loss") {
-      text = "execution messages lost with probability " + std::to_string(f.factor);
+      text = "messages lost with probability " + std::to_string(f.factor);
     } else if (f.kind == "crash") {
       text = f.target + " crashes";
     } else if (f.kind == "slowed") {
@@ -465,21 +466,28 @@ void Executor::setup_faults() {
       } else if (f.kind == "message-loss") {
         des::LinkModel lossy = s_.link;
         lossy.loss = std::clamp(f.factor, 0.0, 1.0);
-        for (const auto& a : team_)
-          for (const auto& b : team_)
-            if (a != b && (f.target == "*" || f.target == a || f.target == b))
-              net_.set_link(agents_[a]->endpoint, agents_[b]->endpoint, lossy, false);
-        if (until < kForever) {
-          at(until, [this, f] {
-            for (const auto& a : team_)
-              for (const auto& b : team_)
-                if (a != b && (f.target == "*" || f.target == a || f.target == b))
-                  net_.set_link(agents_[a]->endpoint, agents_[b]->endpoint, s_.link, false);
-          });
-        }
+        set_message_loss(f.target, lossy);
+        if (until < kForever) at(until, [this, f] { set_message_loss(f.target, s_.link); });
       }
     });
   }
+}
+
+void Executor::set_message_loss(const std::string& target, const des::LinkModel& model) {
+  // Execution messages between platforms, and the protocol's links (platforms and operators)
+  // that a repair would use; the protocol's transport re-sends what a lossy link loses.
+  std::vector<std::pair<std::string, des::EndpointId>> exec, proto;
+  for (const auto& name : team_) {
+    exec.emplace_back(name, agents_[name]->endpoint);
+    if (auto e = net_.find_endpoint(name)) proto.emplace_back(name, *e);
+  }
+  for (const auto& op : s_.operators)
+    if (auto e = net_.find_endpoint(op.name)) proto.emplace_back(op.name, *e);
+  for (const auto* group : {&exec, &proto})
+    for (const auto& [a, ea] : *group)
+      for (const auto& [b, eb] : *group)
+        if (a != b && (target == "*" || target == a || target == b))
+          net_.set_link(ea, eb, model, false);
 }
 
 // ---------------------------------------------------------------------------------------------

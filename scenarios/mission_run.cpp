@@ -106,14 +106,6 @@ oj header_fields(const Scenario& s, std::uint64_t seed, const std::string& log_d
   return h;
 }
 
-// "[   12.345678s] P1 -> P2 cfp delegation 213B N3" -> "cfp"
-std::string performative_of(const std::string& trace_line) {
-  std::istringstream in(trace_line.substr(trace_line.find(']') + 1));
-  std::string from, arrow, to, perf;
-  in >> from >> arrow >> to >> perf;
-  return perf;
-}
-
 std::string fixed1(double v) {
   char b[32];
   std::snprintf(b, sizeof b, "%.1f", v);
@@ -144,7 +136,7 @@ RunOutput run_mission(const Scenario& s, const RunOptions& options) {
   log.line(0, "header", header_fields(s, seed, options.log_dir));
 
   // Every message: the allocation's are buffered to take their performative from the
-  // protocol trace (one trace line per send, in send order).
+  // protocol's record (by network message id).
   struct Msg {
     std::int64_t t;
     std::string from, to, category, event;
@@ -153,7 +145,6 @@ RunOutput run_mission(const Scenario& s, const RunOptions& options) {
   };
   std::vector<Msg> msgs;
   bool buffering = true;
-  std::map<std::uint64_t, std::string> perf_by_id;
   auto write_msg = [&](const Msg& m, const std::string& perf) {
     log.line(m.t, "message",
              {{"from", m.from},
@@ -188,12 +179,9 @@ RunOutput run_mission(const Scenario& s, const RunOptions& options) {
                                                 *s.cost_model, config);
   const auto& r = out.allocation;
   {
-    std::size_t k = 0;
-    for (const auto& m : msgs)
-      if (m.event == "send" && k < r.trace.size()) perf_by_id[m.id] = performative_of(r.trace[k++]);
     for (const auto& m : msgs) {
-      auto it = perf_by_id.find(m.id);
-      write_msg(m, it != perf_by_id.end() ? it->second : std::string());
+      auto it = r.performative_of_message.find(m.id);
+      write_msg(m, it != r.performative_of_message.end() ? it->second : std::string());
     }
     msgs.clear();
     buffering = false;

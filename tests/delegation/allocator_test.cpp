@@ -491,3 +491,51 @@ TEST(OperatorTest, TeamGrowthAfterADeadEndStartsANewRound) {
 
 }  // namespace
 }  // namespace tstsim::delegation
+
+namespace tstsim::delegation {
+namespace {
+
+// Over links that lose, duplicate and reorder messages, the transport keeps the protocol's
+// reliable-link assumption: the same allocation as on perfect links (verdict = brute force),
+// at the price of retransmissions and acknowledgements.
+TEST(LossyLinksTest, SameAllocationAsOnReliableLinks) {
+  int allocated = 0;
+  std::uint64_t extra_messages = 0;
+  for (std::uint64_t seed = 1; seed <= 80; ++seed) {
+    SCOPED_TRACE("seed " + std::to_string(seed));
+    const Scenario sc = testing::random_scenario(seed);
+    const testing::BruteForce bf = testing::brute_force(sc);
+    for (Strategy s : {Strategy::kAuction, Strategy::kExhaustive}) {
+      SCOPED_TRACE(std::string(to_string(s)));
+      const AllocationConfig clean = config(s, Backtracking::kBackjump, seed);
+      AllocationConfig lossy = clean;
+      lossy.link.loss = 0.3;
+      lossy.link.duplication = 0.2;
+      lossy.link.reorder = 0.2;
+      lossy.link.jitter = des::Time::ms(4);
+      const auto a = allocate_mission(sc.tst, sc.team, testing::one_operator(), sc.cost, clean);
+      const auto b = allocate_mission(sc.tst, sc.team, testing::one_operator(), sc.cost, lossy);
+      ASSERT_EQ(b.status == AllocationStatus::kAllocated, bf.feasible);
+      ASSERT_EQ(a.status, b.status);
+      EXPECT_EQ(a.allocation, b.allocation);
+      EXPECT_EQ(a.timelines, b.timelines);
+      EXPECT_EQ(a.makespan_ns, b.makespan_ns);
+      EXPECT_EQ(a.consistency_checks, b.consistency_checks);
+      if (b.status == AllocationStatus::kAllocated) {
+        ++allocated;
+        expect_valid(sc, b);
+      }
+      const auto total = [](const AllocationResult& r) {
+        return r.auction.messages + r.delegation.messages + r.constraint.messages;
+      };
+      EXPECT_GT(total(b), total(a));  // acknowledgements at least
+      extra_messages += total(b) - total(a);
+      EXPECT_GT(b.protocol_time, a.protocol_time);
+    }
+  }
+  EXPECT_GT(allocated, 40);
+  EXPECT_GT(extra_messages, 1000u);
+}
+
+}  // namespace
+}  // namespace tstsim::delegation

@@ -221,6 +221,29 @@ TEST_F(TwoBox, CrashBeforePickupReallocatesTheNodeToTheSurvivor) {
   EXPECT_EQ(e.custody_violation, "");
 }
 
+TEST_F(TwoBox, RepairOverLossyLinksStillReallocates) {
+  // Every link loses 30% of its messages from the start; P2 crashes before its pick-up. The
+  // repair's protocol messages are lost too and re-sent by its transport.
+  const FaultSpec loss = fault("message-loss", "*", 0, 0, 0.3);
+  const FaultSpec crash = fault("crash", "P2", 10'000'000'000);
+  RunOptions o;
+  o.faults = std::vector<FaultSpec>{loss, crash};
+  const RunOutput r = run_mission(*scenario_, o);
+  const auto& e = r.execution;
+  EXPECT_TRUE(e.completed) << r.printed;
+  EXPECT_EQ(e.boxes_delivered, (std::vector<std::string>{"B1", "B2"})) << r.printed;
+  ASSERT_GE(e.repairs.size(), 1u);
+  ASSERT_FALSE(e.repairs[0].reallocated.empty());
+  for (const auto& [node, platform] : e.repairs[0].reallocated) EXPECT_EQ(platform, "P1");
+  int protocol_drops = 0;
+  for (const auto& l : parse_mission_log(r.mission_log, "m")) {
+    if (l["type"] != "message" || l.value("event", "") != "drop") continue;
+    const std::string c = l.value("category", "");
+    if (c == "auction" || c == "delegation" || c == "constraint") ++protocol_drops;
+  }
+  EXPECT_GT(protocol_drops, 0);
+}
+
 TEST_F(TwoBox, SlowedPlatformIsLateAndMonitored) {
   const FaultSpec slow = fault("slowed", "P1", 0, 0, 0.4);
   RunOptions o;
