@@ -637,9 +637,9 @@ struct SceneRenderer::Impl {
       rows.emplace_back(buf, white);
       for (const PlatformInfo& p : h.platforms) {
         const std::string node = timeline.current_node(p.name, t_ns);
-        std::string label = node.empty() ? "-" : node;
-        const std::string extra = node.empty() ? "" : timeline.node_label(node);
-        if (!extra.empty() && extra != node) label += " " + extra;
+        // The schedule's label already starts with the node's name ("N7 fly-carrier").
+        const std::string full = node.empty() ? "" : timeline.node_label(node);
+        std::string label = node.empty() ? "-" : (full.empty() ? node : full);
         if (label.size() > 34) label.resize(34);
         rows.emplace_back(p.name + "  " + label,
                           Eigen::Vector4f(0.5f + 0.5f * p.color.x(), 0.5f + 0.5f * p.color.y(),
