@@ -536,35 +536,8 @@ void PlatformAgent::handle_now(int from, Msg&& m) {
     case Perf::kDisconnect:
     case Perf::kReconnect:
     case Perf::kRemove: {
-      bool timeline_changed = false;
-      for (std::int64_t v : m.ints) {
-        const int i = static_cast<int>(v);
-        const bool mine = std::find(tl_.begin(), tl_.end(), i) != tl_.end();
-        if (m.perf == Perf::kRetract) {
-          drop_tagged(i);
-        } else if (m.perf == Perf::kDisconnect) {
-          disc_[i] = 1;
-          tok_.disc[i] = 1;
-          timeline_changed |= mine;
-        } else if (m.perf == Perf::kReconnect) {
-          disc_[i] = 0;
-          tok_.disc[i] = 0;
-          timeline_changed |= mine;
-        } else {
-          drop_tagged(i);
-          disc_[i] = 0;
-          tok_.disc[i] = 0;
-          tok_.owner[i] = -1;
-          decisions_.erase(i);
-          prim_.erase(i);
-          posted_to_.erase(i);
-          if (mine) {
-            tl_.erase(std::find(tl_.begin(), tl_.end(), i));
-            timeline_changed = true;
-          }
-        }
-      }
-      if (timeline_changed) (void)rebuild_chain(nullptr);
+      std::vector<int> nodes(m.ints.begin(), m.ints.end());
+      apply_change(m.perf, nodes);
       Msg r;
       r.perf = Perf::kChangeAck;
       reply(from, m, r);
@@ -1006,22 +979,17 @@ void PlatformAgent::dead_end(int k) {
   su_level(k, rt_.pb.parent[k], k);
 }
 
-void PlatformAgent::change(Perf perf, const std::vector<int>& nodes) {
-  if (nodes.empty()) return;
-  // Apply locally.
-  Msg m;
-  m.perf = perf;
-  m.ints.assign(nodes.begin(), nodes.end());
+void PlatformAgent::apply_change(Perf perf, const std::vector<int>& nodes) {
   bool timeline_changed = false;
   for (int i : nodes) {
     const bool mine = std::find(tl_.begin(), tl_.end(), i) != tl_.end();
-    if (perf == Perf::kDisconnect) {
-      disc_[i] = tok_.disc[i] = 1;
-      timeline_changed |= mine;
-    } else if (perf == Perf::kReconnect) {
-      disc_[i] = tok_.disc[i] = 0;
+    if (perf == Perf::kRetract) {
+      drop_tagged(i);
+    } else if (perf == Perf::kDisconnect || perf == Perf::kReconnect) {
+      disc_[i] = tok_.disc[i] = perf == Perf::kDisconnect ? 1 : 0;
       timeline_changed |= mine;
     } else {
+      TSTSIM_DEMAND(perf == Perf::kRemove);
       drop_tagged(i);
       disc_[i] = tok_.disc[i] = 0;
       tok_.owner[i] = -1;
@@ -1035,6 +1003,15 @@ void PlatformAgent::change(Perf perf, const std::vector<int>& nodes) {
     }
   }
   if (timeline_changed) (void)rebuild_chain(nullptr);
+}
+
+void PlatformAgent::change(Perf perf, const std::vector<int>& nodes) {
+  if (nodes.empty()) return;
+  // Apply locally.
+  Msg m;
+  m.perf = perf;
+  m.ints.assign(nodes.begin(), nodes.end());
+  apply_change(perf, nodes);
   tok_.dirty = true;
   std::vector<std::uint32_t> convs;
   for (int p : tok_.team)

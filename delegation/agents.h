@@ -222,7 +222,10 @@ class PlatformAgent final : public Agent {
   void finish();
   [[nodiscard]] int allocator_of(int k) const;
   std::vector<int> allocated_in(int lo, int hi) const;
+  /// Disconnect / reconnect / remove (or retract) nodes here, and tell every team member.
   void change(wire::Perf perf, const std::vector<int>& nodes);
+  /// The local effect of a change message.
+  void apply_change(wire::Perf perf, const std::vector<int>& nodes);
 
   // --- contractor role
   bool contract_primitive(int k, bool trial, PrimState& s);

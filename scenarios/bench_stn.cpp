@@ -7,25 +7,12 @@
 #include <ostream>
 #include <vector>
 
+#include "des/random.h"
 #include "scenarios/cli.h"
 #include "tst/stn.h"
 
 namespace tstsim::cli {
 namespace {
-
-// SplitMix64: a local deterministic stream for the benchmark's networks.
-struct BenchRng {
-  std::uint64_t s;
-  std::uint64_t next() {
-    std::uint64_t z = (s += 0x9E3779B97F4A7C15ULL);
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
-    return z ^ (z >> 31);
-  }
-  std::int64_t uniform(std::int64_t lo, std::int64_t hi) {
-    return lo + static_cast<std::int64_t>(next() % static_cast<std::uint64_t>(hi - lo + 1));
-  }
-};
 
 constexpr std::int64_t kSecond = 1'000'000'000;
 
@@ -37,22 +24,22 @@ struct Network {
 };
 
 Network make_network(int vars, int constraints, std::uint64_t seed) {
-  BenchRng rng{seed};
+  des::RandomStream rng(seed);
   Network net;
   net.hidden.push_back(0);
   const std::int64_t horizon = 36'000 * kSecond;
   for (int i = 0; i < vars - 1; ++i) {
     net.stn.add_variable("v" + std::to_string(i + 1));
-    net.hidden.push_back(rng.uniform(0, horizon));
+    net.hidden.push_back(rng.uniform_int(0, horizon));
   }
   int added = 0;
   for (int i = 1; i < vars && added + 1 < constraints; ++i, added += 2) {
     net.stn.add_interval(tst::kOrigin, i, 0, horizon);
   }
   for (; added < constraints; ++added) {
-    const auto u = static_cast<tst::VarId>(rng.uniform(1, vars - 1));
-    const auto v = static_cast<tst::VarId>(rng.uniform(1, vars - 1));
-    const std::int64_t slack = rng.uniform(0, 600 * kSecond);
+    const auto u = static_cast<tst::VarId>(rng.uniform_int(1, vars - 1));
+    const auto v = static_cast<tst::VarId>(rng.uniform_int(1, vars - 1));
+    const std::int64_t slack = rng.uniform_int(0, 600 * kSecond);
     net.stn.add_constraint(u, v, net.hidden[v] - net.hidden[u] + slack);
   }
   return net;
@@ -91,17 +78,17 @@ nlohmann::json bench_stn(std::ostream& out) {
   // timed) so every measurement sees the same network size.
   Network small = make_network(200, 1'000, 2);
   (void)small.stn.is_consistent();  // establish the incremental state
-  BenchRng rng{3};
+  des::RandomStream rng(3);
   std::vector<double> add_us;
   int accepted = 0;
   const int kOps = 20'000;
   add_us.reserve(kOps);
   for (int op = 0; op < kOps; ++op) {
-    const auto u = static_cast<tst::VarId>(rng.uniform(1, 199));
-    const auto v = static_cast<tst::VarId>(rng.uniform(1, 199));
+    const auto u = static_cast<tst::VarId>(rng.uniform_int(1, 199));
+    const auto v = static_cast<tst::VarId>(rng.uniform_int(1, 199));
     // Tight constraints (up to 5 min tighter than the hidden schedule allows): many move part
     // of the current solution, some are rejected with a witness.
-    const std::int64_t slack = rng.uniform(-300 * kSecond, 60 * kSecond);
+    const std::int64_t slack = rng.uniform_int(-300 * kSecond, 60 * kSecond);
     const std::int64_t w = small.hidden[v] - small.hidden[u] + slack;
     const auto t0 = Clock::now();
     const tst::AddResult r = small.stn.add_and_check(u, v, w);
