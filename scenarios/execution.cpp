@@ -1248,7 +1248,7 @@ void Executor::repair(NodeId failed, const std::string& why) {
   // Radio: the repair runs among the live platforms in contact with each other now (greedy, in
   // team order: endpoint up, links to every member so far up both ways). A platform cut off by
   // a radio loss or a partition cannot hear of the repair: it carries on with its plan, so its
-  // nodes stay pinned to it at their planned times and it takes no new node.
+  // nodes stay pinned to it (their times are re-planned) and it takes no new node.
   std::vector<std::string> contact, cut_off;
   {
     const des::Time tn = des::Time::ns(now());
@@ -1282,7 +1282,6 @@ void Executor::repair(NodeId failed, const std::string& why) {
     if (nd.is_composite() || status(n) == NodeStatus::kSucceeded ||
         status(n) == NodeStatus::kRunning || status(n) == NodeStatus::kAborted)
       continue;
-    if (is_cut_off(n)) continue;  // stays with its platform
     const std::string box = text_param(nd, "box"), car = text_param(nd, "carrier");
     if (!box.empty()) {
       auto w = ledger.where(box);
@@ -1298,6 +1297,7 @@ void Executor::repair(NodeId failed, const std::string& why) {
         continue;
       }
     }
+    if (is_cut_off(n)) continue;  // stays with its platform, which can do it
     bool capable = false;
     const auto caps = tst_.required_capabilities(n);
     for (const auto& p : contact) {
