@@ -544,7 +544,24 @@ void PlatformAgent::handle_now(int from, Msg&& m) {
       return;
     }
     case Perf::kInformConstraint: {
-      set_extra(m.ints, m.a != 0 ? std::optional<std::int64_t>(m.value) : std::nullopt);
+      // ints: 5 per operator constraint; when repairing in place with new ones (a & 2), then
+      // the owner of every node as proposed, and b = how many were already in force.
+      const bool in_place = (m.a & 2) != 0;
+      const std::size_t n_extra_ints = m.ints.size() - (in_place ? pb.n : 0);
+      set_extra(std::vector<std::int64_t>(
+                    m.ints.begin(), m.ints.begin() + static_cast<std::ptrdiff_t>(n_extra_ints)),
+                (m.a & 1) != 0 ? std::optional<std::int64_t>(m.value) : std::nullopt);
+      if (in_place) {
+        for (int i = 0; i < pb.n; ++i)
+          tok_.owner[i] = static_cast<std::int16_t>(m.ints[n_extra_ints + i]);
+        // The new constraints between allocated nodes: posted by the owner of the later node,
+        // as if that node had just been allocated.
+        for (std::size_t id = static_cast<std::size_t>(m.b); id < extra_.size(); ++id) {
+          const TConstraint& c = extra_[id];
+          const int k = std::max(c.n0, c.n1);
+          if (k >= 0 && tok_.owner[k] == pid_) post_constraint(k, c);
+        }
+      }
       Msg r;
       r.perf = Perf::kChangeAck;
       reply(from, m, r);
@@ -1365,23 +1382,25 @@ void PlatformAgent::undo_composite(int k) {
   tok_.dirty = true;
 }
 
+void PlatformAgent::post_constraint(int k, const TConstraint& c) {
+  for (int other : {c.n0, c.n1})
+    if (other >= 0 && tok_.owner[other] < 0) return;  // posted when `other` is allocated
+  const int store_pid = c.to == kOriginVar ? owner_of_var(c.from) : owner_of_var(c.to);
+  const int from_owner = owner_of_var(c.from);
+  TSTSIM_DEMAND(store_pid >= 0);
+  if (store_pid == pid_) {
+    add_store(c, from_owner, false);
+  } else {
+    // Sent with my next check message (every holder takes part in a check from scratch).
+    pending_posts_[store_pid].push_back({c, from_owner});
+    posted_to_[k].insert(store_pid);
+  }
+}
+
 void PlatformAgent::post_constraints(int k) {
   const Problem& pb = rt_.pb;
-  auto post = [&](const TConstraint& c) {
-    for (int other : {c.n0, c.n1})
-      if (other >= 0 && tok_.owner[other] < 0) return;  // posted when `other` is allocated
-    const int store_pid = c.to == kOriginVar ? owner_of_var(c.from) : owner_of_var(c.to);
-    const int from_owner = owner_of_var(c.from);
-    TSTSIM_DEMAND(store_pid >= 0);
-    if (store_pid == pid_) {
-      add_store(c, from_owner, false);
-    } else {
-      pending_posts_[store_pid].push_back({c, from_owner});
-      posted_to_[k].insert(store_pid);
-    }
-  };
-  for (int id : pb.tcs_of[k]) post(pb.tcs[id]);
-  for (int id : extra_of_[k]) post(extra_[id]);
+  for (int id : pb.tcs_of[k]) post_constraint(k, pb.tcs[id]);
+  for (int id : extra_of_[k]) post_constraint(k, extra_[id]);
 }
 
 void PlatformAgent::retract(int k) {
@@ -2112,19 +2131,23 @@ void OperatorAgent::apply_script(bool found) {
 
 bool OperatorAgent::can_repair_in_place() const {
   // In place when the search can go on from where it stands without losing completeness: the
-  // team only grew (a withdrawn platform's nodes would have to go first), the operator's node
-  // constraints are the ones the allocation was built with (a deadline or bound is added to
-  // every store directly), and, if the team grew, no dead end has been met since the round began
-  // (a sub-tree proven empty for the old team could hold an allocation that uses the newcomer).
-  if (!in_place_ || root_owner_ < 0) return false;
-  if (extra_ != extra_in_force_) return false;
+  // team only grew (a withdrawn platform's nodes would have to go first), constraints were only
+  // added (new node constraints are posted on the allocated nodes, a deadline or bound goes to
+  // every store directly), and, if the team grew, no dead end has been met since the round
+  // began (a sub-tree proven empty for the old team could hold an allocation that uses the
+  // newcomer).
+  if (!in_place_ || root_owner_ < 0 || !last_found_) return false;
+  // Operator constraints only added (a script never removes one).
+  if (extra_.size() < extra_in_force_.size() ||
+      !std::equal(extra_in_force_.begin(), extra_in_force_.end(), extra_.begin()))
+    return false;
   if (team.size() < round_team_.size() ||
       !std::equal(round_team_.begin(), round_team_.end(), team.begin()))
     return false;
   return team.size() == round_team_.size() || !last_pruned_;
 }
 
-void OperatorAgent::inform_constraints() {
+void OperatorAgent::inform_constraints(bool in_place) {
   // Inform every platform of the constraints in force (operator constraints, and the deadline
   // or exhaustive bound on every platform's completion).
   std::int64_t d = deadline;
@@ -2136,9 +2159,16 @@ void OperatorAgent::inform_constraints() {
   Msg inf;
   inf.perf = Perf::kInformConstraint;
   inf.value = d;
-  inf.a = has_d ? 1 : 0;
+  // In place with new node constraints: they are posted on the allocated nodes, whose owners
+  // (as proposed) travel along.
+  const bool post_new = in_place && extra_.size() > extra_in_force_.size();
+  inf.a = (has_d ? 1 : 0) | (post_new ? 2 : 0);
   for (const TConstraint& c : extra_)
     inf.ints.insert(inf.ints.end(), {c.from, c.to, c.w, c.n0, c.n1});
+  if (post_new) {
+    inf.b = static_cast<int>(extra_in_force_.size());
+    for (int o : last_found_->owner) inf.ints.push_back(o);
+  }
   std::vector<std::uint32_t> convs;
   for (int p = 0; p < rt_.num_platforms(); ++p) convs.push_back(send_request(p, inf));
   (void)wait_replies(convs);
@@ -2146,7 +2176,7 @@ void OperatorAgent::inform_constraints() {
 
 void OperatorAgent::restart() {
   if (can_repair_in_place()) {
-    inform_constraints();
+    inform_constraints(true);
     round_team_ = team;
     extra_in_force_ = extra_;
     Msg q;
@@ -2167,7 +2197,7 @@ void OperatorAgent::restart() {
     (void)call(root_owner_, q);
     in_place_ = false;
   }
-  inform_constraints();
+  inform_constraints(false);
   begin_round();
 }
 

@@ -236,6 +236,7 @@ class PlatformAgent final : public Agent {
   void undo_insert(int k);
   std::vector<int> order_positions(int k);
   void post_constraints(int k);
+  void post_constraint(int k, const TConstraint& c);
   void retract(int k);
   [[nodiscard]] bool capable(int k) const;
 
@@ -336,7 +337,7 @@ class OperatorAgent final : public Agent {
   void apply_script(bool found);
   void restart();
   [[nodiscard]] bool can_repair_in_place() const;
-  void inform_constraints();
+  void inform_constraints(bool in_place);
   Final decode_final(const wire::Msg& m) const;
 
   OperatorSpec spec_;

@@ -10,6 +10,7 @@
 #include <set>
 
 #include "delegation/protocol.h"
+#include "des/random.h"
 #include "tests/delegation/test_scenarios.h"
 #include "tst/stn_oracle.h"
 
@@ -202,6 +203,77 @@ TEST(AllocatorTest, OperatorRepairAgreesWithBruteForce) {
   EXPECT_GT(infeasible, 30);
   EXPECT_GT(borrowed, 20);
   EXPECT_GT(backjumped, 10);
+}
+
+// The operator adds a precedence between two actions (sometimes a deadline too) and rejects:
+// the allocation is repaired in place with the new constraint posted on the allocated nodes.
+// The verdict is brute force's on the TST with that constraint; exhaustive finds its optimum.
+TEST(AllocatorTest, AddedConstraintRepairAgreesWithBruteForce) {
+  int feasible = 0, infeasible = 0, runs = 0;
+  for (std::uint64_t seed = 1; seed <= 200; ++seed) {
+    SCOPED_TRACE("seed " + std::to_string(seed));
+    const Scenario sc = testing::random_scenario(seed);
+    std::vector<tst::NodeId> prims;
+    for (auto id : sc.tst.preorder())
+      if (sc.tst.node(id).kind == tst::NodeKind::kAction) prims.push_back(id);
+    if (prims.size() < 2) continue;
+    const testing::BruteForce free_bf = testing::brute_force(sc);
+    if (!free_bf.feasible) continue;
+    des::RandomStream rng(seed * 7 + 1);
+    const auto a = prims[rng.uniform_int(0, static_cast<std::int64_t>(prims.size()) - 1)];
+    auto b = a;
+    while (b == a) b = prims[rng.uniform_int(0, static_cast<std::int64_t>(prims.size()) - 1)];
+    const auto prec = tst::TemporalConstraint::precedence(tst::TimeRef::te(a), tst::TimeRef::ts(b));
+    Scenario final_sc = sc;  // the oracle's problem: the TST with the operator's constraint
+    final_sc.tst.add_tree_constraint(prec);
+    const bool with_deadline = seed % 3 == 0;
+    const std::int64_t deadline = free_bf.best + free_bf.best / 4;
+    const testing::BruteForce bf =
+        with_deadline ? testing::brute_force(final_sc, deadline) : testing::brute_force(final_sc);
+    (bf.feasible ? feasible : infeasible) += 1;
+    OperatorSpec op1{"OP1", {}};
+    if (with_deadline) {
+      OperatorScriptStep dl;
+      dl.kind = OperatorScriptStep::Kind::kAddDeadline;
+      dl.deadline_ns = deadline;
+      op1.script.push_back(dl);
+    }
+    OperatorScriptStep add;
+    add.kind = OperatorScriptStep::Kind::kAddConstraint;
+    add.constraint = prec;
+    add.text = sc.tst.node(a).name + ".te <= " + sc.tst.node(b).name + ".ts";
+    OperatorScriptStep reject;
+    reject.kind = OperatorScriptStep::Kind::kReject;
+    OperatorScriptStep approve;
+    approve.kind = OperatorScriptStep::Kind::kApprove;
+    op1.script.insert(op1.script.end(), {add, reject, approve});
+    for (Strategy s : {Strategy::kAuction, Strategy::kRandom, Strategy::kExhaustive}) {
+      for (Backtracking bt : {Backtracking::kBackjump, Backtracking::kChronological}) {
+        SCOPED_TRACE(std::string(to_string(s)) + "/" + std::string(to_string(bt)));
+        AllocationConfig cfg = config(s, bt, seed);
+        cfg.on_check = [&](const CheckObservation& obs) {
+          const tst::StnResult o = tst::oracle_check(*obs.network);
+          ASSERT_EQ(o.consistent, obs.consistent) << "distributed check disagrees with oracle";
+        };
+        const AllocationResult r = allocate_mission(sc.tst, sc.team, {op1}, sc.cost, cfg);
+        ++runs;
+        ASSERT_EQ(r.status == AllocationStatus::kAllocated, bf.feasible);
+        if (!bf.feasible) continue;
+        if (with_deadline) {
+          expect_valid(final_sc, r, deadline);
+        } else {
+          expect_valid(final_sc, r);
+        }
+        if (s == Strategy::kExhaustive) {
+          EXPECT_EQ(r.makespan_ns, bf.best);
+        }
+      }
+    }
+  }
+  std::printf("added constraint: %d feasible, %d infeasible, %d runs\n", feasible, infeasible,
+              runs);
+  EXPECT_GT(feasible, 30);
+  EXPECT_GT(infeasible, 10);
 }
 
 TEST(AllocatorTest, DeterministicResultAndTrace) {
