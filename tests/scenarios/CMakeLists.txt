@@ -27,6 +27,14 @@ if(TARGET tstsim)
   set_tests_properties(scenarios_cli_case_study_needs_p3 PROPERTIES
     PASS_REGULAR_EXPRESSION
     "no allocation with a smaller makespan\\)\nproposal [0-9]+ found, makespan (3[0-9]|[4-9][0-9])\\.[0-9] min -> rejected \\(rejected: mission deadline 30\\.0 min[^\n]*borrowed P3[^\n]*\n.*no allocation with a smaller makespan\\)\nproposal [0-9]+ found, makespan 2[0-9]\\.[0-9] min -> approved")
+  # The fault-injection example: lossy links, P1's radio lost, P2 crashed; the repair runs among
+  # the platforms in contact and every box still arrives.
+  add_test(NAME scenarios_cli_run_case_study_faults
+    COMMAND tstsim run ${PROJECT_SOURCE_DIR}/scenarios/data/case-study-faults.json
+            --out ${PROJECT_BINARY_DIR}/test-out/case-study-faults)
+  set_tests_properties(scenarios_cli_run_case_study_faults PROPERTIES
+    PASS_REGULAR_EXPRESSION
+    "REPAIR after N12 \\(allocated\\)[^\n]*P1 out of radio contact, keeps N7 N9 N10[^\n]*2 node\\(s\\) re-allocated.*execution: succeeded.*boxes delivered 5:.*custody checks [1-9][0-9]*, violation: none")
   add_test(NAME scenarios_golden_trace_case_study
     COMMAND ${CMAKE_COMMAND} -DTSTSIM=$<TARGET_FILE:tstsim>
             -DSCENARIO=${PROJECT_SOURCE_DIR}/scenarios/data/case-study.json
