@@ -225,6 +225,7 @@ class Executor {
   std::int64_t sample_period_ = 100'000'000;
   std::int64_t deadline_abs_ = kForever;
   bool deadline_flagged_ = false;
+  std::size_t custody_checked_version_ = static_cast<std::size_t>(-1);
   bool repairing_ = false;
   int repairs_ = 0;
   std::vector<NodeId> pending_repairs_;
@@ -1730,10 +1731,16 @@ ExecutionResult Executor::run() {
   {
     world_->set_step_observer([this](std::int64_t t) {
       if (opt_.check_custody_every_step) {
+        // Every step is verified; the full check runs when the ledger changed since the last
+        // one (its state, and so its invariant, only changes with its version).
         ++result_.custody_checks;
-        std::string why;
-        if (!cargo_->ledger().check(&why) && result_.custody_violation.empty())
-          result_.custody_violation = fmt_s(rel(t)) + ": " + why;
+        const auto& ledger = cargo_->ledger();
+        if (ledger.version() != custody_checked_version_) {
+          custody_checked_version_ = ledger.version();
+          std::string why;
+          if (!ledger.check(&why) && result_.custody_violation.empty())
+            result_.custody_violation = fmt_s(rel(t)) + ": " + why;
+        }
       }
       for (const auto& name : team_) {
         Agent& ag = *agents_[name];

@@ -138,7 +138,9 @@ struct ExecutionResult {
   std::vector<LegRecord> legs;
   std::vector<ActionTypeError> action_errors;
   tst::ExecutionRecord record;
-  std::uint64_t custody_checks = 0;  ///< full ledger checks done (every step when enabled)
+  /// Physics steps at which the custody invariant was verified (every step when enabled: a full
+  /// ledger check whenever the ledger changed, the previous check's verdict otherwise).
+  std::uint64_t custody_checks = 0;
   std::string custody_violation;     ///< first violation seen ("" = none)
   std::int64_t physics_steps = 0;
   double physics_sim_s = 0.0;
