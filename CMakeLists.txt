@@ -20,6 +20,11 @@ include(cmake/Dependencies.cmake)
 # Warnings for project code only (third-party headers are included as SYSTEM).
 add_library(tstsim_warnings INTERFACE)
 target_compile_options(tstsim_warnings INTERFACE -Wall -Wextra)
+# GCC 12 at -O3 reports a false -Wrestrict inside libstdc++ for `"text" + std::string&&`
+# (GCC bug 105651, fixed in GCC 13): 16 warnings pointing into <bits/char_traits.h>.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+  target_compile_options(tstsim_warnings INTERFACE -Wno-restrict)
+endif()
 
 # Modules, in dependency order (see ARCHITECTURE.md). A folder joins the build once it has code.
 foreach(module common des tst world vehicles carrier delegation render scenarios)

@@ -43,8 +43,8 @@ namespace detail {
 }  // namespace tstsim
 
 /// Internal invariant check, active in every build type. Aborts with file:line on failure.
-#define TSTSIM_DEMAND(cond)                                                          \
-  do {                                                                               \
+#define TSTSIM_DEMAND(cond)                                                           \
+  do {                                                                                \
     if (!(cond)) ::tstsim::detail::demand_failed(#cond, __FILE__, __LINE__, nullptr); \
   } while (false)
 

@@ -141,7 +141,7 @@ struct ExecutionResult {
   /// Physics steps at which the custody invariant was verified (every step when enabled: a full
   /// ledger check whenever the ledger changed, the previous check's verdict otherwise).
   std::uint64_t custody_checks = 0;
-  std::string custody_violation;     ///< first violation seen ("" = none)
+  std::string custody_violation;  ///< first violation seen ("" = none)
   std::int64_t physics_steps = 0;
   double physics_sim_s = 0.0;
   double physics_wall_s = 0.0;  ///< not deterministic: never in mission.jsonl

@@ -97,23 +97,31 @@ struct CustodyOracle {
   }
 };
 
-class TwoBox : public ::testing::Test {
+// A scenario loaded once for a whole suite (loading builds the terrain and the roadmap).
+template <json (*Make)()>
+class SharedScenario : public ::testing::Test {
  protected:
-  static void SetUpTestSuite() { scenario_ = load(two_box_json()).release(); }
+  static void SetUpTestSuite() { scenario_ = load(Make()).release(); }
   static void TearDownTestSuite() {
     delete scenario_;
     scenario_ = nullptr;
   }
-  static Scenario* scenario_;
+  static inline Scenario* scenario_ = nullptr;
 };
-Scenario* TwoBox::scenario_ = nullptr;
 
-TEST_F(TwoBox, DeliversBothBoxesWithCustodyCheckedEveryStep) {
-  CustodyOracle oracle;
+// A run with the custody ledger checked every step and the independent oracle beside it.
+RunOutput run_with_oracle(const Scenario& s, CustodyOracle& oracle) {
   RunOptions o;
   o.check_custody_every_step = true;
   o.on_step = [&](const carrier::CustodyLedger& l, std::int64_t t) { oracle.check(l, t); };
-  const RunOutput r = run_mission(*scenario_, o);
+  return run_mission(s, o);
+}
+
+using TwoBox = SharedScenario<two_box_json>;
+
+TEST_F(TwoBox, DeliversBothBoxesWithCustodyCheckedEveryStep) {
+  CustodyOracle oracle;
+  const RunOutput r = run_with_oracle(*scenario_, oracle);
   ASSERT_EQ(r.allocation.status, delegation::AllocationStatus::kAllocated);
   const auto& e = r.execution;
   EXPECT_TRUE(e.completed);
@@ -365,23 +373,11 @@ TEST(Execution, ScanAreaIsFlownOverTheArea) {
 
 // The full case study: the operator script (deadline 30 min, borrow P3, reject, approve), then
 // the whole mission in physics. Slow under sanitizers (~900k steps x 3 helicopters).
-class CaseStudy : public ::testing::Test {
- protected:
-  static void SetUpTestSuite() { scenario_ = load(case_study_json()).release(); }
-  static void TearDownTestSuite() {
-    delete scenario_;
-    scenario_ = nullptr;
-  }
-  static Scenario* scenario_;
-};
-Scenario* CaseStudy::scenario_ = nullptr;
+using CaseStudy = SharedScenario<case_study_json>;
 
 TEST_F(CaseStudy, FaultFreeDeliversAllFiveBoxesAndTheModelPredictsTheLegs) {
   CustodyOracle oracle;
-  RunOptions o;
-  o.check_custody_every_step = true;
-  o.on_step = [&](const carrier::CustodyLedger& l, std::int64_t t) { oracle.check(l, t); };
-  const RunOutput r = run_mission(*scenario_, o);
+  const RunOutput r = run_with_oracle(*scenario_, oracle);
   ASSERT_EQ(r.allocation.status, delegation::AllocationStatus::kAllocated);
   const auto& e = r.execution;
   EXPECT_TRUE(e.all_succeeded) << r.printed;
