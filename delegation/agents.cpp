@@ -636,12 +636,7 @@ void PlatformAgent::handle_request(int from, Msg&& m) {
       const bool trial = m.sub == kSubTrial;
       const bool ok = contract_primitive(k, trial, s);
       if (ok && !trial) prim_[k] = std::move(s);
-      Msg r;
-      r.perf = ok ? Perf::kPropose : Perf::kRefuse;
-      r.node = k;
-      r.has_token = true;
-      r.token = tok_;
-      reply(from, m, r);
+      reply(from, m, with_token(ok ? Perf::kPropose : Perf::kRefuse, 0, k));
       return;
     }
     case Perf::kRejectProposal: {
@@ -651,12 +646,7 @@ void PlatformAgent::handle_request(int from, Msg&& m) {
         undo_insert(k);
         const bool ok = contract_primitive(k, false, it->second);
         if (!ok) prim_.erase(k);
-        Msg r;
-        r.perf = ok ? Perf::kPropose : Perf::kRefuse;
-        r.node = k;
-        r.has_token = true;
-        r.token = tok_;
-        reply(from, m, r);
+        reply(from, m, with_token(ok ? Perf::kPropose : Perf::kRefuse, 0, k));
         return;
       }
       if (m.sub == kSubResume) {
@@ -693,12 +683,7 @@ void PlatformAgent::handle_request(int from, Msg&& m) {
     }
     case Perf::kActivation: {
       const bool ok = activation_trial(k);
-      Msg r;
-      r.perf = ok ? Perf::kAllocationSucceeded : Perf::kAllocationFailed;
-      r.node = k;
-      r.has_token = true;
-      r.token = tok_;
-      reply(from, m, r);
+      reply(from, m, with_token(ok ? Perf::kAllocationSucceeded : Perf::kAllocationFailed, 0, k));
       return;
     }
     case Perf::kBackjumpSearch: {
