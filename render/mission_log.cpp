@@ -9,6 +9,7 @@
 
 #include "common/error.h"
 #include "common/json_input.h"
+#include "common/mission_log_lines.h"
 
 namespace tstsim::render {
 namespace {
@@ -220,24 +221,12 @@ PoseSample interpolate(const PoseSample& a, const PoseSample& b, std::int64_t t_
 
 void Timeline::append(const json& line, const std::string& where, const std::string& base_dir,
                       int line_no) {
-  if (!line.is_object()) throw InputError(where, "expected a JSON object");
-  auto ti = line.find("t_ns");
-  if (ti == line.end()) throw InputError(where, "missing field 't_ns'");
-  if (!ti->is_number_integer()) bad_field("t_ns", "an integer (nanoseconds)", where);
-  const std::int64_t t = ti->get<std::int64_t>();
-  const std::string type = get_string(line, "type", where);
-
+  const std::string type = framing_.check(line, where);
+  const std::int64_t t = line.at("t_ns").get<std::int64_t>();
   if (!has_header_) {
-    if (type != "header")
-      throw InputError(where, "expected the 'header' line first, got '" + type + "'");
     header_ = parse_header(line, where, base_dir);
     has_header_ = true;
-  } else if (type == "header") {
-    throw InputError(where, "a second 'header' line");
   }
-  if (any_line_ && t < end_ns_)
-    throw InputError(where, "t_ns " + std::to_string(t) + " goes back in time (previous " +
-                                std::to_string(end_ns_) + ")");
   if (!any_line_) start_ns_ = t;
   any_line_ = true;
   end_ns_ = t;
@@ -463,44 +452,14 @@ const PlatformInfo* Timeline::find_platform(const std::string& name) const {
 
 Timeline parse_mission_log(std::istream& in, const std::string& name, const std::string& base_dir) {
   Timeline timeline;
-  std::string text;
-  int line_no = 0;
-  while (std::getline(in, text)) {
-    ++line_no;
-    if (text.find_first_not_of(" \t\r") == std::string::npos) continue;
-    const std::string where = name + ":" + std::to_string(line_no);
-    json line;
-    try {
-      line = json::parse(text);
-    } catch (const json::exception& e) {
-      if (!timeline.has_header()) {
-        // Perhaps a whole JSON document (a scenario, pretty-printed): say what it is.
-        std::string rest = text + "\n";
-        rest.append(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-        const json doc = json::parse(rest, nullptr, false);
-        if (!doc.is_discarded())
-          throw InputError(name, not_a_mission_log(describe_json_document(doc)));
-      }
-      throw InputError(where, std::string("not valid JSON (") + e.what() + ")");
-    }
-    if (!timeline.has_header() &&
-        (!line.is_object() || !line.contains("t_ns") || !line.contains("type")))
-      throw InputError(where, not_a_mission_log(describe_json_document(line)));
-    try {
-      timeline.append(line, where, base_dir, line_no);
-    } catch (const json::exception& e) {
-      throw InputError(where, std::string("malformed line (") + e.what() + ")");
-    }
-  }
-  if (in.bad()) throw InputError(name, "read error");
-  if (!timeline.has_header()) throw InputError(name, "empty mission log (no header line)");
+  for_each_mission_log_line(in, name, [&](const json& line, const std::string& where, int no) {
+    timeline.append(line, where, base_dir, no);
+  });
   return timeline;
 }
 
 Timeline read_mission_log(const std::string& path) {
-  check_input_file(path, "a mission log (mission.jsonl)");
-  std::ifstream in(path);
-  if (!in) throw InputError(path, "cannot open the mission log");
+  std::ifstream in = open_mission_log(path);
   const std::string base = std::filesystem::path(path).parent_path().string();
   return parse_mission_log(in, path, base);
 }

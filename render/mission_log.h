@@ -14,6 +14,8 @@
 #include <Eigen/Geometry>
 #include <nlohmann/json.hpp>
 
+#include "common/mission_log_lines.h"
+
 namespace tstsim::render {
 
 /// Terrain reference of the header, read as world::Heightmap does (docs/world.md): metres =
@@ -244,6 +246,7 @@ class Timeline {
   std::int64_t start_ns_ = 0;
   std::int64_t end_ns_ = 0;
   bool any_line_ = false;
+  MissionLogFraming framing_;  // t_ns / type / header order, as every reader checks them
   std::map<std::string, std::vector<PoseSample>> poses_;
   std::map<std::string, std::vector<CarrierSample>> carrier_poses_;
   std::vector<CustodyChange> custody_;

@@ -1,18 +1,16 @@
-# Scenario loading, the runner and the output writers (library), and the `tstsim` command-line
-# program that wires every module. Sources listed explicitly.
+# Scenario loading, the runner and execution (library), the output writers (report/), and the
+# `tstsim` command-line program (cli/ and its benchmarks bench/) that wires every module.
+# Sources listed explicitly.
+add_subdirectory(report)
 add_library(tstsim_scenarios STATIC
   scenario.cpp
   scenario_check.cpp
   runner.cpp
   verification.cpp
-  gantt.cpp
   logistics.cpp
   table_instance.cpp
   execution.cpp
-  mission_log.cpp
   mission_run.cpp
-  mission_text.cpp
-  output_files.cpp
   scenario_rules.cpp
   world_limits.cpp
 )
@@ -20,30 +18,34 @@ add_library(tstsim::scenarios ALIAS tstsim_scenarios)
 target_include_directories(tstsim_scenarios PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(tstsim_scenarios
   PUBLIC tstsim::common tstsim::des tstsim::tst tstsim::world tstsim::vehicles_cost
-         tstsim::vehicles_flight tstsim::delegation tstsim::verify tstsim::carrier nlohmann_json::nlohmann_json
+         tstsim::vehicles_flight tstsim::delegation tstsim::verify tstsim::carrier tstsim::report
+         nlohmann_json::nlohmann_json
   PRIVATE tstsim_warnings)
 add_subdirectory(study)
 
+# The command's sources: subcommands in cli/, benchmarks (`tstsim bench ...`) in bench/. The
+# benchmarks are sources of the executable, not a library: each is one subcommand registered
+# through cli/cli.h, used by nothing else, and links the same modules as the command.
 add_executable(tstsim
-  main.cpp
-  cli_values.cpp
-  cmd_bench.cpp
-  bench_des.cpp
-  bench_legs.cpp
-  cmd_render.cpp
-  bench_render.cpp
-  cmd_validate.cpp
-  bench_stn.cpp
-  cmd_allocate.cpp
-  cmd_generate.cpp
-  cmd_table1.cpp
-  bench_allocate.cpp
-  bench_physics.cpp
-  cmd_run.cpp
-  cmd_replay.cpp
-  cmd_export.cpp
-  cmd_study.cpp
-  bench_study.cpp
+  cli/main.cpp
+  cli/cli_values.cpp
+  cli/cmd_allocate.cpp
+  cli/cmd_bench.cpp
+  cli/cmd_export.cpp
+  cli/cmd_generate.cpp
+  cli/cmd_render.cpp
+  cli/cmd_replay.cpp
+  cli/cmd_run.cpp
+  cli/cmd_study.cpp
+  cli/cmd_table1.cpp
+  cli/cmd_validate.cpp
+  bench/bench_allocate.cpp
+  bench/bench_des.cpp
+  bench/bench_legs.cpp
+  bench/bench_physics.cpp
+  bench/bench_render.cpp
+  bench/bench_stn.cpp
+  bench/bench_study.cpp
 )
 target_compile_definitions(tstsim PRIVATE TSTSIM_VERSION="${PROJECT_VERSION}"
   TSTSIM_DATA_DIR="${PROJECT_SOURCE_DIR}/scenarios/data"
@@ -56,6 +58,7 @@ target_link_libraries(tstsim PRIVATE
   tstsim::render_mcap
   tstsim::tst
   tstsim::scenarios
+  tstsim::report
   tstsim::carrier
   tstsim::study
 )

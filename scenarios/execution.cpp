@@ -1240,7 +1240,7 @@ void Executor::log_custody() {
 
 void Executor::repair(NodeId failed, const std::string& why) {
   const std::string failed_name = failed != tst::kNoNode ? tst_.node(failed).name : "";
-  RepairRecord rec;
+  RepairOutcome rec;
   rec.t_ns = rel(now());
   rec.failed_node = failed_name;
   const auto& ledger = cargo_->ledger();

@@ -37,7 +37,7 @@
 #include "delegation/allocator.h"
 #include "des/network.h"
 #include "des/simulator.h"
-#include "scenarios/mission_log.h"
+#include "scenarios/report/mission_log_writer.h"
 #include "scenarios/scenario.h"
 #include "tst/execution_record.h"
 
@@ -118,12 +118,14 @@ struct ActionTypeError {
   double max_abs_error_pct = 0.0;
 };
 
-struct FaultRecord {
+/// A fault as it was injected (the `fault` line of the mission log).
+struct InjectedFault {
   std::int64_t t_ns = 0;  ///< since the execution start
   std::string kind, target, text;
 };
 
-struct RepairRecord {
+/// What one repair did (the `repair` line of the mission log).
+struct RepairOutcome {
   std::int64_t t_ns = 0;  ///< since the execution start
   std::string failed_node;
   std::string status;  ///< allocated, no-allocation, ... (delegation status)
@@ -165,8 +167,8 @@ struct ExecutionResult {
   std::vector<NodeOutcome> nodes;  ///< primitive nodes, TST pre-order
   std::vector<std::string> boxes_delivered, boxes_lost;
   std::map<std::string, std::string> box_final;  ///< box -> final custody ("place:S1", "lost")
-  std::vector<FaultRecord> faults;
-  std::vector<RepairRecord> repairs;
+  std::vector<InjectedFault> faults;
+  std::vector<RepairOutcome> repairs;
   std::vector<std::string> execution_errors;  ///< monitor messages
   std::vector<LegRecord> legs;
   std::vector<ActionTypeError> action_errors;
@@ -227,6 +229,7 @@ struct RunOptions {
 /// reported (execution skipped), not thrown.
 [[nodiscard]] RunOutput run_mission(const Scenario& s, const RunOptions& options);
 
-// mission_text (what `tstsim run` prints and `tstsim replay` reprints): scenarios/mission_log.h.
+// mission_text (what `tstsim run` prints and `tstsim replay` reprints):
+// scenarios/report/mission_text.h.
 
 }  // namespace tstsim::scenarios

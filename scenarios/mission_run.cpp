@@ -6,8 +6,10 @@
 #include <sstream>
 
 #include "common/error.h"
+#include "common/mission_log_lines.h"
 #include "des/random.h"
 #include "scenarios/execution.h"
+#include "scenarios/report/mission_text.h"
 #include "scenarios/runner.h"
 
 namespace tstsim::scenarios {
@@ -225,7 +227,7 @@ RunOutput run_mission(const Scenario& s, const RunOptions& options) {
     out.report["execution"] = {{"status", "not-executed"}};
   }
   out.mission_log = log.text();
-  out.printed = mission_text(parse_mission_log(out.mission_log, "mission.jsonl"));
+  out.printed = mission_text(parse_mission_log_lines(out.mission_log, "mission.jsonl"));
   return out;
 }
 

@@ -12,7 +12,7 @@
 #include "delegation/allocator.h"
 #include "delegation/guarantee.h"
 #include "delegation/verify/explain.h"
-#include "scenarios/gantt.h"
+#include "scenarios/report/gantt.h"
 #include "scenarios/scenario.h"
 
 namespace tstsim::scenarios {

@@ -11,7 +11,7 @@
 
 #include "common/error.h"
 #include "common/json_input.h"
-#include "scenarios/output_files.h"
+#include "scenarios/report/output_files.h"
 #include "scenarios/scenario_rules.h"
 #include "scenarios/world_limits.h"
 #include "tst/time_text.h"
@@ -29,7 +29,7 @@ const FleetEntry* Scenario::find_platform(const std::string& name) const {
   return nullptr;
 }
 
-const OperatorSpec* Scenario::find_operator(const std::string& name) const {
+const OperatorEntry* Scenario::find_operator(const std::string& name) const {
   for (const auto& o : operators)
     if (o.name == name) return &o;
   return nullptr;
@@ -503,7 +503,7 @@ std::unique_ptr<Scenario> scenario_from_json(const json& j, const std::string& w
       const json& o = j["operators"][i];
       Reader::expect_object(o, ow);
       Reader::only_keys(o, ow, {"name", "place", "platforms", "script"});
-      OperatorSpec op;
+      OperatorEntry op;
       if (!o.contains("name")) throw InputError(ow, "missing key \"name\"");
       op.name = Reader::name(o["name"], ow + "/name");
       if (!names.insert(op.name).second)
@@ -553,7 +553,7 @@ std::unique_ptr<Scenario> scenario_from_json(const json& j, const std::string& w
       (void)Reader::name(json(opname), where + "/fleet/" + std::to_string(i) + "/operator");
       auto it = op_index.find(opname);
       if (it == op_index.end()) {
-        OperatorSpec op;
+        OperatorEntry op;
         op.name = opname;
         op.platforms.push_back(f.model.name);
         op_index[opname] = s.operators.size();
@@ -572,7 +572,7 @@ std::unique_ptr<Scenario> scenario_from_json(const json& j, const std::string& w
   } else if (!s.operators.empty()) {
     s.mission_operator = s.operators.front().name;
   } else {
-    OperatorSpec op;
+    OperatorEntry op;
     op.name = "OP1";
     for (const auto& f : s.fleet) op.platforms.push_back(f.model.name);
     s.operators.push_back(op);

@@ -29,7 +29,7 @@ namespace tstsim::scenarios {
 
 /// An operator: the platforms it controls and its script (delegation's step type; a step
 /// "add-constraint" is parsed against the scenario's TST).
-struct OperatorSpec {
+struct OperatorEntry {
   std::string name;
   std::string place;                   ///< Where its ground station is (a place name), if any.
   std::vector<std::string> platforms;  ///< Platforms it controls at the start.
@@ -102,7 +102,7 @@ struct Scenario {
   world::Places places;
 
   std::vector<FleetEntry> fleet;
-  std::vector<OperatorSpec> operators;
+  std::vector<OperatorEntry> operators;
   std::string mission_operator;  ///< The operator that invokes AllocateTST.
   des::LinkModel link;
   std::string cost_model_kind = "physics";  ///< physics | table
@@ -115,7 +115,7 @@ struct Scenario {
   /// The platform model called `name`, or nullptr.
   [[nodiscard]] const FleetEntry* find_platform(const std::string& name) const;
   /// The operator called `name`, or nullptr.
-  [[nodiscard]] const OperatorSpec* find_operator(const std::string& name) const;
+  [[nodiscard]] const OperatorEntry* find_operator(const std::string& name) const;
 };
 
 /// What to build when loading.

@@ -147,7 +147,7 @@ void check_boxes(const tst::Tst& t, const TstLocator& at) {
 void check_scripts(Scenario& s, const std::string& where) {
   const auto held = holders(s);
   for (std::size_t i = 0; i < s.operators.size(); ++i) {
-    OperatorSpec& op = s.operators[i];
+    OperatorEntry& op = s.operators[i];
     std::set<std::string> team(op.platforms.begin(), op.platforms.end());
     for (std::size_t k = 0; k < op.script.size(); ++k) {
       auto& st = op.script[k];

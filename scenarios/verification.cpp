@@ -132,7 +132,7 @@ void add_repair_verdicts(nlohmann::json& report, const ExecutionResult& e) {
   if (!report.contains("execution") || !report["execution"].contains("repairs")) return;
   auto& repairs = report["execution"]["repairs"];
   for (std::size_t i = 0; i < e.repairs.size() && i < repairs.size(); ++i) {
-    const RepairRecord& r = e.repairs[i];
+    const RepairOutcome& r = e.repairs[i];
     repairs[i]["verified"] = r.verified ? nlohmann::json(*r.verified) : nlohmann::json(nullptr);
     if (!r.verification.empty()) repairs[i]["verification"] = r.verification;
     if (!r.reason.is_null()) repairs[i]["reason"] = r.reason;

@@ -1,5 +1,6 @@
-// Fuzz target: the mission-log readers (render/mission_log.h, the Timeline the renderer and the
-// MCAP exporter read; scenarios/mission_log.h, what `tstsim replay` reads and prints). Bad input
+// Fuzz target: the mission-log reader (common/mission_log_lines.h) into the Timeline the renderer
+// and the MCAP exporter read (render/mission_log.h), and into what `tstsim replay` prints
+// (scenarios/report/mission_text.h). Bad input
 // must be an InputError; a log that reads must answer the renderer's queries and print.
 #include <cstddef>
 #include <cstdint>
@@ -7,8 +8,9 @@
 #include <string>
 
 #include "common/error.h"
+#include "common/mission_log_lines.h"
 #include "render/mission_log.h"
-#include "scenarios/mission_log.h"
+#include "scenarios/report/mission_text.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string text(reinterpret_cast<const char*>(data), size);
@@ -30,7 +32,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   } catch (const tstsim::InputError&) {
   }
   try {
-    (void)tstsim::scenarios::mission_text(tstsim::scenarios::parse_mission_log(text, "fuzz.jsonl"));
+    (void)tstsim::scenarios::mission_text(tstsim::parse_mission_log_lines(text, "fuzz.jsonl"));
   } catch (const tstsim::InputError&) {
   }
   return 0;

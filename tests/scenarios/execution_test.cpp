@@ -14,7 +14,9 @@
 
 #include "carrier/custody.h"
 #include "common/error.h"
-#include "scenarios/mission_log.h"
+#include "common/mission_log_lines.h"
+#include "scenarios/report/mission_log_writer.h"
+#include "scenarios/report/mission_text.h"
 #include "scenarios/runner.h"
 
 namespace tstsim::scenarios {
@@ -146,7 +148,7 @@ TEST_F(TwoBox, DeliversBothBoxesWithCustodyCheckedEveryStep) {
   ASSERT_FALSE(e.legs.empty());
   for (const auto& l : e.legs) EXPECT_GT(l.min_clearance_m, 2.0) << l.platform << " " << l.node;
   // The log has the expected kinds of lines.
-  const auto lines = parse_mission_log(r.mission_log, "mission.jsonl");
+  const auto lines = parse_mission_log_lines(r.mission_log, "mission.jsonl");
   std::map<std::string, int> types;
   for (const auto& l : lines) ++types[l["type"].get<std::string>()];
   EXPECT_EQ(lines.front()["type"], "header");
@@ -166,12 +168,12 @@ TEST_F(TwoBox, SameSeedGivesByteIdenticalLogAndReplayPrintsTheSame) {
   const RunOutput b = run_mission(*scenario_, {});
   EXPECT_EQ(a.mission_log, b.mission_log);
   EXPECT_EQ(a.printed, b.printed);
-  EXPECT_EQ(mission_text(parse_mission_log(a.mission_log, "m")), a.printed);
+  EXPECT_EQ(mission_text(parse_mission_log_lines(a.mission_log, "m")), a.printed);
   // Through a file, as `tstsim replay` reads it.
   const auto dir = std::filesystem::temp_directory_path() / "tstsim_exec_test";
   std::filesystem::create_directories(dir);
   write_file_atomic((dir / "mission.jsonl").string(), a.mission_log);
-  EXPECT_EQ(mission_text(read_mission_log_file((dir / "mission.jsonl").string())), a.printed);
+  EXPECT_EQ(mission_text(read_mission_log_lines_file((dir / "mission.jsonl").string())), a.printed);
   EXPECT_NE(a.printed.find("execution: succeeded"), std::string::npos) << a.printed;
 }
 
@@ -244,7 +246,7 @@ TEST_F(TwoBox, RepairOverLossyLinksStillReallocates) {
   ASSERT_FALSE(e.repairs[0].reallocated.empty());
   for (const auto& [node, platform] : e.repairs[0].reallocated) EXPECT_EQ(platform, "P1");
   int protocol_drops = 0;
-  for (const auto& l : parse_mission_log(r.mission_log, "m")) {
+  for (const auto& l : parse_mission_log_lines(r.mission_log, "m")) {
     if (l["type"] != "message" || l.value("event", "") != "drop") continue;
     const std::string c = l.value("category", "");
     if (c == "auction" || c == "delegation" || c == "constraint") ++protocol_drops;
@@ -292,12 +294,12 @@ TEST_F(TwoBox, GustPushesTheHelicoptersYetBothBoxesArrive) {
   // controller leans into the wind and pulls them back), yet every leg stays clear of the
   // ground and keeps to the model's time within 10%.
   std::map<std::pair<std::int64_t, std::string>, std::array<double, 3>> calm_pos;
-  for (const auto& l : parse_mission_log(calm.mission_log, "calm"))
+  for (const auto& l : parse_mission_log_lines(calm.mission_log, "calm"))
     if (l["type"] == "pose")
       calm_pos[{l["t_ns"].get<std::int64_t>(), l["platform"].get<std::string>()}] = {
           l["pos"][0].get<double>(), l["pos"][1].get<double>(), l["pos"][2].get<double>()};
   double largest = 0, during = 0;
-  for (const auto& l : parse_mission_log(r.mission_log, "gust")) {
+  for (const auto& l : parse_mission_log_lines(r.mission_log, "gust")) {
     if (l["type"] != "pose") continue;
     const auto t = l["t_ns"].get<std::int64_t>();
     auto it = calm_pos.find({t, l["platform"].get<std::string>()});
@@ -350,7 +352,7 @@ TEST(Execution, ScanAreaIsFlownOverTheArea) {
   EXPECT_TRUE(typed);
   // While scanning, the platform's pose samples sweep the area A2 (x 2800..3700, y 500..900):
   // most are inside it, and they cover most of its width.
-  const auto lines = parse_mission_log(r.mission_log, "mission.jsonl");
+  const auto lines = parse_mission_log_lines(r.mission_log, "mission.jsonl");
   int inside = 0, total = 0;
   double xmin = 1e9, xmax = -1e9;
   const std::int64_t t0 = e.start_ns;
@@ -509,8 +511,8 @@ TEST_F(CaseStudy, RepairApproachesAreComparedOnTheSameProblem) {
   const RunOutput& ip = runs.at(RepairMode::kInPlace);
   ASSERT_EQ(fs.execution.repairs.size(), 1u) << fs.printed;
   ASSERT_EQ(ip.execution.repairs.size(), 1u) << ip.printed;
-  const RepairRecord& a = fs.execution.repairs[0];
-  const RepairRecord& b = ip.execution.repairs[0];
+  const RepairOutcome& a = fs.execution.repairs[0];
+  const RepairOutcome& b = ip.execution.repairs[0];
   EXPECT_EQ(a.mode, RepairMode::kFromScratch);
   EXPECT_EQ(b.mode, RepairMode::kInPlace);
   EXPECT_FALSE(b.fell_back);

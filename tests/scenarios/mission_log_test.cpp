@@ -1,9 +1,11 @@
-// Tests of scenarios/mission_log.h: deterministic formatting, time order, the reader's errors.
-#include "scenarios/mission_log.h"
+// Tests of scenarios/report/mission_log_writer.h (deterministic formatting, time order) and of
+// the one line reader common/mission_log_lines.h (its errors).
+#include "scenarios/report/mission_log_writer.h"
 
 #include <gtest/gtest.h>
 
 #include "common/error.h"
+#include "common/mission_log_lines.h"
 
 namespace tstsim::scenarios {
 namespace {
@@ -39,7 +41,7 @@ TEST(MissionLogWriter, SortsByTimeStably) {
             "{\"t_ns\":20,\"type\":\"event\",\"text\":\"c\"}\n");
   EXPECT_EQ(w.count("event"), 3u);
   EXPECT_EQ(w.max_t_ns(), 20);
-  const auto lines = parse_mission_log(w.text(), "m");
+  const auto lines = parse_mission_log_lines(w.text(), "m");
   ASSERT_EQ(lines.size(), 5u);
   EXPECT_EQ(lines[2]["pos"][0].get<double>(), 1.235);
 }
@@ -47,7 +49,7 @@ TEST(MissionLogWriter, SortsByTimeStably) {
 TEST(ParseMissionLog, LocatesErrors) {
   auto where = [](const std::string& text) {
     try {
-      (void)parse_mission_log(text, "m.jsonl");
+      (void)parse_mission_log_lines(text, "m.jsonl");
     } catch (const InputError& e) {
       return e.where();
     }

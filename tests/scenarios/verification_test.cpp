@@ -10,7 +10,7 @@
 #include "des/random.h"
 #include "scenarios/execution.h"
 #include "scenarios/logistics.h"
-#include "scenarios/mission_log.h"
+#include "scenarios/report/mission_log_writer.h"
 #include "scenarios/runner.h"
 
 namespace tstsim::scenarios {
@@ -249,7 +249,7 @@ TEST(RepairVerificationTest, EveryRepairIsVerifiedAndANoAllocationIsExplained) {
     return r;
   });
   ASSERT_FALSE(late.execution.repairs.empty());
-  const RepairRecord& bad = late.execution.repairs.front();
+  const RepairOutcome& bad = late.execution.repairs.front();
   ASSERT_TRUE(bad.verified);
   EXPECT_FALSE(*bad.verified);
   // P1 now does both nodes: the second one starts too soon after the shifted first.
@@ -269,7 +269,7 @@ TEST(RepairVerificationTest, EveryRepairIsVerifiedAndANoAllocationIsExplained) {
     return r;
   });
   ASSERT_FALSE(none.execution.repairs.empty());
-  const RepairRecord& rep = none.execution.repairs.front();
+  const RepairOutcome& rep = none.execution.repairs.front();
   EXPECT_FALSE(rep.verified);  // nothing to check
   ASSERT_TRUE(rep.reason.is_object());
   EXPECT_NE(rep.text.find("no allocation: "), std::string::npos) << rep.text;

@@ -7,7 +7,7 @@
 #include <vector>
 
 #include "common/error.h"
-#include "scenarios/cli.h"
+#include "scenarios/cli/cli.h"
 #include "scenarios/study/study_campaign.h"
 #include "scenarios/study/study_slurm.h"
 #include "scenarios/study/study_spec.h"

@@ -3,7 +3,7 @@
 #include <cstdio>
 #include <sstream>
 
-#include "scenarios/mission_log.h"
+#include "scenarios/report/mission_text.h"
 
 namespace tstsim::scenarios {
 namespace {

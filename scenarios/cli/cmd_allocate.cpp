@@ -5,9 +5,9 @@
 #include <iostream>
 #include <memory>
 
-#include "scenarios/cli.h"
-#include "scenarios/gantt.h"
-#include "scenarios/output_files.h"
+#include "scenarios/cli/cli.h"
+#include "scenarios/report/gantt.h"
+#include "scenarios/report/output_files.h"
 #include "scenarios/runner.h"
 #include "scenarios/scenario.h"
 #include "scenarios/verification.h"

@@ -1,7 +1,7 @@
 #pragma once
 // mission.jsonl (docs/mission-log.md): a writer with deterministic formatting (keys in the
 // order given, floating-point numbers at a fixed number of decimals, trailing zeros trimmed) so
-// the same run gives the same bytes, and a reader used by `tstsim replay`.
+// the same run gives the same bytes. The one reader of its lines is common/mission_log_lines.h.
 
 #include <cstdint>
 #include <string>
@@ -53,15 +53,5 @@ class MissionLogWriter final {
   std::int64_t max_t_ = 0;
   std::vector<std::pair<std::string, std::size_t>> counts_;
 };
-
-/// Parses mission.jsonl text into one JSON object per non-empty line. Throws InputError
-/// ("<where>:<line>") on a malformed line, a line without `t_ns`/`type`, or a missing header.
-[[nodiscard]] std::vector<nlohmann::json> parse_mission_log(const std::string& text,
-                                                            const std::string& where);
-/// The text `tstsim run` prints and `tstsim replay` reprints, from the mission log lines alone
-/// (scenarios/mission_text.cpp). Any lines: a missing or mistyped field reads as empty.
-[[nodiscard]] std::string mission_text(const std::vector<nlohmann::json>& lines);
-/// Reads and parses a mission.jsonl file (InputError if unreadable).
-[[nodiscard]] std::vector<nlohmann::json> read_mission_log_file(const std::string& path);
 
 }  // namespace tstsim::scenarios

@@ -7,7 +7,7 @@
 #include <string>
 
 #include "common/error.h"
-#include "scenarios/cli.h"
+#include "scenarios/cli/cli.h"
 #include "scenarios/scenario.h"
 #include "scenarios/scenario_check.h"
 #include "tst/tst_json.h"

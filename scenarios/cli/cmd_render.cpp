@@ -10,7 +10,7 @@
 #include "render/progress.h"
 #include "render/renderer.h"
 #include "render/video.h"
-#include "scenarios/cli.h"
+#include "scenarios/cli/cli.h"
 
 namespace tstsim::cli {
 namespace {

@@ -1,4 +1,4 @@
-#include "scenarios/output_files.h"
+#include "scenarios/report/output_files.h"
 
 #include <fcntl.h>
 #include <unistd.h>

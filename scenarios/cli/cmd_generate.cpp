@@ -3,7 +3,7 @@
 #include <memory>
 
 #include "common/error.h"
-#include "scenarios/cli.h"
+#include "scenarios/cli/cli.h"
 #include "scenarios/logistics.h"
 #include "scenarios/scenario.h"
 

@@ -1,4 +1,4 @@
-#include "scenarios/mission_log.h"
+#include "scenarios/report/mission_log_writer.h"
 
 #include <algorithm>
 #include <cmath>
@@ -188,44 +188,6 @@ std::size_t MissionLogWriter::count(const std::string& type) const {
   for (const auto& [k, n] : counts_)
     if (k == type) return n;
   return 0;
-}
-
-std::vector<nlohmann::json> parse_mission_log(const std::string& text, const std::string& where) {
-  std::vector<nlohmann::json> lines;
-  std::istringstream in(text);
-  std::string s;
-  int number = 0;
-  while (std::getline(in, s)) {
-    ++number;
-    if (s.empty()) continue;
-    const std::string at = where + ":" + std::to_string(number);
-    nlohmann::json j = nlohmann::json::parse(s, nullptr, false);
-    if (lines.empty() && (j.is_discarded() || !j.is_object() || !j.contains("t_ns"))) {
-      // Perhaps a whole JSON document (a scenario, pretty-printed): say what it is. Only
-      // blank lines came before, so the document is the whole text.
-      const nlohmann::json doc = nlohmann::json::parse(text, nullptr, false);
-      if (!doc.is_discarded() && doc.is_object() && !doc.contains("t_ns"))
-        throw InputError(where, not_a_mission_log(describe_json_document(doc)));
-    }
-    if (j.is_discarded() || !j.is_object()) throw InputError(at, "not a JSON object");
-    if (!j.contains("t_ns") || !j["t_ns"].is_number_integer())
-      throw InputError(at, "missing integer \"t_ns\"");
-    if (!j.contains("type") || !j["type"].is_string()) throw InputError(at, "missing \"type\"");
-    if (lines.empty() && j["type"] != "header")
-      throw InputError(at, "the first line must be the header");
-    lines.push_back(std::move(j));
-  }
-  if (lines.empty()) throw InputError(where, "empty mission log");
-  return lines;
-}
-
-std::vector<nlohmann::json> read_mission_log_file(const std::string& path) {
-  check_input_file(path, "a mission log (mission.jsonl)");
-  std::ifstream f(path, std::ios::binary);
-  if (!f) throw InputError(path, "cannot read the mission log");
-  std::ostringstream ss;
-  ss << f.rdbuf();
-  return parse_mission_log(ss.str(), path);
 }
 
 }  // namespace tstsim::scenarios

@@ -10,7 +10,7 @@
 #include "common/error.h"
 #include "render/mcap/mission_mcap.h"
 #include "render/mission_log.h"
-#include "scenarios/cli.h"
+#include "scenarios/cli/cli.h"
 #include "scenarios/scenario.h"
 
 #ifndef TSTSIM_VERSION

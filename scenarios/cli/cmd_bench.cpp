@@ -5,7 +5,7 @@
 #include <vector>
 
 #include "common/error.h"
-#include "scenarios/cli.h"
+#include "scenarios/cli/cli.h"
 
 namespace tstsim::cli {
 namespace {

@@ -4,9 +4,9 @@
 #include <memory>
 #include <string>
 
-#include "scenarios/cli.h"
-#include "scenarios/execution.h"
-#include "scenarios/mission_log.h"
+#include "common/mission_log_lines.h"
+#include "scenarios/cli/cli.h"
+#include "scenarios/report/mission_text.h"
 
 namespace tstsim::cli {
 
@@ -15,7 +15,7 @@ void add_replay_command(CLI::App& app) {
   auto* cmd = app.add_subcommand("replay", "print a mission log's timeline and summary");
   cmd->add_option("log", *log, "mission.jsonl written by tstsim run")->required();
   cmd->callback([log] {
-    std::cout << scenarios::mission_text(scenarios::read_mission_log_file(*log)) << std::flush;
+    std::cout << scenarios::mission_text(read_mission_log_lines_file(*log)) << std::flush;
   });
 }
 

@@ -5,7 +5,7 @@
 #include <iostream>
 
 #include "common/error.h"
-#include "scenarios/cli.h"
+#include "scenarios/cli/cli.h"
 #include "scenarios/study/study_version.h"
 
 #ifndef TSTSIM_VERSION

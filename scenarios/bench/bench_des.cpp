@@ -15,7 +15,7 @@
 #include "des/network.h"
 #include "des/random.h"
 #include "des/simulator.h"
-#include "scenarios/cli.h"
+#include "scenarios/cli/cli.h"
 
 namespace tstsim::cli {
 namespace {

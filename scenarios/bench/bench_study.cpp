@@ -16,7 +16,7 @@
 #include <string>
 #include <vector>
 
-#include "scenarios/cli.h"
+#include "scenarios/cli/cli.h"
 #include "scenarios/study/study_campaign.h"
 #include "scenarios/study/study_process.h"
 #include "scenarios/study/study_spec.h"

@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "delegation/allocator.h"
-#include "scenarios/cli.h"
+#include "scenarios/cli/cli.h"
 #include "scenarios/logistics.h"
 #include "scenarios/runner.h"
 #include "scenarios/scenario.h"

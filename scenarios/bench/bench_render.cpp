@@ -12,7 +12,7 @@
 #include "render/renderer.h"
 #include "render/synthetic_log.h"
 #include "render/video.h"
-#include "scenarios/cli.h"
+#include "scenarios/cli/cli.h"
 
 namespace tstsim::cli {
 namespace {

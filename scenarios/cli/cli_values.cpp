@@ -3,7 +3,7 @@
 #include <limits>
 
 #include "common/error.h"
-#include "scenarios/cli.h"
+#include "scenarios/cli/cli.h"
 
 namespace tstsim::cli {
 

@@ -11,7 +11,7 @@
 
 #include <octomap/OcTree.h>
 
-#include "scenarios/cli.h"
+#include "scenarios/cli/cli.h"
 #include "vehicles/cost/planned_path_cost_model.h"
 #include "world/case_study.h"
 

@@ -1,4 +1,4 @@
-#include "scenarios/gantt.h"
+#include "scenarios/report/gantt.h"
 
 #include <algorithm>
 #include <cmath>

@@ -12,7 +12,7 @@
 #include <sstream>
 
 #include "common/error.h"
-#include "scenarios/cli.h"
+#include "scenarios/cli/cli.h"
 #include "scenarios/study/study_campaign.h"
 #include "scenarios/study/study_spec.h"
 

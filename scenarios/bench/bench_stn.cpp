@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "des/random.h"
-#include "scenarios/cli.h"
+#include "scenarios/cli/cli.h"
 #include "tst/stn.h"
 
 namespace tstsim::cli {

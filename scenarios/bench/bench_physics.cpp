@@ -15,7 +15,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "scenarios/cli.h"
+#include "scenarios/cli/cli.h"
 #include "scenarios/execution.h"
 #include "scenarios/scenario.h"
 
