@@ -18,6 +18,7 @@ option(TSTSIM_BUILD_TESTS "Build the GoogleTest suites" ON)
 include(cmake/Sanitizers.cmake)
 include(cmake/Dependencies.cmake)
 include(cmake/PrecompiledHeaders.cmake)
+include(cmake/TestBuild.cmake)
 
 # Warnings for project code only (third-party headers are included as SYSTEM).
 add_library(tstsim_warnings INTERFACE)

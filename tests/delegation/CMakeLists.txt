@@ -1,5 +1,6 @@
 tstsim_add_test(delegation_tests
   SOURCES allocator_test.cpp property_test.cpp distributed_check_test.cpp
+  UNITY_APART property_test.cpp
   LIBS tstsim::delegation tstsim::verify tstsim::tst tstsim::vehicles_cost tstsim::des)
 tstsim_add_test(guarantee_tests
   SOURCES guarantee_test.cpp
@@ -8,6 +9,7 @@ tstsim_add_test(guarantee_tests
 # The protocol's soundness regressions and its behaviour under lossy, reordering links.
 tstsim_add_test(delegation_protocol_tests
   SOURCES soundness_test.cpp protocol_loss_test.cpp
+  UNITY_APART protocol_loss_test.cpp
   LIBS tstsim::delegation tstsim::verify tstsim::tst tstsim::vehicles_cost tstsim::des)
 
 # The case study's repairs over lossy links, with its physics-backed cost model.

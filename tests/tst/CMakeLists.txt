@@ -7,6 +7,7 @@ tstsim_add_test(tst_tests
     tst_json_test.cpp
     tst_network_test.cpp
     execution_record_test.cpp
+  UNITY_APART tst_test.cpp tst_network_test.cpp
   LIBS tstsim::tst)
 
 # The command line: `tstsim validate` on a good and a bad TST file.

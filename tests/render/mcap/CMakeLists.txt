@@ -4,6 +4,7 @@
 tstsim_add_test(render_mcap_tests
   SOURCES mcap_writer_test.cpp mission_mcap_test.cpp
   LIBS tstsim::render_mcap tstsim::render
+  ONE_PROCESS MissionMcap  # its tests share the synthetic mission: write and read it once
 )
 
 add_test(NAME render_mcap_export_case_study

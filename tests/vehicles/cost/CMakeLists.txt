@@ -5,5 +5,6 @@ tstsim_add_test(vehicles_cost_tests
     action_models_test.cpp
     planned_path_cost_model_test.cpp
     table_cost_model_test.cpp
+  UNITY_APART table_cost_model_test.cpp
   LIBS tstsim::vehicles_cost tstsim::tst
 )
