@@ -1,18 +1,12 @@
 #include "delegation/constraint_store.h"
 
+#include <algorithm>
 #include <utility>
 
 namespace tstsim::delegation::detail {
 
 ConstraintStore::ConstraintStore(int num_vars, const std::vector<char>& disc)
     : disc_(disc), adj_(num_vars) {}
-
-bool ConstraintStore::active(const Stored& c) const {
-  if (c.dead) return false;
-  if (c.tag0 >= 0 && disc_[c.tag0]) return false;
-  if (c.tag1 >= 0 && disc_[c.tag1]) return false;
-  return true;
-}
 
 int ConstraintStore::add(const TConstraint& c, int from_owner, bool chain) {
   Stored s;
@@ -31,6 +25,15 @@ int ConstraintStore::add(const TConstraint& c, int from_owner, bool chain) {
     adj_[c.to].push_back(sid);
   touched_.push_back(sid);
   return sid;
+}
+
+const std::vector<int>& ConstraintStore::live_into(int v) {
+  // A timeline rebuild kills and re-adds every chain constraint: without this the index of a
+  // busy variable grows by one dead entry per rebuild until compact().
+  std::vector<int>& a = adj_[v];
+  a.erase(std::remove_if(a.begin(), a.end(), [this](int sid) { return store_[sid].dead; }),
+          a.end());
+  return a;
 }
 
 void ConstraintStore::kill(int sid) {

@@ -40,12 +40,18 @@ class ConstraintStore {
   /// ids kept elsewhere are the caller's to renumber.
   [[nodiscard]] std::vector<int> compact();
 
-  [[nodiscard]] bool active(const Stored& c) const;
+  /// Inline: the check's propagation asks it for every constraint it visits.
+  [[nodiscard]] bool active(const Stored& c) const {
+    return !c.dead && (c.tag0 < 0 || !disc_[c.tag0]) && (c.tag1 < 0 || !disc_[c.tag1]);
+  }
   [[nodiscard]] const Stored& at(int sid) const { return store_[sid]; }
   [[nodiscard]] const std::vector<Stored>& all() const { return store_; }
   [[nodiscard]] int num_vars() const { return static_cast<int>(adj_.size()); }
   /// Ids of the constraints whose target is variable `v`.
   [[nodiscard]] const std::vector<int>& into(int v) const { return adj_[v]; }
+  /// into(v) less the dead constraints, which it drops from the index (the others keep their
+  /// order, so a propagation visits the live ones exactly as it would through into(v)).
+  [[nodiscard]] const std::vector<int>& live_into(int v);
   /// Ids of the constraints whose target is the origin (lower bounds `from >= -w`).
   [[nodiscard]] const std::vector<int>& floors() const { return floor_ids_; }
   /// Ids added since the last clear_touched().

@@ -72,7 +72,7 @@ void DistributedCheck::propagate() {
     const int v = queue_[head++];
     in_queue_[v] = 0;
     const int h = hops(v) + 1;
-    for (int sid : store_.into(v)) {
+    for (int sid : store_.live_into(v)) {
       const Stored& c = store_.at(sid);
       if (!store_.active(c)) continue;
       const std::int64_t cand = lb_[v] - c.w;

@@ -1,7 +1,8 @@
 // `tstsim bench allocate`: cpu time and messages of the distributed allocation on LogK-nP
 // instances (table cost model shaped like the case study), a scaling sweep up to 200+ nodes x
 // 10 platforms, and the auction strategy's makespan against the exhaustive optimum where the
-// exhaustive search finishes.
+// exhaustive search finishes, and the growth from 50 to about 1000 nodes on 20 platforms
+// (`scale_1000x20_cpu_s`, `messages_per_node`, the `growth` table).
 #include <cstdio>
 #include <ostream>
 #include <string>
@@ -123,6 +124,52 @@ nlohmann::json bench_allocate(std::ostream& out) {
       j["scale_200x10_nodes"] = nodes;
     }
   }
+
+  // Growth at study scale: 20 platforms, 50 to about 1000 nodes (333 boxes: 998 nodes).
+  out << "\ngrowth (auction, backjumping, 20 platforms)\n";
+  out << "boxes  nodes  platforms  cpu_s    A        D        C        messages  msg/node  kB      "
+         "  "
+         "checks\n";
+  nlohmann::json growth = nlohmann::json::array();
+  for (const int boxes : {17, 33, 69, 133, 201, 333}) {
+    constexpr int kPlatforms = 20;
+    const Instance in = make_instance(boxes, kPlatforms, 1);
+    const delegation::AllocationResult r = allocate(in, delegation::Strategy::kAuction);
+    const int nodes = static_cast<int>(in.scenario->tst.size());
+    const auto msgs = r.auction.messages + r.delegation.messages + r.constraint.messages;
+    const double per_node = static_cast<double>(msgs) / nodes;
+    std::snprintf(
+        line, sizeof line,
+        "%5d  %5d  %9d  %7.3f  %7llu  %7llu  %7llu  %8llu  %8.1f  %8.1f  %6llu%s\n", boxes, nodes,
+        kPlatforms, r.cpu_time_s, static_cast<unsigned long long>(r.auction.messages),
+        static_cast<unsigned long long>(r.delegation.messages),
+        static_cast<unsigned long long>(r.constraint.messages),
+        static_cast<unsigned long long>(msgs), per_node, static_cast<double>(r.total_bytes) / 1e3,
+        static_cast<unsigned long long>(r.consistency_checks),
+        r.status == delegation::AllocationStatus::kAllocated ? "" : "  (not allocated)");
+    out << line;
+    growth.push_back({{"boxes", boxes},
+                      {"nodes", nodes},
+                      {"platforms", kPlatforms},
+                      {"cpu_s", r.cpu_time_s},
+                      {"messages", msgs},
+                      {"messages_auction", r.auction.messages},
+                      {"messages_delegation", r.delegation.messages},
+                      {"messages_constraint", r.constraint.messages},
+                      {"messages_per_node", per_node},
+                      {"kB", static_cast<double>(r.total_bytes) / 1e3},
+                      {"checks", r.consistency_checks},
+                      {"allocated", r.status == delegation::AllocationStatus::kAllocated}});
+    if (boxes == 333) {  // the "about 1000 nodes on 20 platforms"
+      TSTSIM_DEMAND(nodes >= 990 && nodes <= 1010);
+      j["scale_1000x20_cpu_s"] = r.cpu_time_s;
+      j["scale_1000x20_nodes"] = nodes;
+      j["scale_1000x20_messages"] = msgs;
+      j["scale_1000x20_allocated"] = r.status == delegation::AllocationStatus::kAllocated;
+      j["messages_per_node"] = per_node;
+    }
+  }
+  j["growth"] = growth;
 
   out << "\nauction vs exhaustive (branch and bound, at most 200000 consistency checks)\n";
   out << "scenario     auction_s  exhaustive_s  finished  checks\n";
