@@ -11,6 +11,8 @@ add_library(tstsim_delegation STATIC
   backjump.cpp
   contractor_role.cpp
   timeline.cpp
+  bid_rules.cpp
+  improve.cpp
   constraint_store.cpp
   distributed_check.cpp
   operator_agent.cpp

@@ -149,7 +149,11 @@ AllocationResult run(des::Simulator& sim, des::Network& net, const tst::Tst& tst
   const auto base_a = net.counters("auction");
   const auto base_d = net.counters("delegation");
   const auto base_c = net.counters("constraint");
-  detail::Runtime rt(sim, net, pb, cost, config, team, operators, mission_op);
+  // --improve: the exhaustive strategy's branch and bound from the first (auction) allocation.
+  AllocationConfig cfg = config;
+  if (config.improve.active() && cfg.strategy == Strategy::kAuction)
+    cfg.strategy = Strategy::kExhaustive;
+  detail::Runtime rt(sim, net, pb, cost, cfg, team, operators, mission_op);
   std::vector<int> initial;
   for (int p = 0; p < static_cast<int>(team.size()); ++p)
     if (team[p].available && team[p].operator_name == operators[mission_op].name)
@@ -163,6 +167,8 @@ AllocationResult run(des::Simulator& sim, des::Network& net, const tst::Tst& tst
   r.seed = config.seed;
   r.strategy = config.strategy;
   r.backtracking = config.backtracking;
+  r.bid = config.bid;
+  r.improve = config.improve;
   r.backtracks = rt.stats.backtracks;
   r.backjumps = rt.stats.backjumps;
   r.nodes_skipped = rt.stats.skipped;
@@ -209,9 +215,12 @@ AllocationResult run(des::Simulator& sim, des::Network& net, const tst::Tst& tst
     if (r.status == AllocationStatus::kNoAllocation && op.failure_level >= 0)
       r.failure_level = pb.order[op.failure_level];
   }
-  if (op.limit_hit && config.strategy == Strategy::kExhaustive &&
-      r.status == AllocationStatus::kAllocated)
+  const bool budget_only = config.improve.active() && config.max_checks == 0;
+  if (op.limit_hit && cfg.strategy == Strategy::kExhaustive &&
+      r.status == AllocationStatus::kAllocated && !budget_only)
     r.status = AllocationStatus::kSearchLimit;
+  r.exhausted = cfg.strategy == Strategy::kExhaustive && !op.limit_hit &&
+                r.status == AllocationStatus::kAllocated && op.unreachable_found.empty();
   for (int p : op.unreachable_found) r.unreachable.push_back(team[p].model.name);
   r.no_answer = op.no_answer;
   r.cpu_time_s = thread_cpu_s() - cpu0;
@@ -287,6 +296,9 @@ nlohmann::json to_json(const AllocationResult& r, const tst::Tst& tst) {
       {"proposals", props},
   };
   if (r.deadline_ns) j["deadline_s"] = static_cast<double>(*r.deadline_ns) / 1e9;
+  if (r.bid != BidRule::kMarginal) j["bid"] = std::string(to_string(r.bid));
+  if (r.improve.active()) j["improve"] = to_string(r.improve);
+  if (r.improve.active() || r.strategy == Strategy::kExhaustive) j["exhausted"] = r.exhausted;
   json unreachable = json::array();
   for (const auto& p : r.unreachable) unreachable.push_back(p);
   j["unreachable"] = unreachable;

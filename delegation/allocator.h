@@ -17,6 +17,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "delegation/bid_rules.h"
+#include "delegation/improve.h"
 #include "des/network.h"
 #include "des/reliable_transport.h"
 #include "des/simulator.h"
@@ -95,6 +97,10 @@ struct CheckObservation {
 struct AllocationConfig {
   Strategy strategy = Strategy::kAuction;
   Backtracking backtracking = Backtracking::kBackjump;
+  /// The node auctions' bid rule (bid_rules.h); kMarginal is the paper's.
+  BidRule bid = BidRule::kMarginal;
+  /// After the first allocation: the branch and bound's budget (improve.h; kNone: stop there).
+  ImproveBudget improve;
   std::uint64_t seed = 1;
   /// Link model of the team's network. On a link that loses, duplicates or reorders messages,
   /// the transport (des::ReliableTransport) numbers them, re-sends until acknowledged and
@@ -195,6 +201,12 @@ struct AllocationResult {
   std::uint64_t seed = 0;
   Strategy strategy = Strategy::kAuction;
   Backtracking backtracking = Backtracking::kBackjump;
+  BidRule bid = BidRule::kMarginal;
+  ImproveBudget improve;
+  /// The branch and bound (exhaustive strategy or --improve) finished within its limits: no
+  /// allocation with a smaller makespan exists among those the search covers (optimal when the
+  /// search is complete: delegation/guarantee.h).
+  bool exhausted = false;
   std::vector<ProposalRecord> proposals;
   /// Protocol trace, SimGrid style, one line per message sent:
   /// "[   12.345678s] P1 -> P2 cfp delegation 213B N3".

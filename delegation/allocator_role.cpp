@@ -73,7 +73,7 @@ std::vector<int> PlatformAgent::candidates(int k, const std::vector<std::int16_t
       const int p = team[t];
       if (p == pid_) {
         if (!capable(k)) continue;
-        const std::optional<std::int64_t> bid = marginal_cost(k);
+        const std::optional<std::int64_t> bid = this->bid(k);
         if (!bid) continue;
         bids.push_back({*bid, static_cast<int>(t)});
         continue;

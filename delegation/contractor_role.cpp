@@ -78,7 +78,10 @@ void PlatformAgent::acquire(int k) {
 
 bool PlatformAgent::limit_reached() {
   // The token numbers the checks of the whole run (every check takes the next id).
-  if (rt_.cfg.max_checks == 0 || tok_.next_check - 1 < rt_.cfg.max_checks) return false;
+  const bool budget =
+      rt_.improve.spent(rt_.cfg.improve, rt_.messages_sent(), rt_.sim.now(), tok_.next_check - 1);
+  if (!budget && (rt_.cfg.max_checks == 0 || tok_.next_check - 1 < rt_.cfg.max_checks))
+    return false;
   tok_.limit = true;
   return true;
 }

@@ -284,6 +284,8 @@ void OperatorAgent::on_proposal(bool found, const Msg& m) {
     last_pruned_ = m.has_token && m.token.pruned;
     last_found_ = f;
     in_place_ = true;
+    if (rt_.cfg.improve.active())
+      rt_.improve.start(rt_.messages_sent(), rt_.sim.now(), next_check_ - 1);
     if (rt_.cfg.strategy == Strategy::kExhaustive && !limit_hit) {
       best_ = f;
       bound_ = f.makespan;
@@ -296,7 +298,8 @@ void OperatorAgent::on_proposal(bool found, const Msg& m) {
     in_place_ = false;
     if (rt_.cfg.strategy == Strategy::kExhaustive && best_) {
       // The last bound was infeasible: the best allocation found is optimal.
-      rec.reason = "exhaustive search: no allocation with a smaller makespan";
+      rec.reason = limit_hit ? "exhaustive search: limit reached, the best allocation found"
+                             : "exhaustive search: no allocation with a smaller makespan";
       records.push_back(rec);
       ProposalRecord opt;
       opt.index = static_cast<int>(records.size());

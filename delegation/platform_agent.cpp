@@ -196,7 +196,7 @@ void PlatformAgent::handle_now(int from, Msg&& m) {
         r.perf = Perf::kBid;
         r.value = 0;
       } else {
-        const std::optional<std::int64_t> bid = marginal_cost(k);
+        const std::optional<std::int64_t> bid = this->bid(k);
         r.perf = bid ? Perf::kBid : Perf::kRefuseBid;
         if (bid) r.value = *bid;
       }

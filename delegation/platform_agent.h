@@ -160,6 +160,11 @@ class PlatformAgent final : public RpcAgent {
   /// The node auction's bid for primitive node k: the increase of the completion estimate at the
   /// best connected timeline position; nullopt when no position is feasible.
   [[nodiscard]] std::optional<std::int64_t> marginal_cost(int k);
+  /// The bid for primitive node k under AllocationConfig::bid (bid_rules.cpp); nullopt when no
+  /// position is feasible.
+  [[nodiscard]] std::optional<std::int64_t> bid(int k);
+  /// kScarce: this platform's expected share of the primitive nodes after k (bid_rules.h).
+  [[nodiscard]] std::int64_t future_share(int k);
   [[nodiscard]] std::vector<int> connected_timeline() const;
 
   // --- constraint store and distributed check (the check itself: DistributedCheck)

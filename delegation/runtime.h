@@ -85,6 +85,8 @@ class Runtime {
   std::vector<std::unique_ptr<OperatorAgent>> operators;
   int mission_operator = 0;  ///< agent id
   int hop_bound = 0;
+  ImproveClock improve;  ///< --improve: what was spent since the first proposal
+  [[nodiscard]] std::uint64_t messages_sent() const { return net_.totals().sent_messages; }
   std::vector<std::uint32_t> cap_mask;  // per platform: capability bit set (instrumentation-free)
 
   [[nodiscard]] RpcAgent& agent(int id);

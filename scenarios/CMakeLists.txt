@@ -4,6 +4,7 @@ add_library(tstsim_scenarios STATIC
   scenario.cpp
   scenario_check.cpp
   runner.cpp
+  optimality.cpp
   verification.cpp
   gantt.cpp
   logistics.cpp

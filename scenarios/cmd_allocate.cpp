@@ -1,5 +1,6 @@
 // `tstsim allocate SCENARIO [--strategy auction|random|exhaustive] [--seed N]
-//  [--backtracking backjump|chronological] [--out DIR] [--json] [--no-verify]`
+//  [--backtracking backjump|chronological] [--bid marginal|makespan|scarce] [--improve BUDGET]
+//  [--out DIR] [--json] [--no-verify]`
 // Every allocation is checked by the independent verifier (exit 3 naming the violated
 // constraint if it fails); "no allocation" comes with the reason.
 #include <iostream>
@@ -16,7 +17,7 @@ namespace tstsim::cli {
 
 void add_allocate_command(CLI::App& app) {
   struct Opts {
-    std::string scenario, strategy, backtracking, out;
+    std::string scenario, strategy, backtracking, bid, improve, out;
     std::optional<std::uint64_t> seed;
     bool json = false;
     bool no_verify = false;
@@ -32,13 +33,18 @@ void add_allocate_command(CLI::App& app) {
   add_seed_option(cmd, o->seed, "run seed (default: the scenario's)");
   auto* bt = cmd->add_option("--backtracking", o->backtracking, "backjump | chronological")
                  ->check(CLI::IsMember({"backjump", "chronological"}));
+  auto* bid = cmd->add_option("--bid", o->bid, "node auction bid: marginal | makespan | scarce")
+                  ->check(CLI::IsMember({"marginal", "makespan", "scarce"}));
+  auto* improve = cmd->add_option("--improve", o->improve,
+                                  "after the first allocation, branch and bound within "
+                                  "messages=N | checks=N | protocol_s=X | cpu_s=X | unlimited");
   cmd->add_option(
       "--out", o->out,
       "write report.json, gantt.svg and trace.log (protocol messages) into this directory");
   cmd->add_flag("--json", o->json, "print the report (JSON) instead of the table");
   cmd->add_flag("--no-verify", o->no_verify,
                 "skip the independent verifier (the report then says \"verified\": false)");
-  cmd->callback([o, strategy, bt] {
+  cmd->callback([o, strategy, bt, bid, improve] {
     auto s = scenarios::load_scenario(o->scenario);
     // Every output path is checked before the work, and nothing is written on a failure.
     const std::vector<std::string> names = {"report.json", "gantt.svg", "trace.log"};
@@ -49,6 +55,8 @@ void add_allocate_command(CLI::App& app) {
     scenarios::AllocateOverrides ov;
     if (*strategy) ov.strategy = o->strategy;
     if (*bt) ov.backtracking = o->backtracking;
+    if (*bid) ov.bid = o->bid;
+    if (*improve) ov.improve = o->improve;
     ov.seed = o->seed;
     const auto config = scenarios::make_config(*s, ov);
     const auto result = scenarios::run_allocation(*s, config);

@@ -3,6 +3,7 @@
 // DIR/mission.jsonl and DIR/gantt.svg, and print the mission's timeline and summary (`tstsim
 // replay` reprints it). The allocation and every repair's are checked by the independent
 // verifier (exit 3 naming the violated constraint if one fails).
+// `--bid RULE` and `--improve BUDGET`: docs/delegation.md, "Bids" and "Improve".
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -10,6 +11,7 @@
 #include <string>
 
 #include "common/error.h"
+#include "delegation/improve.h"
 #include "render/mission_log.h"
 #include "render/video.h"
 #include "scenarios/cli.h"
@@ -29,6 +31,7 @@ void add_run_command(CLI::App& app) {
     std::string out = "out";
     std::string video;
     std::string mcap;
+    std::string bid, improve;
     bool no_verify = false;
   };
   auto a = std::make_shared<Args>();
@@ -38,6 +41,11 @@ void add_run_command(CLI::App& app) {
       "report.json, mission.jsonl and gantt.svg");
   cmd->add_option("scenario", a->scenario, "scenario file (JSON)")->required();
   add_seed_option(cmd, a->seed, "run seed (default: the scenario's)");
+  cmd->add_option("--bid", a->bid, "node auction bid: marginal | makespan | scarce")
+      ->check(CLI::IsMember({"marginal", "makespan", "scarce"}));
+  cmd->add_option("--improve", a->improve,
+                  "after the first allocation, branch and bound within messages=N | checks=N | "
+                  "protocol_s=X | cpu_s=X | unlimited");
   cmd->add_option("--out", a->out, "output folder (created if missing)");
   cmd->add_option("--video", a->video,
                   "also render the mission log to this video (1280x720, 30 fps, 60x speed)");
@@ -47,7 +55,12 @@ void add_run_command(CLI::App& app) {
                 "skip the independent verifier of the allocation and the repairs (the report then "
                 "says \"verified\": false)");
   cmd->callback([a] {
-    const auto s = scenarios::load_scenario(a->scenario);
+    auto s = scenarios::load_scenario(a->scenario);
+    if (!a->bid.empty()) s->allocation.bid = a->bid;
+    if (!a->improve.empty()) {
+      (void)delegation::improve_budget_from_string(a->improve, "--improve");
+      s->allocation.improve = a->improve;
+    }
     // Every output path is checked before the run, and nothing is written on a failure.
     scenarios::prepare_output_dir(a->out, "--out");
     const std::string report_path = a->out + "/report.json", gantt_path = a->out + "/gantt.svg",

@@ -2,6 +2,7 @@
 // Log5/Log17 x 2P/4P x auction/random rows beside the paper's Table 1. A thin wrapper over the
 // shipped study scenarios/studies/table1.json (its repeat, seeds and cost model set from the
 // options), run with `tstsim study`'s runner.
+// `--bid RULE`: docs/delegation.md, "Bids" (a one-value factor /allocation/bid).
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
@@ -42,6 +43,7 @@ void add_table1_command(CLI::App& app) {
     std::string cost = "table";
     std::string out;
     int jobs = 0;
+    std::string bid;
   };
   auto o = std::make_shared<Opts>();
   auto* cmd = app.add_subcommand(
@@ -55,6 +57,8 @@ void add_table1_command(CLI::App& app) {
   cmd->add_option("--out", o->out, "keep the study folder here (default: a temporary folder)");
   cmd->add_option("--jobs,-j", o->jobs, "runs at once (default: the number of cores)")
       ->check(CLI::Range(1, 1024));
+  cmd->add_option("--bid", o->bid, "node auction bid: marginal (the paper's) | makespan | scarce")
+      ->check(CLI::IsMember({"marginal", "makespan", "scarce"}));
   cmd->callback([o] {
     const std::string path = TSTSIM_STUDIES_DIR "/table1.json";
     std::ifstream in(path);
@@ -66,6 +70,7 @@ void add_table1_command(CLI::App& app) {
     doc["seed"] = o->seed.value_or(1);
     doc["base"]["seed"] = o->seed.value_or(1);
     doc["base"]["cost"] = o->cost;
+    if (!o->bid.empty()) doc["factors"]["/allocation/bid"] = {o->bid};  // one value: same grid
     if (o->cost == "physics") doc["base"]["heightmap"] = TSTSIM_DATA_DIR "/case-study-terrain.png";
     auto spec = study::study_from_json(doc, path + "#", TSTSIM_STUDIES_DIR);
     spec.path = path;

@@ -6,6 +6,7 @@
 
 #include "common/error.h"
 #include "delegation/guarantee.h"
+#include "scenarios/optimality.h"
 
 namespace tstsim::scenarios {
 using nlohmann::json;
@@ -41,6 +42,12 @@ delegation::AllocationConfig make_config(const Scenario& s, const AllocateOverri
   c.backtracking = delegation::backtracking_from_string(
       o.backtracking.value_or(s.allocation.backtracking),
       o.backtracking ? "--backtracking" : s.path + "#/allocation/backtracking");
+  c.bid = delegation::bid_rule_from_string(o.bid.value_or(s.allocation.bid),
+                                           o.bid ? "--bid" : s.path + "#/allocation/bid");
+  const std::string improve = o.improve.value_or(s.allocation.improve);
+  if (!improve.empty() && improve != "none")
+    c.improve = delegation::improve_budget_from_string(
+        improve, o.improve ? "--improve" : s.path + "#/allocation/improve");
   c.seed = o.seed.value_or(s.seed);
   c.link = s.link;
   c.mission_operator = s.mission_operator;
@@ -87,7 +94,9 @@ json allocation_report(const Scenario& s, const delegation::AllocationResult& r,
   json out = {{"scenario", s.name}, {"scenario_file", s.path}, {"cost_model", s.cost_model_kind}};
   for (auto it = j.begin(); it != j.end(); ++it) out[it.key()] = it.value();
   // What the answer is worth (delegation/guarantee.h) and where travel is a route (docs/world.md).
-  out["guarantee"] = delegation::to_json(g ? *g : answer_guarantee(s, r));
+  const delegation::Guarantee guarantee = g ? *g : answer_guarantee(s, r);
+  out["guarantee"] = delegation::to_json(guarantee);
+  add_optimality(out, optimality_of(s, r, guarantee));
   out["travel_closure"] = travel_closure_json(s);
   return out;
 }
@@ -152,7 +161,10 @@ std::string allocation_summary(const Scenario& s, const delegation::AllocationRe
   for (const auto& p : r.team) o << ' ' << p;
   o << ")\n";
   o << "strategy   " << delegation::to_string(r.strategy) << ", "
-    << delegation::to_string(r.backtracking) << ", seed " << r.seed << "\n";
+    << delegation::to_string(r.backtracking) << ", seed " << r.seed;
+  if (r.bid != delegation::BidRule::kMarginal) o << ", bid " << delegation::to_string(r.bid);
+  if (r.improve.active()) o << ", improve " << delegation::to_string(r.improve);
+  o << "\n";
   o << "status     " << delegation::to_string(r.status) << "\n";
   if (reason) o << "reason     " << reason->text << "\n";
   for (const auto& p : r.proposals) {
@@ -178,6 +190,7 @@ std::string allocation_summary(const Scenario& s, const delegation::AllocationRe
                   static_cast<double>(r.makespan_ns) / 60e9,
                   static_cast<double>(r.makespan_ns) * 1e-9);
     o << buf;
+    o << optimality_line(optimality_of(s, r, given ? *given : answer_guarantee(s, r)));
   }
   std::snprintf(buf, sizeof buf,
                 "messages   A %llu  D %llu  C %llu  (%.1f kB)\n"

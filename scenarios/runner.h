@@ -21,6 +21,8 @@ namespace tstsim::scenarios {
 struct AllocateOverrides {
   std::optional<std::string> strategy;
   std::optional<std::string> backtracking;
+  std::optional<std::string> bid;      ///< --bid
+  std::optional<std::string> improve;  ///< --improve
   std::optional<std::uint64_t> seed;
 };
 

@@ -11,6 +11,8 @@
 
 #include "common/error.h"
 #include "common/json_input.h"
+#include "delegation/bid_rules.h"
+#include "delegation/improve.h"
 #include "scenarios/output_files.h"
 #include "scenarios/scenario_rules.h"
 #include "scenarios/world_limits.h"
@@ -600,7 +602,7 @@ std::unique_ptr<Scenario> scenario_from_json(const json& j, const std::string& w
     const json& a = j["allocation"];
     const std::string aw = where + "/allocation";
     Reader::expect_object(a, aw);
-    Reader::only_keys(a, aw, {"strategy", "backtracking"});
+    Reader::only_keys(a, aw, {"strategy", "backtracking", "bid", "improve"});
     if (a.contains("strategy")) {
       s.allocation.strategy = Reader::string(a["strategy"], aw + "/strategy");
       if (s.allocation.strategy != "auction" && s.allocation.strategy != "random" &&
@@ -611,6 +613,14 @@ std::unique_ptr<Scenario> scenario_from_json(const json& j, const std::string& w
       s.allocation.backtracking = Reader::string(a["backtracking"], aw + "/backtracking");
       if (s.allocation.backtracking != "backjump" && s.allocation.backtracking != "chronological")
         throw InputError(aw + "/backtracking", "expected backjump or chronological");
+    }
+    if (a.contains("bid")) {
+      s.allocation.bid = Reader::string(a["bid"], aw + "/bid");
+      (void)delegation::bid_rule_from_string(s.allocation.bid, aw + "/bid");
+    }
+    if (a.contains("improve")) {
+      s.allocation.improve = Reader::string(a["improve"], aw + "/improve");
+      (void)delegation::improve_budget_from_string(s.allocation.improve, aw + "/improve");
     }
   }
   if (j.contains("execution")) {

@@ -56,6 +56,8 @@ struct FaultSpec {
 struct AllocationSettings {
   std::string strategy = "auction";       ///< auction | random | exhaustive
   std::string backtracking = "backjump";  ///< backjump | chronological
+  std::string bid = "marginal";           ///< marginal | makespan | scarce (bid_rules.h)
+  std::string improve;                    ///< --improve budget text (empty: none; improve.h)
 };
 
 /// How a repair re-allocates what is left (`execution.repair`).

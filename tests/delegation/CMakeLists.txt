@@ -32,3 +32,8 @@ foreach(run "FACTOR=0.5;SEED=2" "FACTOR=0.7;SEED=3" "NETLOSS=0.5;SEED=5" "FACTOR
             -DOUT=${PROJECT_BINARY_DIR}/test-out/faults-under-loss-${name} ${defs}
             -P ${CMAKE_CURRENT_SOURCE_DIR}/run_faults_under_loss.cmake)
 endforeach()
+
+# Bid rules, --improve and the lower bound against the brute-force optimum.
+tstsim_add_test(delegation_optimality_tests
+  SOURCES optimality_test.cpp
+  LIBS tstsim::delegation tstsim::verify tstsim::tst tstsim::vehicles_cost tstsim::des)

@@ -1,0 +1,70 @@
+#include "delegation/bid_rules.h"
+
+#include <algorithm>
+#include <limits>
+
+#include "common/error.h"
+#include "delegation/platform_agent.h"
+#include "delegation/runtime.h"
+
+namespace tstsim::delegation {
+
+std::string_view to_string(BidRule b) {
+  switch (b) {
+    case BidRule::kMarginal:
+      return "marginal";
+    case BidRule::kMakespan:
+      return "makespan";
+    case BidRule::kScarce:
+      return "scarce";
+  }
+  return "?";
+}
+
+BidRule bid_rule_from_string(std::string_view text, const std::string& where) {
+  if (text == "marginal") return BidRule::kMarginal;
+  if (text == "makespan") return BidRule::kMakespan;
+  if (text == "scarce") return BidRule::kScarce;
+  throw InputError(where, "unknown bid rule '" + std::string(text) +
+                              "' (expected marginal, makespan or scarce)");
+}
+
+namespace detail {
+
+std::optional<std::int64_t> PlatformAgent::bid(int k) {
+  if (rt_.cfg.bid == BidRule::kMarginal) return marginal_cost(k);
+  std::int64_t best = std::numeric_limits<std::int64_t>::max();
+  const int m_entries = static_cast<int>(connected_timeline().size());
+  for (int pos = 0; pos <= m_entries; ++pos) {
+    bool feasible = false;
+    const std::int64_t c = completion_estimate(k, pos, &feasible);
+    if (feasible) best = std::min(best, c);
+  }
+  if (best == std::numeric_limits<std::int64_t>::max()) return std::nullopt;
+  bool f = false;
+  const std::int64_t now = completion_estimate(-1, 0, &f);
+  std::int64_t out = best + (best - now) / 4;
+  if (rt_.cfg.bid == BidRule::kScarce) out += future_share(k);
+  return out;
+}
+
+std::int64_t PlatformAgent::future_share(int k) {
+  // Primitive nodes after k in pre-order are auctioned later (the allocation goes in pre-order);
+  // nodes pinned to a platform are not auctioned.
+  const Problem& pb = rt_.pb;
+  const vehicles::PlatformState& from = chain_end_state_ ? *chain_end_state_ : member_.start;
+  std::int64_t share = 0;
+  for (int j = k + 1; j < pb.n; ++j) {
+    if (!pb.primitive[j] || pb.fixed_pid[j] >= 0 || !capable(j)) continue;
+    int capable_count = 0;
+    for (const auto& p : rt_.platforms)
+      if (p->member_.available && p->capable(j)) ++capable_count;
+    const vehicles::ActionEstimate e = rt_.cost.estimate(member_.model, from, pb.request[j]);
+    if (!e.ok() || capable_count == 0) continue;
+    share += e.duration_ns / capable_count;
+  }
+  return share;
+}
+
+}  // namespace detail
+}  // namespace tstsim::delegation
