@@ -6,6 +6,7 @@ add_library(tstsim_scenarios STATIC
   scenario.cpp
   scenario_check.cpp
   runner.cpp
+  optimality.cpp
   verification.cpp
   logistics.cpp
   table_instance.cpp
