@@ -23,6 +23,7 @@ target_link_libraries(tstsim_scenarios
          tstsim::vehicles_flight tstsim::delegation tstsim::verify tstsim::carrier nlohmann_json::nlohmann_json
   PRIVATE tstsim_warnings)
 add_subdirectory(study)
+add_subdirectory(mrta)
 
 add_executable(tstsim
   main.cpp
@@ -36,6 +37,8 @@ add_executable(tstsim
   bench_stn.cpp
   cmd_allocate.cpp
   cmd_generate.cpp
+  cmd_import.cpp
+  bench_quality.cpp
   cmd_table1.cpp
   bench_allocate.cpp
   bench_physics.cpp
@@ -58,4 +61,5 @@ target_link_libraries(tstsim PRIVATE
   tstsim::scenarios
   tstsim::carrier
   tstsim::study
+  tstsim::mrta
 )

@@ -34,6 +34,10 @@ nlohmann::json bench_allocate(std::ostream& out);
 nlohmann::json bench_des(std::ostream& out);
 nlohmann::json bench_legs(std::ostream& out);
 nlohmann::json bench_physics(std::ostream& out);
+nlohmann::json bench_quality(std::ostream& out);
+/// `bench quality` on `mrta_instances` generated MRTA instances (50 by default) and a tenth as
+/// many (at least one) seeds of each Table 1 family; InputError outside [1, 10000].
+nlohmann::json bench_quality(std::ostream& out, int mrta_instances);
 nlohmann::json bench_render(std::ostream& out);
 nlohmann::json bench_stn(std::ostream& out);
 nlohmann::json bench_study(std::ostream& out);
@@ -44,6 +48,10 @@ void add_render_command(CLI::App& app);
 void add_validate_command(CLI::App& app);
 void add_allocate_command(CLI::App& app);
 void add_generate_command(CLI::App& app);
+/// `generate mrta` under the `generate` command (scenarios/cmd_import.cpp).
+void add_generate_mrta_command(CLI::App* gen);
+/// `import mrta` (scenarios/cmd_import.cpp).
+void add_import_command(CLI::App& app);
 void add_table1_command(CLI::App& app);
 void add_run_command(CLI::App& app);
 void add_replay_command(CLI::App& app);

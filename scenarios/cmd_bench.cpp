@@ -31,6 +31,10 @@ const std::vector<BenchEntry>& benches() {
        &bench_physics},
       {"study", "study runner: 40 allocate runs with 1 and 2 jobs, speedup, overhead per run",
        &bench_study},
+      {"quality",
+       "allocation quality: auction and random makespans against the exhaustive optimum on 50 "
+       "generated MRTA instances and the Table 1 families",
+       &bench_quality},
   };
   return kBenches;
 }
@@ -45,14 +49,22 @@ void add_bench_command(CLI::App& app) {
   for (const auto& b : benches()) names += std::string(names.empty() ? "" : ", ") + b.name;
   cmd->add_option("name", *name, "benchmark to run: " + names)->required();
   cmd->add_flag("--json", *json, "print one JSON object with the figures instead of text");
-  cmd->callback([name, json, names] {
+  auto instances = std::make_shared<int>(0);
+  cmd->add_option("--instances", *instances,
+                  "quality only: number of generated MRTA instances (default 50)");
+  cmd->callback([name, json, names, instances] {
+    if (*instances != 0 && *name != "quality")
+      throw InputError("bench --instances", "only the quality benchmark takes --instances");
     for (const auto& b : benches()) {
       if (*name != b.name) continue;
+      auto run = [&](std::ostream& o) {
+        return *instances != 0 ? bench_quality(o, *instances) : b.fn(o);
+      };
       if (*json) {
         std::ostringstream sink;
-        std::cout << b.fn(sink).dump() << '\n';
+        std::cout << run(sink).dump() << '\n';
       } else {
-        b.fn(std::cout);
+        run(std::cout);
       }
       return;
     }

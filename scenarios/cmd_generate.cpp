@@ -42,6 +42,7 @@ void add_generate_command(CLI::App& app) {
                 << " nodes)\n";
     }
   });
+  add_generate_mrta_command(gen);
 }
 
 }  // namespace tstsim::cli

@@ -65,6 +65,7 @@ int run_cli(int argc, char** argv) {
   tstsim::cli::add_validate_command(app);
   tstsim::cli::add_allocate_command(app);
   tstsim::cli::add_generate_command(app);
+  tstsim::cli::add_import_command(app);
   tstsim::cli::add_table1_command(app);
   tstsim::cli::add_run_command(app);
   tstsim::cli::add_replay_command(app);

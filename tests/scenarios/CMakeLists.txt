@@ -88,3 +88,4 @@ if(Python3_FOUND)
 endif()
 
 add_subdirectory(study)
+add_subdirectory(mrta)

@@ -1,0 +1,251 @@
+// `tstsim bench quality [--json] [--instances N]`: allocation quality against the optimum.
+// Generated MRTA instances (8 tasks, 3 robots, 3 skills, 3 precedence pairs, one skill per robot
+// so the split of multi-skill tasks is exact) plus the Table 1 families (LogK-nP, table cost
+// model): each run's makespan against the exhaustive strategy's optimum (its branch and bound
+// finished; an instance where it did not is left out of the gaps and counted).
+//
+// A run is one QualityRun (strategy, bid rule, improve budget): adding a bid rule or an improve
+// budget is one more entry in runs(), wired in configure().
+#include <algorithm>
+#include <cstdio>
+#include <functional>
+#include <map>
+#include <ostream>
+#include <string>
+#include <vector>
+
+#include "common/error.h"
+#include "delegation/allocator.h"
+#include "scenarios/cli.h"
+#include "scenarios/logistics.h"
+#include "scenarios/mrta/mrta_instance.h"
+#include "scenarios/mrta/mrta_scenario.h"
+#include "scenarios/runner.h"
+#include "scenarios/scenario.h"
+
+namespace tstsim::cli {
+namespace {
+
+/// One way of allocating that is measured against the optimum.
+struct QualityRun {
+  std::string key;  ///< figure prefix: "auction" -> auction_gap_mean_pct, ...
+  delegation::Strategy strategy = delegation::Strategy::kAuction;
+  /// Bid rule ("" = the allocator's default). Not wired yet: h12a adds `--bid`.
+  std::string bid;
+  /// Improve budget as a multiple of the auction's messages (0 = no improvement phase). Not
+  /// wired yet: h12a adds `--improve`.
+  double improve_budget_x_auction_messages = 0.0;
+  bool available = true;  ///< false: a placeholder whose figures are null until wired
+};
+
+const std::vector<QualityRun>& runs() {
+  using delegation::Strategy;
+  // key, strategy, bid rule, improve budget (x the auction's messages), available
+  static const std::vector<QualityRun> kRuns = {
+      {"auction", Strategy::kAuction, "", 0.0, true},
+      {"random", Strategy::kRandom, "", 0.0, true},
+      {"marginal", Strategy::kAuction, "marginal", 0.0, false},
+      {"improve", Strategy::kAuction, "", 10.0, false},
+  };
+  return kRuns;
+}
+
+struct Instance {
+  std::string family;
+  std::uint64_t seed = 0;
+  std::unique_ptr<scenarios::Scenario> scenario;
+  std::vector<delegation::TeamMember> team;
+  std::vector<delegation::OperatorSpec> ops;
+};
+
+Instance load(const std::string& family, std::uint64_t seed, const nlohmann::json& doc) {
+  Instance in;
+  in.family = family;
+  in.seed = seed;
+  in.scenario = scenarios::scenario_from_json(doc, "bench-quality#", ".");
+  in.team = scenarios::make_team(*in.scenario);
+  in.ops = scenarios::make_operators(*in.scenario);
+  for (auto& op : in.ops) op.script.clear();  // the allocation alone: approve the first proposal
+  return in;
+}
+
+delegation::AllocationConfig configure(const Instance& in, const QualityRun& run,
+                                       std::uint64_t max_checks) {
+  delegation::AllocationConfig c;
+  c.strategy = run.strategy;
+  c.backtracking = delegation::Backtracking::kBackjump;
+  c.seed = in.scenario->seed;
+  c.link = in.scenario->link;
+  c.mission_operator = in.scenario->mission_operator;
+  c.record_trace = false;
+  c.max_checks = max_checks;
+  // Wired at merge: c.bid from run.bid, the improve budget from
+  // run.improve_budget_x_auction_messages times the auction's message count.
+  return c;
+}
+
+delegation::AllocationResult allocate(const Instance& in, const QualityRun& run,
+                                      std::uint64_t max_checks = 0) {
+  return delegation::allocate_mission(in.scenario->tst, in.team, in.ops, *in.scenario->cost_model,
+                                      configure(in, run, max_checks));
+}
+
+std::uint64_t messages(const delegation::AllocationResult& r) {
+  return r.auction.messages + r.delegation.messages + r.constraint.messages;
+}
+
+/// Gaps of one run over a set of instances.
+struct GapStats {
+  std::vector<double> gaps_pct;
+  [[nodiscard]] double mean() const {
+    double s = 0;
+    for (double g : gaps_pct) s += g;
+    return gaps_pct.empty() ? 0.0 : s / static_cast<double>(gaps_pct.size());
+  }
+  [[nodiscard]] double min() const {
+    return gaps_pct.empty() ? 0.0 : *std::min_element(gaps_pct.begin(), gaps_pct.end());
+  }
+  [[nodiscard]] double within(double pct) const {
+    std::size_t k = 0;
+    for (double g : gaps_pct) k += g <= pct + 1e-9 ? 1 : 0;
+    return gaps_pct.empty() ? 0.0 : static_cast<double>(k) / static_cast<double>(gaps_pct.size());
+  }
+};
+
+/// Figures of one family (or of all instances).
+struct FamilyStats {
+  int instances = 0;
+  int optimum_proven = 0;
+  int not_allocated = 0;  ///< a run that found no allocation where the optimum exists
+  double exhaustive_cpu_s_max = 0;
+  double auction_messages_sum = 0;
+  std::map<std::string, GapStats> gaps;  ///< by run key
+};
+
+void put(nlohmann::json& j, const std::string& prefix, const FamilyStats& f) {
+  j[prefix + "instances"] = f.instances;
+  j[prefix + "optimum_proven"] = f.optimum_proven;
+  j[prefix + "not_allocated"] = f.not_allocated;
+  j[prefix + "exhaustive_cpu_s_max"] = f.exhaustive_cpu_s_max;
+  j[prefix + "auction_messages_mean"] =
+      f.optimum_proven > 0 ? f.auction_messages_sum / f.optimum_proven : 0.0;
+  for (const QualityRun& run : runs()) {
+    const std::string k = prefix + run.key + "_gap_";
+    if (!run.available) {
+      j[k + "mean_pct"] = nullptr;
+      continue;
+    }
+    const GapStats& g = f.gaps.at(run.key);
+    j[k + "mean_pct"] = g.mean();
+    j[k + "min_pct"] = g.min();
+  }
+  j[prefix + "auction_within_5pct_share"] = f.gaps.at("auction").within(5.0);
+}
+
+}  // namespace
+
+nlohmann::json bench_quality(std::ostream& out, int mrta_instances) {
+  if (mrta_instances < 1 || mrta_instances > 10000)
+    throw InputError("--instances", "expected a number of instances in [1, 10000]");
+  // The Table 1 families get a tenth as many seeds (at least one): they are larger.
+  const int log_seeds = std::max(1, mrta_instances / 10);
+  struct Family {
+    std::string key;
+    int count;
+    std::function<nlohmann::json(std::uint64_t)> make;
+    std::uint64_t max_checks;  ///< exhaustive's bound (0: none)
+  };
+  auto log = [](int boxes, int platforms) {
+    return [boxes, platforms](std::uint64_t seed) {
+      scenarios::LogisticsSpec spec;
+      spec.boxes = boxes;
+      spec.platforms = platforms;
+      spec.seed = seed;
+      spec.cost = "table";
+      return scenarios::make_logistics_scenario(spec);
+    };
+  };
+  const std::vector<Family> families = {
+      {"mrta", mrta_instances,
+       [](std::uint64_t seed) {
+         mrta::MrtaGeneratorSpec spec;
+         spec.tasks = 8;
+         spec.robots = 3;
+         spec.skills = 3;
+         spec.precedence = 3;
+         spec.multi_skill = 0.25;
+         spec.one_skill_per_robot = true;
+         spec.seed = seed;
+         const mrta::MrtaMapping m =
+             mrta::mrta_scenario(mrta::generate_mrta(spec), "mrta", "bench");
+         TSTSIM_DEMAND(m.exact());  // one skill per robot: the split is exact
+         return m.scenario;
+       },
+       0},
+      {"log5_2p", log_seeds, log(5, 2), 200000},
+      {"log5_4p", log_seeds, log(5, 4), 200000},
+      {"log17_2p", log_seeds, log(17, 2), 20000},
+      {"log17_4p", log_seeds, log(17, 4), 20000},
+  };
+
+  out << "allocation quality against the exhaustive optimum (table cost model, backjumping)\n";
+  out << "family     instances  proven  auction_gap%  within5%  random_gap%  exh_cpu_max_s\n";
+  nlohmann::json j;
+  FamilyStats all;
+  for (const QualityRun& run : runs()) all.gaps[run.key];
+  char line[256];
+  for (const Family& fam : families) {
+    FamilyStats f;
+    for (const QualityRun& run : runs()) f.gaps[run.key];
+    for (int k = 0; k < fam.count; ++k) {
+      const auto seed = static_cast<std::uint64_t>(k + 1);
+      const Instance in = load(fam.key, seed, fam.make(seed));
+      ++f.instances;
+      const QualityRun exhaustive{"exhaustive", delegation::Strategy::kExhaustive, "", 0.0, true};
+      const auto e = allocate(in, exhaustive, fam.max_checks);
+      f.exhaustive_cpu_s_max = std::max(f.exhaustive_cpu_s_max, e.cpu_time_s);
+      if (e.status != delegation::AllocationStatus::kAllocated) continue;  // not proven
+      ++f.optimum_proven;
+      const double opt = static_cast<double>(e.makespan_ns);
+      for (const QualityRun& run : runs()) {
+        if (!run.available) continue;
+        const auto r = allocate(in, run);
+        if (run.key == "auction") f.auction_messages_sum += static_cast<double>(messages(r));
+        if (r.status != delegation::AllocationStatus::kAllocated) {
+          ++f.not_allocated;
+          continue;
+        }
+        f.gaps[run.key].gaps_pct.push_back(
+            opt > 0 ? 100.0 * (static_cast<double>(r.makespan_ns) - opt) / opt : 0.0);
+      }
+    }
+    std::snprintf(line, sizeof line, "%-9s  %9d  %6d  %12.2f  %8.2f  %11.2f  %13.3f\n",
+                  fam.key.c_str(), f.instances, f.optimum_proven, f.gaps["auction"].mean(),
+                  f.gaps["auction"].within(5.0), f.gaps["random"].mean(), f.exhaustive_cpu_s_max);
+    out << line;
+    put(j, fam.key + "_", f);
+    all.instances += f.instances;
+    all.optimum_proven += f.optimum_proven;
+    all.not_allocated += f.not_allocated;
+    all.exhaustive_cpu_s_max = std::max(all.exhaustive_cpu_s_max, f.exhaustive_cpu_s_max);
+    all.auction_messages_sum += f.auction_messages_sum;
+    for (auto& [key, g] : f.gaps)
+      all.gaps[key].gaps_pct.insert(all.gaps[key].gaps_pct.end(), g.gaps_pct.begin(),
+                                    g.gaps_pct.end());
+  }
+  std::snprintf(line, sizeof line, "%-9s  %9d  %6d  %12.2f  %8.2f  %11.2f  %13.3f\n", "all",
+                all.instances, all.optimum_proven, all.gaps["auction"].mean(),
+                all.gaps["auction"].within(5.0), all.gaps["random"].mean(),
+                all.exhaustive_cpu_s_max);
+  out << line;
+  out << "(marginal and improve runs: not wired yet, figures null)\n";
+  put(j, "", all);
+  // Placeholders wired at merge (h12a's --bid marginal and --improve at 10x the auction's
+  // messages).
+  j["improve_messages_ratio"] = nullptr;
+  return j;
+}
+
+nlohmann::json bench_quality(std::ostream& out) { return bench_quality(out, 50); }
+
+}  // namespace tstsim::cli
