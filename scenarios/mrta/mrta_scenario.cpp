@@ -62,7 +62,7 @@ MrtaMapping mrta_scenario(const MrtaInstance& in, const std::string& name,
   for (int i : {0, n - 1})
     if (in.exec_s[static_cast<std::size_t>(i)] != 0.0)
       m.notes.push_back("T_e[" + std::to_string(i) +
-                        "] = " + std::to_string(in.exec_s[static_cast<std::size_t>(i)]) +
+                        "] = " + json(in.exec_s[static_cast<std::size_t>(i)]).dump() +
                         " s of a dummy depot task is not counted");
 
   // Fleet.

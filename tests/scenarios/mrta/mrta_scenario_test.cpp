@@ -203,6 +203,16 @@ TEST(MrtaScenario, NamesTheRestrictionOfTheSplit) {
             std::string::npos);
 }
 
+// What the mapping cannot keep is a note: a dummy task's execution time, a skill nobody holds.
+TEST(MrtaScenario, NotesWhatItDoesNotCount) {
+  const MrtaMapping m = mrta_scenario(
+      instance({{1, 0}}, {{0, 0}, {1, 0}, {0, 1}, {0, 0}}, {0, 8, 5, 3}, kSquare), "t", "test");
+  EXPECT_FALSE(m.exact());
+  ASSERT_EQ(m.notes.size(), 2u);
+  EXPECT_EQ(m.notes[0], "T_e[3] = 3.0 s of a dummy depot task is not counted");
+  EXPECT_EQ(m.notes[1], "skill 1 is needed but no robot holds it");
+}
+
 MrtaGeneratorSpec small_spec(std::uint64_t seed) {
   MrtaGeneratorSpec spec;
   spec.tasks = 5;
