@@ -23,6 +23,7 @@ target_link_libraries(tstsim_scenarios
          nlohmann_json::nlohmann_json
   PRIVATE tstsim_warnings)
 add_subdirectory(study)
+add_subdirectory(mrta)
 
 # The command's sources: subcommands in cli/, benchmarks (`tstsim bench ...`) in bench/. The
 # benchmarks are sources of the executable, not a library: each is one subcommand registered
@@ -34,6 +35,7 @@ add_executable(tstsim
   cli/cmd_bench.cpp
   cli/cmd_export.cpp
   cli/cmd_generate.cpp
+  cli/cmd_import.cpp
   cli/cmd_render.cpp
   cli/cmd_replay.cpp
   cli/cmd_run.cpp
@@ -46,6 +48,7 @@ add_executable(tstsim
   bench/bench_physics.cpp
   bench/bench_render.cpp
   bench/bench_stn.cpp
+  bench/bench_quality.cpp
   bench/bench_study.cpp
 )
 target_compile_definitions(tstsim PRIVATE TSTSIM_VERSION="${PROJECT_VERSION}"
@@ -62,4 +65,5 @@ target_link_libraries(tstsim PRIVATE
   tstsim::report
   tstsim::carrier
   tstsim::study
+  tstsim::mrta
 )
