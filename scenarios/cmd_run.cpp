@@ -1,8 +1,8 @@
-// `tstsim run SCENARIO [--seed N] [--out DIR] [--video FILE] [--no-verify]`: allocate (the
-// operator scripts included), execute in the physics-backed DES, write DIR/report.json,
-// DIR/mission.jsonl and DIR/gantt.svg, and print the mission's timeline and summary (`tstsim
-// replay` reprints it). The allocation and every repair's are checked by the independent
-// verifier (exit 3 naming the violated constraint if one fails).
+// `tstsim run SCENARIO [--seed N] [--out DIR] [--video FILE] [--no-verify] [--log-level L]`:
+// allocate (the operator scripts included), execute in the physics-backed DES, write
+// DIR/report.json, DIR/mission.jsonl and DIR/gantt.svg, and print the mission's timeline and
+// summary (`tstsim replay` reprints it). The allocation and every repair's are checked by the
+// independent verifier (exit 3 naming the violated constraint if one fails).
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -30,6 +30,7 @@ void add_run_command(CLI::App& app) {
     std::string video;
     std::string mcap;
     bool no_verify = false;
+    std::string log_level;
   };
   auto a = std::make_shared<Args>();
   auto* cmd = app.add_subcommand(
@@ -46,8 +47,23 @@ void add_run_command(CLI::App& app) {
   cmd->add_flag("--no-verify", a->no_verify,
                 "skip the independent verifier of the allocation and the repairs (the report then "
                 "says \"verified\": false)");
+  cmd->add_option("--log-level", a->log_level,
+                  "full (default: the scenario's execution.log_level) | events (no pose samples) "
+                  "| none (no mission.jsonl)")
+      ->check(CLI::IsMember({"full", "events", "none"}));
   cmd->callback([a] {
     const auto s = scenarios::load_scenario(a->scenario);
+    const scenarios::LogLevel level =
+        a->log_level.empty() ? s->execution.log_level : *scenarios::parse_log_level(a->log_level);
+    // The video and the MCAP export are made from the poses of the log just written.
+    if (level != scenarios::LogLevel::kFull) {
+      const std::string why = std::string(
+                                  "needs the pose samples of the mission log (log level "
+                                  "full); this run's log level is ") +
+                              scenarios::to_string(level);
+      if (!a->video.empty()) throw InputError("--video", why);
+      if (!a->mcap.empty()) throw InputError("--mcap", why);
+    }
     // Every output path is checked before the run, and nothing is written on a failure.
     scenarios::prepare_output_dir(a->out, "--out");
     const std::string report_path = a->out + "/report.json", gantt_path = a->out + "/gantt.svg",
@@ -60,16 +76,17 @@ void add_run_command(CLI::App& app) {
     o.seed = a->seed;
     o.log_dir = a->out;
     o.verify = !a->no_verify;
+    o.log_level = level;
     scenarios::RunOutput r = scenarios::run_mission(*s, o);
     const scenarios::Verification check =
         scenarios::check_allocation(*s, r.allocation, !a->no_verify);
     scenarios::add_to_report(r.report, check, s->tst);
     scenarios::add_repair_verdicts(r.report, r.execution);
-    scenarios::write_files_atomic(
-        {{report_path, r.report.dump(2) + "\n"},
-         {gantt_path, scenarios::gantt_svg(scenarios::allocation_gantt(*s, r.allocation))},
-         {log_path, r.mission_log}},
-        "--out");
+    std::vector<scenarios::OutputFile> files = {
+        {report_path, r.report.dump(2) + "\n"},
+        {gantt_path, scenarios::gantt_svg(scenarios::allocation_gantt(*s, r.allocation))}};
+    if (level != scenarios::LogLevel::kNone) files.push_back({log_path, r.mission_log});
+    scenarios::write_files_atomic(files, "--out");
     std::cout << r.printed;
     if (check.reason) std::cout << "no allocation: " << check.reason->text << "\n";
     std::cout << std::flush;
@@ -78,8 +95,16 @@ void add_run_command(CLI::App& app) {
       std::fprintf(stderr, "physics: %.1f s simulated in %.2f s wall (%.0fx real time)\n",
                    e.physics_sim_s, e.physics_wall_s, e.physics_sim_s / e.physics_wall_s);
     }
-    std::fprintf(stderr, "wrote %s/report.json, %s/mission.jsonl, %s/gantt.svg\n", a->out.c_str(),
-                 a->out.c_str(), a->out.c_str());
+    if (level == scenarios::LogLevel::kNone) {
+      std::fprintf(stderr,
+                   "wrote %s/report.json, %s/gantt.svg (log level none: no mission.jsonl)\n",
+                   a->out.c_str(), a->out.c_str());
+    } else {
+      std::fprintf(
+          stderr, "wrote %s/report.json, %s/mission.jsonl, %s/gantt.svg%s\n", a->out.c_str(),
+          a->out.c_str(), a->out.c_str(),
+          level == scenarios::LogLevel::kEvents ? " (log level events: no pose samples)" : "");
+    }
     if (!a->video.empty()) {
       // Rendered from the log just written (render/ reads logs only).
       render::RenderJob job;

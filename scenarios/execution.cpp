@@ -200,7 +200,8 @@ class Executor {
   std::unique_ptr<vehicles::WindField> wind_;
   std::unique_ptr<carrier::CargoSystem> cargo_;
   std::map<std::string, std::unique_ptr<Agent>> agents_;
-  std::vector<std::string> team_;  // agents in team order
+  std::vector<std::string> team_;    // agents in team order
+  std::vector<Agent*> team_agents_;  // the same, for the per-step observer
   std::map<NodeId, std::vector<Condition>> conditions_;
   std::map<NodeId, std::string> owner_;  // current platform of each primitive
   std::map<NodeId, std::pair<std::int64_t, std::int64_t>> planned_;  // absolute
@@ -289,6 +290,8 @@ void Executor::setup() {
     const std::string ep = "exec:" + name;
     ag->endpoint = net_.find_endpoint(ep) ? net_.endpoint(ep) : net_.add_endpoint(ep);
     team_.push_back(name);
+    team_agents_.push_back(ag.get());
+    TSTSIM_DEMAND(agents_.count(name) == 0);  // team_agents_ keeps pointers to the agents
     agents_[name] = std::move(ag);
   }
   for (const auto& name : team_) {
@@ -1669,7 +1672,7 @@ void Executor::repair(NodeId failed, const std::string& why) {
 // Main loop
 
 void Executor::sample_poses() {
-  if (!log_) return;
+  if (!log_ || !log_->keeps_samples()) return;  // execution.log_level below "full"
   const std::int64_t t = now();
   for (const auto& name : team_) {
     Agent& ag = *agents_[name];
@@ -1852,8 +1855,8 @@ ExecutionResult Executor::run() {
             result_.custody_violation = fmt_s(rel(t)) + ": " + why;
         }
       }
-      for (const auto& name : team_) {
-        Agent& ag = *agents_[name];
+      for (Agent* a : team_agents_) {
+        Agent& ag = *a;
         if (ag.in_leg && ag.fly_stage == FlyStage::kPath)
           ag.leg.min_clearance_m = std::min(ag.leg.min_clearance_m, ag.heli->ground_clearance_m());
       }

@@ -206,9 +206,10 @@ struct ExecutionResult {
 struct RunOutput {
   delegation::AllocationResult allocation;
   ExecutionResult execution;
-  std::string mission_log;  ///< mission.jsonl text
-  nlohmann::json report;    ///< report.json (allocation report + `execution`)
-  std::string printed;      ///< what `tstsim run` prints (and `tstsim replay` reprints)
+  std::string mission_log;               ///< mission.jsonl text (empty at LogLevel::kNone)
+  LogLevel log_level = LogLevel::kFull;  ///< the level the run kept
+  nlohmann::json report;                 ///< report.json (allocation report + `execution`)
+  std::string printed;  ///< what `tstsim run` prints (and `tstsim replay` reprints)
 };
 
 struct RunOptions {
@@ -221,6 +222,9 @@ struct RunOptions {
   bool verify = true;                ///< see ExecutionOptions
   std::optional<RepairMode> repair;  ///< see ExecutionOptions
   ReallocateFn reallocate;           ///< see ExecutionOptions
+  /// How much of the mission log to keep (default: the scenario's `execution.log_level`).
+  /// kEvents drops the pose samples; kNone leaves RunOutput::mission_log empty.
+  std::optional<LogLevel> log_level;
 };
 
 /// Allocate and execute scenario `s`. Throws InputError on bad input; a failed allocation is

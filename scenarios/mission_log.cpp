@@ -1,6 +1,7 @@
 #include "scenarios/mission_log.h"
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -12,23 +13,43 @@
 namespace tstsim::scenarios {
 namespace {
 
+// printf's "%.*f" (std::to_chars with a precision rounds the exact binary value the same way),
+// then trailing zeros and a trailing point trimmed, "-0" -> "0"; no allocation.
 void append_number(std::string& out, double v, int decimals) {
   if (!std::isfinite(v)) {
     out += "null";
     return;
   }
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.*f", decimals, v);
-  std::string s(buf);
-  if (s.find('.') != std::string::npos) {
-    while (!s.empty() && s.back() == '0') s.pop_back();
-    if (!s.empty() && s.back() == '.') s.pop_back();
+  char buf[400];  // |v| < 1.8e308: at most 309 integer digits, a sign, a point and `decimals`
+  const auto r = std::to_chars(buf, buf + sizeof buf, v, std::chars_format::fixed, decimals);
+  TSTSIM_DEMAND(r.ec == std::errc());
+  char* end = r.ptr;
+  if (std::find(buf, end, '.') != end) {
+    while (end > buf && end[-1] == '0') --end;
+    if (end > buf && end[-1] == '.') --end;
   }
-  if (s == "-0") s = "0";
-  out += s;
+  if (end - buf == 2 && buf[0] == '-' && buf[1] == '0') {
+    out += '0';
+    return;
+  }
+  out.append(buf, end);
 }
 
-void append_string(std::string& out, const std::string& s) { out += nlohmann::json(s).dump(); }
+// A JSON string as nlohmann::json dumps it: names of printable ASCII without quotes or
+// backslashes (every name in practice) are copied as they are, anything else goes through
+// nlohmann (escapes, UTF-8 checks).
+void append_string(std::string& out, const std::string& s) {
+  for (const char c : s) {
+    const auto u = static_cast<unsigned char>(c);
+    if (u < 0x20 || u > 0x7e || c == '"' || c == '\\') {
+      out += nlohmann::json(s).dump();
+      return;
+    }
+  }
+  out += '"';
+  out += s;
+  out += '"';
+}
 
 void dump_into(std::string& out, const nlohmann::ordered_json& j, int decimals) {
   using V = nlohmann::ordered_json::value_t;
@@ -77,14 +98,34 @@ void vec(std::string& out, const double* v, int n, int decimals) {
 
 }  // namespace
 
+const char* to_string(LogLevel level) noexcept {
+  switch (level) {
+    case LogLevel::kFull:
+      return "full";
+    case LogLevel::kEvents:
+      return "events";
+    case LogLevel::kNone:
+      return "none";
+  }
+  return "?";
+}
+
+std::optional<LogLevel> parse_log_level(std::string_view text) noexcept {
+  if (text == "full") return LogLevel::kFull;
+  if (text == "events") return LogLevel::kEvents;
+  if (text == "none") return LogLevel::kNone;
+  return std::nullopt;
+}
+
 std::string dump_fixed(const nlohmann::ordered_json& j, int decimals) {
   std::string out;
   dump_into(out, j, decimals);
   return out;
 }
 
-void MissionLogWriter::begin(std::int64_t t_ns, const char* type) {
-  text_.clear();
+void MissionLogWriter::begin(std::int64_t t_ns, const char* type, bool sample) {
+  start_ = buf_.size();
+  sample_ = sample;
   t_ = t_ns;
   max_t_ = std::max(max_t_, t_ns);
   bool found = false;
@@ -96,23 +137,25 @@ void MissionLogWriter::begin(std::int64_t t_ns, const char* type) {
     }
   }
   if (!found) counts_.emplace_back(type, 1);
-  text_ += "{\"t_ns\":";
-  text_ += std::to_string(t_ns);
-  text_ += ",\"type\":\"";
-  text_ += type;
-  text_ += '"';
+  buf_ += "{\"t_ns\":";
+  char digits[24];
+  const auto r = std::to_chars(digits, digits + sizeof digits, t_ns);
+  buf_.append(digits, r.ptr);
+  buf_ += ",\"type\":\"";
+  buf_ += type;
+  buf_ += '"';
 }
 
 void MissionLogWriter::line(std::int64_t t_ns, const std::string& type,
                             const nlohmann::ordered_json& fields, int decimals) {
-  begin(t_ns, type.c_str());
+  begin(t_ns, type.c_str(), false);
   for (auto it = fields.begin(); it != fields.end(); ++it) {
-    text_ += ',';
-    append_string(text_, it.key());
-    text_ += ':';
-    dump_into(text_, it.value(), decimals);
+    buf_ += ',';
+    append_string(buf_, it.key());
+    buf_ += ':';
+    dump_into(buf_, it.value(), decimals);
   }
-  text_ += "}\n";
+  buf_ += "}\n";
   end();
 }
 
@@ -130,57 +173,59 @@ void append_string_or_null(std::string& out, const std::string& s) {
 void MissionLogWriter::pose(std::int64_t t_ns, const std::string& platform, const double pos[3],
                             const double quat[4], const double vel[3], double rotor_rad,
                             const std::string& node) {
-  begin(t_ns, "pose");
-  text_ += ",\"platform\":";
-  append_string(text_, platform);
-  text_ += ",\"pos\":";
-  vec(text_, pos, 3, 3);
-  text_ += ",\"quat\":";
-  vec(text_, quat, 4, 6);
-  text_ += ",\"vel\":";
-  vec(text_, vel, 3, 3);
-  text_ += ",\"rotor\":";
-  append_number(text_, rotor_rad, 4);
-  text_ += ",\"node\":";
-  append_string_or_null(text_, node);
-  text_ += "}\n";
+  if (!samples_) return;
+  begin(t_ns, "pose", true);
+  buf_ += ",\"platform\":";
+  append_string(buf_, platform);
+  buf_ += ",\"pos\":";
+  vec(buf_, pos, 3, 3);
+  buf_ += ",\"quat\":";
+  vec(buf_, quat, 4, 6);
+  buf_ += ",\"vel\":";
+  vec(buf_, vel, 3, 3);
+  buf_ += ",\"rotor\":";
+  append_number(buf_, rotor_rad, 4);
+  buf_ += ",\"node\":";
+  append_string_or_null(buf_, node);
+  buf_ += "}\n";
   end();
 }
 
 void MissionLogWriter::carrier_pose(std::int64_t t_ns, const std::string& carrier,
                                     const double pos[3], const double quat[4],
                                     const std::string& attached_to) {
-  begin(t_ns, "carrier_pose");
-  text_ += ",\"carrier\":";
-  append_string(text_, carrier);
-  text_ += ",\"pos\":";
-  vec(text_, pos, 3, 3);
-  text_ += ",\"quat\":";
-  vec(text_, quat, 4, 6);
-  text_ += ",\"attached_to\":";
-  append_string_or_null(text_, attached_to);
-  text_ += "}\n";
+  if (!samples_) return;
+  begin(t_ns, "carrier_pose", true);
+  buf_ += ",\"carrier\":";
+  append_string(buf_, carrier);
+  buf_ += ",\"pos\":";
+  vec(buf_, pos, 3, 3);
+  buf_ += ",\"quat\":";
+  vec(buf_, quat, 4, 6);
+  buf_ += ",\"attached_to\":";
+  append_string_or_null(buf_, attached_to);
+  buf_ += "}\n";
   end();
 }
 
-void MissionLogWriter::end() {
-  entries_.push_back({t_, std::move(text_)});
-  text_.clear();
-}
+void MissionLogWriter::end() { entries_.push_back({t_, start_, buf_.size() - start_, sample_}); }
 
-std::string MissionLogWriter::text() const {
+std::string MissionLogWriter::text(bool with_samples) const {
   std::vector<const Entry*> order;
   order.reserve(entries_.size());
   std::size_t bytes = 0;
   for (const auto& e : entries_) {
+    if (e.sample && !with_samples) continue;
     order.push_back(&e);
-    bytes += e.text.size();
+    bytes += e.size;
   }
-  std::stable_sort(order.begin(), order.end(),
-                   [](const Entry* a, const Entry* b) { return a->t_ns < b->t_ns; });
+  // Mostly written in time order already: sort only when needed (stable either way).
+  const auto earlier = [](const Entry* a, const Entry* b) { return a->t_ns < b->t_ns; };
+  if (!std::is_sorted(order.begin(), order.end(), earlier))
+    std::stable_sort(order.begin(), order.end(), earlier);
   std::string out;
   out.reserve(bytes);
-  for (const Entry* e : order) out += e->text;
+  for (const Entry* e : order) out.append(buf_, e->offset, e->size);
   return out;
 }
 

@@ -122,7 +122,9 @@ RunOutput run_mission(const Scenario& s, const RunOptions& options) {
   const std::uint64_t seed = config.seed;
   des::Simulator sim;
   des::Network net(sim, des::RandomStream::derive(seed, "network"), config.link);
-  MissionLogWriter log;
+  const LogLevel level = options.log_level.value_or(s.execution.log_level);
+  MissionLogWriter log(level);
+  out.log_level = level;
   log.line(0, "header", header_fields(s, seed, options.log_dir));
 
   // Every message: the allocation's are buffered to take their performative from the
@@ -224,8 +226,9 @@ RunOutput run_mission(const Scenario& s, const RunOptions& options) {
               {"text", "no allocation: " + std::string(delegation::to_string(r.status))}});
     out.report["execution"] = {{"status", "not-executed"}};
   }
-  out.mission_log = log.text();
-  out.printed = mission_text(parse_mission_log(out.mission_log, "mission.jsonl"));
+  // The printed text reads no pose samples: it is made from the event lines alone.
+  out.printed = mission_text(parse_mission_log(log.text(false), "mission.jsonl"));
+  if (level != LogLevel::kNone) out.mission_log = log.text();
   return out;
 }
 

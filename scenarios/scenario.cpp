@@ -617,7 +617,7 @@ std::unique_ptr<Scenario> scenario_from_json(const json& j, const std::string& w
     const json& e = j["execution"];
     const std::string ew = where + "/execution";
     Reader::expect_object(e, ew);
-    Reader::only_keys(e, ew, {"pose_rate_hz", "physics_step_s", "wind_mps", "repair"});
+    Reader::only_keys(e, ew, {"pose_rate_hz", "physics_step_s", "wind_mps", "repair", "log_level"});
     // Bounded so a run's log and step count stay sensible over the 4-hour simulation cap.
     if (e.contains("pose_rate_hz"))
       s.execution.pose_rate_hz =
@@ -634,6 +634,14 @@ std::unique_ptr<Scenario> scenario_from_json(const json& j, const std::string& w
       else if (m != "from-scratch")
         throw InputError(ew + "/repair",
                          "expected \"from-scratch\" or \"in-place\", not \"" + m + "\"");
+    }
+    if (e.contains("log_level")) {
+      const std::string l = Reader::string(e["log_level"], ew + "/log_level");
+      const auto level = parse_log_level(l);
+      if (!level)
+        throw InputError(ew + "/log_level",
+                         "expected \"full\", \"events\" or \"none\", not \"" + l + "\"");
+      s.execution.log_level = *level;
     }
   }
 

@@ -16,6 +16,7 @@
 #include "delegation/allocator.h"
 #include "des/network.h"
 #include "des/time.h"
+#include "scenarios/mission_log.h"
 #include "scenarios/world_limits.h"
 #include "tst/tst.h"
 #include "vehicles/cost/cost_model.h"
@@ -78,6 +79,7 @@ struct ExecutionSettings {
   double physics_step_s = 0.002;  ///< ODE step (s).
   double wind_mps = 0.0;          ///< Constant wind speed (m/s), blowing toward +x.
   RepairMode repair = RepairMode::kFromScratch;
+  LogLevel log_level = LogLevel::kFull;  ///< How much of mission.jsonl a run writes.
 };
 
 /// A loaded scenario. Pinned in memory (the cost model refers to the terrain and the places),

@@ -58,6 +58,13 @@ add_test(NAME scenarios_cli_allocate_explains_unreachable_survivor
 set_tests_properties(scenarios_cli_allocate_explains_unreachable_survivor PROPERTIES
   PASS_REGULAR_EXPRESSION
   "status +no_allocation\nreason +N12 \\(unload-deliver\\) cannot be done on any of P1, P2, P3: no flight path on its leg carrier-dest→S4")
+# execution.log_level from the command line (issue 15): `none` writes report.json and no
+# mission.jsonl; an `events` log has no pose lines and replays to exactly what the run printed.
+add_test(NAME scenarios_cli_run_log_levels
+  COMMAND sh -c "set -e; out=\"$2\"; rm -rf \"$out\"; \"$0\" run \"$1\" --log-level none --out \"$out/none\" > /dev/null; test -f \"$out/none/report.json\"; test ! -e \"$out/none/mission.jsonl\"; \"$0\" run \"$1\" --log-level events --out \"$out/events\" > \"$out/events.txt\"; \"$0\" replay \"$out/events/mission.jsonl\" > \"$out/replay.txt\"; cmp \"$out/events.txt\" \"$out/replay.txt\"; grep -q 'execution: succeeded' \"$out/replay.txt\"; grep -q '\"type\":\"node_end\"' \"$out/events/mission.jsonl\"; ! grep -q '\"type\":\"pose\"' \"$out/events/mission.jsonl\"; echo log-levels-ok"
+          $<TARGET_FILE:tstsim> ${PROJECT_SOURCE_DIR}/scenarios/data/case-study.json
+          ${PROJECT_BINARY_DIR}/test-out/log-levels)
+set_tests_properties(scenarios_cli_run_log_levels PROPERTIES PASS_REGULAR_EXPRESSION "log-levels-ok")
 add_test(NAME scenarios_golden_trace_case_study
   COMMAND ${CMAKE_COMMAND} -DTSTSIM=$<TARGET_FILE:tstsim>
           -DSCENARIO=${PROJECT_SOURCE_DIR}/scenarios/data/case-study.json

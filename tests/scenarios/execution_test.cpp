@@ -175,6 +175,49 @@ TEST_F(TwoBox, SameSeedGivesByteIdenticalLogAndReplayPrintsTheSame) {
   EXPECT_NE(a.printed.find("execution: succeeded"), std::string::npos) << a.printed;
 }
 
+// execution.log_level (issue 15): "events" is the "full" log with exactly its pose and
+// carrier_pose lines removed (same simulation, same bytes otherwise), "none" keeps no log, and
+// all three print the same mission text (replay reads no samples).
+TEST_F(TwoBox, LogLevelsEventsIsFullWithoutSamplesAndNoneKeepsNoLog) {
+  RunOptions o;
+  o.log_level = LogLevel::kFull;
+  const RunOutput full = run_mission(*scenario_, o);
+  o.log_level = LogLevel::kEvents;
+  const RunOutput events = run_mission(*scenario_, o);
+  o.log_level = LogLevel::kNone;
+  const RunOutput none = run_mission(*scenario_, o);
+  // The full log with its sample lines filtered out, line by line (an independent filter on the
+  // parsed type, not the writer's flag).
+  std::string filtered;
+  std::size_t samples = 0, at = 0;
+  while (at < full.mission_log.size()) {
+    const std::size_t nl = full.mission_log.find('\n', at);
+    ASSERT_NE(nl, std::string::npos);
+    const std::string line = full.mission_log.substr(at, nl + 1 - at);
+    const std::string type = json::parse(line)["type"].get<std::string>();
+    if (type == "pose" || type == "carrier_pose") {
+      ++samples;
+    } else {
+      filtered += line;
+    }
+    at = nl + 1;
+  }
+  EXPECT_GT(samples, 100u);
+  EXPECT_EQ(events.mission_log, filtered);
+  EXPECT_EQ(events.log_level, LogLevel::kEvents);
+  EXPECT_TRUE(none.mission_log.empty());
+  EXPECT_EQ(events.printed, full.printed);
+  EXPECT_EQ(none.printed, full.printed);
+  EXPECT_EQ(mission_text(parse_mission_log(events.mission_log, "m")), full.printed);
+  EXPECT_EQ(none.execution.physics_steps, full.execution.physics_steps);
+  EXPECT_EQ(none.execution.makespan_ns, full.execution.makespan_ns);
+  // The scenario's own setting is the default.
+  json j = two_box_json();
+  j["execution"]["log_level"] = "events";
+  const RunOutput from_scenario = run_mission(*load(j), {});
+  EXPECT_EQ(from_scenario.mission_log, events.mission_log);
+}
+
 TEST_F(TwoBox, CrashWithABoxOnBoardLosesItAndReportsTheNodeImpossible) {
   // Find when P1 has its box on the hook, then crash it then.
   const RunOutput plain = run_mission(*scenario_, {});

@@ -214,7 +214,12 @@ Wrench FlightController::compute(const RigidBodyState& s, const MassProperties& 
     const double max_step = k.max_yaw_rate_radps * dt_s;
     yaw_sp_ = wrap_pi(yaw_sp_ + std::clamp(err, -max_step, max_step));
   }
-  const Eigen::Vector3d b1c(std::cos(yaw_sp_), std::sin(yaw_sp_), 0.0);
+  if (yaw_sp_ != trig_yaw_) {
+    trig_yaw_ = yaw_sp_;
+    cos_yaw_ = std::cos(yaw_sp_);
+    sin_yaw_ = std::sin(yaw_sp_);
+  }
+  const Eigen::Vector3d b1c(cos_yaw_, sin_yaw_, 0.0);
   const Eigen::Vector3d b2d = b3d.cross(b1c).normalized();
   const Eigen::Vector3d b1d = b2d.cross(b3d);
   Eigen::Matrix3d Rd;

@@ -187,6 +187,9 @@ class FlightController final {
   double ref_time_s_ = 0.0;
   Eigen::Vector3d integral_ = Eigen::Vector3d::Zero();
   double yaw_sp_ = 0.0;
+  // cos and sin of yaw_sp_ for the last set-point they were computed for (the set-point only
+  // moves while turning: most steps reuse them).
+  double trig_yaw_ = 0.0, cos_yaw_ = 1.0, sin_yaw_ = 0.0;
   bool heading_follows_path_ = true;
   double tracking_error_m_ = 0.0;
 };

@@ -165,7 +165,8 @@ Helicopter::Helicopter(PhysicsWorld& world, HelicopterParams params, GroundHeigh
       params_(std::move(params)),
       ground_(std::move(ground)),
       body_(world.create_body()),
-      controller_(params_.controller) {
+      controller_(params_.controller),
+      cos_loss_of_control_tilt_(std::cos(params_.loss_of_control_tilt_rad)) {
   TSTSIM_DEMAND(static_cast<bool>(ground_));
   TSTSIM_DEMAND(params_.airframe.mass_kg > 0);
   rebuild_mass();
@@ -396,7 +397,7 @@ bool Helicopter::after_step(std::int64_t t_ns, double /*dt_s*/) {
 
   // Tilt beyond the limit <=> the body z axis' world-z component below cos(limit).
   const double zz = 1.0 - 2.0 * (q.x() * q.x() + q.y() * q.y());  // R(2,2) of a unit quaternion
-  if (zz < std::cos(params_.loss_of_control_tilt_rad)) {
+  if (zz < cos_loss_of_control_tilt_) {
     fail(FlightStatus::kLossOfControl, t_ns);
     return true;
   }

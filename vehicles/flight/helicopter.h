@@ -247,8 +247,9 @@ class Helicopter final : public StepParticipant {
   Wrench wrench_;
   Eigen::Vector3d last_good_position_ = Eigen::Vector3d::Zero();
   double clearance_m_ = 0.0;
-  bool event_pending_ = false;  // a status change in before_step, reported by after_step
-  bool falling_ = false;        // failed, rotor stopped, not yet on the ground
+  bool event_pending_ = false;       // a status change in before_step, reported by after_step
+  bool falling_ = false;             // failed, rotor stopped, not yet on the ground
+  double cos_loss_of_control_tilt_;  // cos(params_.loss_of_control_tilt_rad), checked every step
 };
 
 }  // namespace tstsim::vehicles

@@ -207,6 +207,7 @@ bad_value("exec-step-tiny", ["execution", "physics_step_s"], 1e-9)
 bad_value("exec-step-huge", ["execution", "physics_step_s"], 1)
 bad_value("exec-wind-huge", ["execution", "wind_mps"], [1e308, 0, 0])
 bad_value("exec-gust-huge", ["execution", "gust"], 1e308)
+bad_value("exec-log-level-unknown", ["execution", "log_level"], "poses")
 
 # --- the TST ---
 NODES = ["tst", "nodes"]
@@ -281,6 +282,9 @@ for name, cmd, args, prefix in [
     ("cli-seed-2p64", "allocate", "--seed 18446744073709551616", "error: --seed"),
     ("cli-seed-exponent", "allocate", "--seed 1e23", "error: --seed"),
     ("cli-strategy-unknown", "allocate", "--strategy foo", "error: --strategy"),
+    ("cli-log-level-unknown", "run", "--out {out} --log-level poses", "error: --log-level"),
+    ("cli-video-needs-poses", "run", "--out {out} --log-level events --video {out}/v.mp4",
+     "error: --video"),
     ("cli-unknown-option", "allocate", "--frobnicate", "error: "),
     ("cli-out-is-file", "run", "--out {file}", "error: --out"),
     ("cli-out-uncreatable", "run", "--out /proc/tstsim-no/x", "error: --out"),
