@@ -210,7 +210,7 @@ TEST_F(TwoBox, LogLevelsEventsIsFullWithoutSamplesAndNoneKeepsNoLog) {
   EXPECT_TRUE(none.mission_log.empty());
   EXPECT_EQ(events.printed, full.printed);
   EXPECT_EQ(none.printed, full.printed);
-  EXPECT_EQ(mission_text(parse_mission_log(events.mission_log, "m")), full.printed);
+  EXPECT_EQ(mission_text(parse_mission_log_lines(events.mission_log, "m")), full.printed);
   EXPECT_EQ(none.execution.physics_steps, full.execution.physics_steps);
   EXPECT_EQ(none.execution.makespan_ns, full.execution.makespan_ns);
   // The scenario's own setting is the default.
