@@ -25,12 +25,15 @@ Optimality optimality_of(const Scenario& s, const delegation::AllocationResult& 
     p.team.push_back({m.model, m.start, m.available && in_team});
   }
   const auto lb = verify::lower_bound(p);
-  if (lb) o.lower_bound_ns = lb->bound_ns;
   const bool allocated = r.status == delegation::AllocationStatus::kAllocated;
-  if (lb && allocated && lb->bound_ns > 0)
-    o.gap_pct = 100.0 * static_cast<double>(r.makespan_ns - lb->bound_ns) /
-                static_cast<double>(lb->bound_ns);
   o.optimal = allocated && r.exhausted && g.level == delegation::Guarantee::Level::kComplete;
+  if (lb) o.relaxation_bound_ns = lb->bound_ns;
+  // A finished branch and bound on a complete search proves the makespan optimal: it is then the
+  // lower bound, and the gap is 0.
+  o.lower_bound_ns = o.optimal ? std::optional<std::int64_t>(r.makespan_ns) : o.relaxation_bound_ns;
+  if (o.lower_bound_ns && allocated && *o.lower_bound_ns > 0)
+    o.gap_pct = 100.0 * static_cast<double>(r.makespan_ns - *o.lower_bound_ns) /
+                static_cast<double>(*o.lower_bound_ns);
   return o;
 }
 
@@ -39,6 +42,9 @@ void add_optimality(nlohmann::json& report, const Optimality& o) {
   report["lower_bound_s"] = o.lower_bound_ns
                                 ? nlohmann::json(static_cast<double>(*o.lower_bound_ns) * 1e-9)
                                 : nlohmann::json(nullptr);
+  report["relaxation_bound_s"] =
+      o.relaxation_bound_ns ? nlohmann::json(static_cast<double>(*o.relaxation_bound_ns) * 1e-9)
+                            : nlohmann::json(nullptr);
   report["optimality_gap_pct"] = o.gap_pct ? nlohmann::json(*o.gap_pct) : nlohmann::json(nullptr);
   report["optimal"] = o.optimal;
 }
@@ -51,6 +57,11 @@ std::string optimality_line(const Optimality& o) {
     std::snprintf(buf, sizeof buf, "lower bound %.1f s",
                   static_cast<double>(*o.lower_bound_ns) * 1e-9);
     out += buf;
+    if (o.optimal && o.relaxation_bound_ns) {
+      std::snprintf(buf, sizeof buf, " (the finished search; relaxation %.1f s)",
+                    static_cast<double>(*o.relaxation_bound_ns) * 1e-9);
+      out += buf;
+    }
   } else {
     out += "no lower bound";
   }

@@ -23,15 +23,19 @@ inline constexpr std::size_t kMaxLowerBoundActions = 300;
 
 /// The allocation's optimality figures.
 struct Optimality {
-  bool computed = false;                       ///< the run asked for them
-  std::optional<std::int64_t> lower_bound_ns;  ///< when it applies (lower_bound.h)
-  std::optional<double> gap_pct;               ///< (makespan - bound) / bound * 100, when allocated
-  bool optimal = false;  ///< the branch and bound finished and the guarantee is complete
+  bool computed = false;  ///< the run asked for them
+  /// The best proven lower bound on the optimum: the makespan itself when `optimal` (the
+  /// finished branch and bound is the proof), else the relaxation bound.
+  std::optional<std::int64_t> lower_bound_ns;
+  std::optional<std::int64_t> relaxation_bound_ns;  ///< search-free bound (lower_bound.h)
+  std::optional<double> gap_pct;  ///< (makespan - lower bound) / lower bound * 100, when allocated
+  bool optimal = false;           ///< the branch and bound finished and the guarantee is complete
 };
 
 [[nodiscard]] Optimality optimality_of(const Scenario& s, const delegation::AllocationResult& r,
                                        const delegation::Guarantee& g);
-/// Adds lower_bound_s, optimality_gap_pct and optimal (when computed) to a report.
+/// Adds lower_bound_s, relaxation_bound_s, optimality_gap_pct and optimal (when computed) to a
+/// report.
 void add_optimality(nlohmann::json& report, const Optimality& o);
 /// "optimality lower bound 250.0 s, gap 3.2 %, optimal (branch and bound finished)\n", or "".
 [[nodiscard]] std::string optimality_line(const Optimality& o);

@@ -72,8 +72,7 @@ Instance load(const std::string& family, std::uint64_t seed, const nlohmann::jso
 }
 
 delegation::AllocationConfig configure(const Instance& in, const QualityRun& run,
-                                       std::uint64_t max_checks,
-                                       std::uint64_t auction_messages) {
+                                       std::uint64_t max_checks, std::uint64_t auction_messages) {
   delegation::AllocationConfig c;
   c.strategy = run.strategy;
   c.backtracking = delegation::Backtracking::kBackjump;
@@ -130,7 +129,7 @@ struct FamilyStats {
   int not_allocated = 0;  ///< a run that found no allocation where the optimum exists
   double exhaustive_cpu_s_max = 0;
   double auction_messages_sum = 0;
-  double improve_messages_sum = 0;  ///< the improve run's messages, first allocation included
+  double improve_messages_sum = 0;       ///< the improve run's messages, first allocation included
   std::map<std::string, GapStats> gaps;  ///< by run key
 };
 
