@@ -33,17 +33,11 @@ namespace detail {
 
 std::optional<std::int64_t> PlatformAgent::bid(int k) {
   if (rt_.cfg.bid == BidRule::kMarginal) return marginal_cost(k);
-  std::int64_t best = std::numeric_limits<std::int64_t>::max();
-  const int m_entries = static_cast<int>(connected_timeline().size());
-  for (int pos = 0; pos <= m_entries; ++pos) {
-    bool feasible = false;
-    const std::int64_t c = completion_estimate(k, pos, &feasible);
-    if (feasible) best = std::min(best, c);
-  }
-  if (best == std::numeric_limits<std::int64_t>::max()) return std::nullopt;
+  const std::optional<std::int64_t> best = best_completion(k);
+  if (!best) return std::nullopt;
   bool f = false;
   const std::int64_t now = completion_estimate(-1, 0, &f);
-  std::int64_t out = best + (best - now) / 4;
+  std::int64_t out = *best + (*best - now) / 4;
   if (rt_.cfg.bid == BidRule::kScarce) out += future_share(k);
   return out;
 }

@@ -157,6 +157,9 @@ class PlatformAgent final : public RpcAgent {
   bool rebuild_chain(ChainPath* path);
   [[nodiscard]] static bool loosened(const ChainPath& before, const ChainPath& after);
   [[nodiscard]] std::int64_t completion_estimate(int k, int pos, bool* feasible);
+  /// The smallest completion estimate with primitive node k inserted at a connected timeline
+  /// position; nullopt when no position is feasible.
+  [[nodiscard]] std::optional<std::int64_t> best_completion(int k);
   /// The node auction's bid for primitive node k: the increase of the completion estimate at the
   /// best connected timeline position; nullopt when no position is feasible.
   [[nodiscard]] std::optional<std::int64_t> marginal_cost(int k);

@@ -139,7 +139,7 @@ std::int64_t PlatformAgent::completion_estimate(int k, int pos, bool* feasible) 
   return m == 0 ? pb.t0 : t + chain_home_;
 }
 
-std::optional<std::int64_t> PlatformAgent::marginal_cost(int k) {
+std::optional<std::int64_t> PlatformAgent::best_completion(int k) {
   std::int64_t best = std::numeric_limits<std::int64_t>::max();
   const int m_entries = static_cast<int>(connected_timeline().size());
   for (int pos = 0; pos <= m_entries; ++pos) {
@@ -148,8 +148,14 @@ std::optional<std::int64_t> PlatformAgent::marginal_cost(int k) {
     if (feasible) best = std::min(best, c);
   }
   if (best == std::numeric_limits<std::int64_t>::max()) return std::nullopt;
+  return best;
+}
+
+std::optional<std::int64_t> PlatformAgent::marginal_cost(int k) {
+  const std::optional<std::int64_t> best = best_completion(k);
+  if (!best) return std::nullopt;
   bool f = false;
-  return best - completion_estimate(-1, 0, &f);
+  return *best - completion_estimate(-1, 0, &f);
 }
 
 }  // namespace tstsim::delegation::detail
