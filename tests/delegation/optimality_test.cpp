@@ -136,7 +136,8 @@ TEST(BidQualityTest, EveryRuleIsVerifiedAndMeasuredAgainstTheOptimum) {
   Gap gaps[3];
   int instances_compared = 0;
   std::uint64_t seed = 0;
-  for (const Scenario& sc : instances(test::scaled_count(40))) {
+  const std::uint64_t n = test::scaled_count(40);
+  for (const Scenario& sc : instances(n)) {
     ++seed;
     const testing::BruteForce bf = testing::brute_force(sc, {}, kMaxBruteForceSteps);
     if (bf.budget_hit || !bf.feasible || bf.best == 0) continue;
@@ -174,13 +175,14 @@ TEST(BidQualityTest, EveryRuleIsVerifiedAndMeasuredAgainstTheOptimum) {
         g.runs ? static_cast<double>(g.messages) / g.runs : 0.0);
     EXPECT_EQ(g.verified, g.runs);
   }
-  EXPECT_GT(instances_compared, 20);
+  EXPECT_GT(instances_compared, test::scaled_threshold(20, n, 40));
 }
 
 TEST(ImproveTest, UnlimitedBudgetReachesTheOptimumAndSaysSo) {
   int compared = 0, exhausted = 0;
   std::uint64_t seed = 0;
-  for (const Scenario& sc : instances(test::scaled_count(25))) {
+  const std::uint64_t n = test::scaled_count(25);
+  for (const Scenario& sc : instances(n)) {
     ++seed;
     if (sc.brute_force_model || sc.model_override) continue;  // metric tables: complete search
     const testing::BruteForce bf = testing::brute_force(sc, {}, kMaxBruteForceSteps);
@@ -202,13 +204,14 @@ TEST(ImproveTest, UnlimitedBudgetReachesTheOptimumAndSaysSo) {
   }
   std::printf("improve unlimited: %d instances, %d exhausted at the brute-force optimum\n",
               compared, exhausted);
-  EXPECT_GT(compared, 10);
+  EXPECT_GT(compared, test::scaled_threshold(10, n, 25));
 }
 
 TEST(ImproveTest, TinyBudgetReturnsTheFirstAllocationVerified) {
   int compared = 0, improved_somewhere = 0;
   std::uint64_t seed = 0;
-  for (const Scenario& sc : instances(test::scaled_count(25))) {
+  const std::uint64_t n = test::scaled_count(25);
+  for (const Scenario& sc : instances(n)) {
     ++seed;
     AllocationConfig c = config(BidRule::kMarginal, seed);
     c.max_checks = 0;
@@ -236,7 +239,7 @@ TEST(ImproveTest, TinyBudgetReturnsTheFirstAllocationVerified) {
       "improve messages=1: %d instances returned their first allocation; messages=100000 "
       "improved %d of them\n",
       compared, improved_somewhere);
-  EXPECT_GT(compared, 20);
+  EXPECT_GT(compared, test::scaled_threshold(20, n, 25));
   EXPECT_GT(improved_somewhere, 0);
 }
 
