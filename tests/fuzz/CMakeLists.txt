@@ -8,9 +8,12 @@ if(TSTSIM_FUZZ)
   # libFuzzer binaries (-DTSTSIM_FUZZ=ON, clang): each compiles only what it fuzzes, so the fuzz
   # build stays small (`make fuzz` builds these targets alone).
   set(_src ${PROJECT_SOURCE_DIR})
+  # The scenario loader reads the bid rule and improve budget (delegation) and the log level
+  # (report): those libraries, not the whole scenarios library (no physics in the fuzz build).
   set(fuzz_scenario_sources ${_src}/scenarios/scenario.cpp ${_src}/scenarios/scenario_rules.cpp
-      ${_src}/scenarios/world_limits.cpp ${_src}/scenarios/report/output_files.cpp)
-  set(fuzz_scenario_libs tstsim::tst tstsim::world tstsim::vehicles_cost tstsim::des)
+      ${_src}/scenarios/world_limits.cpp)
+  set(fuzz_scenario_libs tstsim::tst tstsim::world tstsim::vehicles_cost tstsim::des
+      tstsim::delegation tstsim::report)
   set(fuzz_tst_libs tstsim::tst)
   set(fuzz_duration_libs tstsim::tst)
   set(fuzz_mission_log_sources ${_src}/render/mission_log.cpp
