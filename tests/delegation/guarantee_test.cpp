@@ -19,6 +19,7 @@
 
 #include "delegation/allocator.h"
 #include "des/random.h"
+#include "tests/delegation/test_scenarios.h"
 #include "tests/test_scale.h"
 #include "tst/stn.h"
 #include "tst/stn_oracle.h"
@@ -197,14 +198,7 @@ BruteForce brute_force(const Raw& raw, const tst::Tst& tst, const std::vector<ts
 }
 
 AllocationConfig config(Strategy s, Backtracking b, std::uint64_t seed = 3) {
-  AllocationConfig c;
-  c.strategy = s;
-  c.backtracking = b;
-  c.seed = seed;
-  c.link.base_latency = des::Time::ms(5);
-  c.link.bandwidth_bytes_per_s = 1e6;
-  c.record_trace = false;
-  return c;
+  return testing::test_config(s, b, seed);
 }
 
 std::vector<OperatorSpec> one_operator() { return {OperatorSpec{"OP1", {}}}; }

@@ -63,13 +63,7 @@ struct Tally {
 };
 
 AllocationConfig config(Strategy s, Backtracking b, std::uint64_t seed) {
-  AllocationConfig c;
-  c.strategy = s;
-  c.backtracking = b;
-  c.seed = seed;
-  c.link.base_latency = des::Time::ms(5);
-  c.link.bandwidth_bytes_per_s = 1e6;
-  c.record_trace = false;
+  AllocationConfig c = testing::test_config(s, b, seed);
   c.max_checks = kMaxChecks;
   return c;
 }
