@@ -1,5 +1,6 @@
-# Scenario loading, the runner and execution (library), the output writers (report/), and the
-# `tstsim` command-line program (cli/ and its benchmarks bench/) that wires every module.
+# Scenario loading and the runner (library), the execution room (execution/), the output writers
+# (report/), and the `tstsim` command-line program (cli/ and its benchmarks bench/) that wires
+# every module.
 # Sources listed explicitly.
 add_subdirectory(report)
 add_library(tstsim_scenarios STATIC
@@ -10,8 +11,7 @@ add_library(tstsim_scenarios STATIC
   verification.cpp
   logistics.cpp
   table_instance.cpp
-  execution.cpp
-  mission_run.cpp
+  fault_kind.cpp
   scenario_rules.cpp
   world_limits.cpp
 )
@@ -19,9 +19,9 @@ add_library(tstsim::scenarios ALIAS tstsim_scenarios)
 target_include_directories(tstsim_scenarios PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(tstsim_scenarios
   PUBLIC tstsim::common tstsim::des tstsim::tst tstsim::world tstsim::vehicles_cost
-         tstsim::vehicles_flight tstsim::delegation tstsim::verify tstsim::carrier tstsim::report
-         nlohmann_json::nlohmann_json
+         tstsim::delegation tstsim::verify tstsim::report nlohmann_json::nlohmann_json
   PRIVATE tstsim_warnings)
+add_subdirectory(execution)
 add_subdirectory(study)
 add_subdirectory(mrta)
 
@@ -62,6 +62,7 @@ target_link_libraries(tstsim PRIVATE
   tstsim::render_mcap
   tstsim::tst
   tstsim::scenarios
+  tstsim::execution
   tstsim::report
   tstsim::carrier
   tstsim::study

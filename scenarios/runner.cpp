@@ -36,9 +36,8 @@ std::vector<delegation::OperatorSpec> make_operators(const Scenario& s) {
 
 delegation::AllocationConfig make_config(const Scenario& s, const AllocateOverrides& o) {
   delegation::AllocationConfig c;
-  c.strategy = delegation::strategy_from_string(
-      o.strategy.value_or(s.allocation.strategy),
-      o.strategy ? "--strategy" : s.path + "#/allocation/strategy");
+  c.strategy = o.strategy ? delegation::strategy_from_string(*o.strategy, "--strategy")
+                          : s.allocation.strategy;
   c.backtracking = delegation::backtracking_from_string(
       o.backtracking.value_or(s.allocation.backtracking),
       o.backtracking ? "--backtracking" : s.path + "#/allocation/backtracking");

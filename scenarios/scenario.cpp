@@ -217,31 +217,44 @@ FaultSpec parse_fault(const json& j, const std::string& where) {
   if (!j.contains("time")) throw InputError(where, "missing key \"time\"");
   if (!j.contains("kind")) throw InputError(where, "missing key \"kind\"");
   f.time_ns = Reader::duration(j["time"], where + "/time");
-  f.kind = Reader::string(j["kind"], where + "/kind");
-  static const std::set<std::string> kKinds = {"crash",      "slowed",    "gust",
-                                               "radio-loss", "partition", "message-loss"};
-  if (!kKinds.count(f.kind))
+  // The kinds and the fields each takes: the one table (fault_kind.h).
+  const std::string name = Reader::string(j["kind"], where + "/kind");
+  const auto kind = fault_kind_from_string(name);
+  if (!kind)
     throw InputError(where + "/kind",
-                     "unknown fault kind '" + f.kind +
-                         "' (expected crash, slowed, gust, radio-loss, partition, message-loss)");
+                     "unknown fault kind '" + name + "' (expected " + fault_kind_names() + ")");
+  f.kind = *kind;
   f.target = j.contains("target") ? Reader::string(j["target"], where + "/target") : "*";
   if (j.contains("duration")) f.duration_ns = Reader::duration(j["duration"], where + "/duration");
   const std::string fw = where + "/factor";
-  if (f.kind == "slowed" || f.kind == "message-loss" || f.kind == "gust") {
-    if (!j.contains("factor"))
-      throw InputError(where, "missing key \"factor\" (" +
-                                  std::string(f.kind == "slowed" ? "the speed factor, (0, 1]"
-                                              : f.kind == "gust" ? "the wind speed, m/s"
-                                                                 : "the loss probability, [0, 1]") +
-                                  ")");
-    if (f.kind == "slowed")
+  const FaultFactor factor = info(f.kind).factor;
+  if (factor == FaultFactor::kNone) {
+    if (j.contains("factor"))
+      throw InputError(fw,
+                       "a " + name + " fault has no factor (only " + fault_kind_names(true) + ")");
+    return f;
+  }
+  if (!j.contains("factor"))
+    throw InputError(
+        where,
+        "missing key \"factor\" (" +
+            std::string(factor == FaultFactor::kSpeedFactor ? "the speed factor, (0, 1]"
+                        : factor == FaultFactor::kWindSpeed ? "the wind speed, m/s"
+                                                            : "the loss probability, [0, 1]") +
+            ")");
+  switch (factor) {
+    case FaultFactor::kSpeedFactor:
       f.factor = number_in_range(j["factor"], fw, 0, 1, "(speed factor)", true);
-    if (f.kind == "message-loss")
+      break;
+    case FaultFactor::kProbability:
       f.factor = number_in_range(j["factor"], fw, 0, 1, "(probability)");
-    // The same bound as execution.wind_mps: a hurricane is 70 m/s.
-    if (f.kind == "gust") f.factor = number_in_range(j["factor"], fw, -100, 100, "m/s");
-  } else if (j.contains("factor")) {
-    throw InputError(fw, "a " + f.kind + " fault has no factor (only slowed, gust, message-loss)");
+      break;
+    case FaultFactor::kWindSpeed:
+      // The same bound as execution.wind_mps: a hurricane is 70 m/s.
+      f.factor = number_in_range(j["factor"], fw, -100, 100, "m/s");
+      break;
+    case FaultFactor::kNone:
+      break;
   }
   return f;
 }
@@ -604,10 +617,10 @@ std::unique_ptr<Scenario> scenario_from_json(const json& j, const std::string& w
     Reader::expect_object(a, aw);
     Reader::only_keys(a, aw, {"strategy", "backtracking", "bid", "improve"});
     if (a.contains("strategy")) {
-      s.allocation.strategy = Reader::string(a["strategy"], aw + "/strategy");
-      if (s.allocation.strategy != "auction" && s.allocation.strategy != "random" &&
-          s.allocation.strategy != "exhaustive")
+      const std::string strategy = Reader::string(a["strategy"], aw + "/strategy");
+      if (strategy != "auction" && strategy != "random" && strategy != "exhaustive")
         throw InputError(aw + "/strategy", "expected auction, random or exhaustive");
+      s.allocation.strategy = delegation::strategy_from_string(strategy, aw + "/strategy");
     }
     if (a.contains("backtracking")) {
       s.allocation.backtracking = Reader::string(a["backtracking"], aw + "/backtracking");

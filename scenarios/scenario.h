@@ -16,6 +16,7 @@
 #include "delegation/allocator.h"
 #include "des/network.h"
 #include "des/time.h"
+#include "scenarios/fault_kind.h"
 #include "scenarios/report/mission_log_writer.h"
 #include "scenarios/world_limits.h"
 #include "tst/tst.h"
@@ -45,17 +46,19 @@ struct FleetEntry {
 
 /// A fault to inject during execution.
 struct FaultSpec {
-  std::int64_t time_ns = 0;      ///< Mission time of the fault (ns).
-  std::string kind;              ///< crash, slowed, gust, radio-loss, partition, message-loss.
-  std::string target;            ///< Platform, pair "P1-P2", or "*".
-  std::int64_t duration_ns = 0;  ///< For radio-loss / partition / gust (0 = until the end).
-  double factor = 1.0;           ///< slowed: speed factor; message-loss: probability;
-                                 ///< gust: wind speed (m/s).
+  std::int64_t time_ns = 0;            ///< Mission time of the fault (ns).
+  FaultKind kind = FaultKind::kCrash;  ///< One of kFaultKinds (fault_kind.h).
+  std::string target;                  ///< Platform, pair "P1-P2", or "*" (FaultTarget).
+  std::int64_t duration_ns =
+      0;                ///< For the kinds that last (FaultKindInfo::lasts; 0 = until the end).
+  double factor = 1.0;  ///< slowed: speed factor; message-loss: probability;
+                        ///< gust: wind speed (m/s).
 };
 
 /// Settings of the allocation stage.
 struct AllocationSettings {
-  std::string strategy = "auction";       ///< auction | random | exhaustive
+  /// auction | random | exhaustive in the file (delegation::to_string / strategy_from_string).
+  delegation::Strategy strategy = delegation::Strategy::kAuction;
   std::string backtracking = "backjump";  ///< backjump | chronological
   std::string bid = "marginal";           ///< marginal | makespan | scarce (bid_rules.h)
   std::string improve;                    ///< --improve budget text (empty: none; improve.h)

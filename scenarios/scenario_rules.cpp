@@ -211,23 +211,31 @@ void check_fault_targets(const Scenario& s, const std::string& where) {
   for (std::size_t i = 0; i < s.faults.size(); ++i) {
     const FaultSpec& f = s.faults[i];
     const std::string w = where + "/faults/" + std::to_string(i) + "/target";
-    if (f.kind == "crash" || f.kind == "slowed" || f.kind == "radio-loss") {
-      platform(f.target, w);
-    } else if (f.kind == "partition") {
-      const auto dash = f.target.find('-');
-      if (dash == std::string::npos)
-        throw InputError(w, "expected \"A-B\": the two platforms the partition separates, got '" +
-                                f.target + "'");
-      const std::string a = f.target.substr(0, dash), b = f.target.substr(dash + 1);
-      platform(a, w);
-      platform(b, w);
-      if (a == b) throw InputError(w, "a partition separates two different platforms");
-    } else if (f.kind == "message-loss") {
-      if (f.target != "*" && !s.find_platform(f.target) && !s.find_operator(f.target))
-        throw InputError(w, "unknown message-loss target '" + f.target +
-                                "' (expected \"*\", a platform or an operator)");
-    } else if (f.kind == "gust" && f.target != "*") {
-      throw InputError(w, "a gust hits everyone: expected no target (or \"*\")");
+    switch (info(f.kind).target) {
+      case FaultTarget::kPlatform:
+        platform(f.target, w);
+        break;
+      case FaultTarget::kPair: {
+        const auto dash = f.target.find('-');
+        if (dash == std::string::npos)
+          throw InputError(w, "expected \"A-B\": the two platforms the partition separates, got '" +
+                                  f.target + "'");
+        const std::string a = f.target.substr(0, dash), b = f.target.substr(dash + 1);
+        platform(a, w);
+        platform(b, w);
+        if (a == b) throw InputError(w, "a partition separates two different platforms");
+        break;
+      }
+      case FaultTarget::kLinks:
+        if (f.target != "*" && !s.find_platform(f.target) && !s.find_operator(f.target))
+          throw InputError(w, "unknown " + std::string(to_string(f.kind)) + " target '" + f.target +
+                                  "' (expected \"*\", a platform or an operator)");
+        break;
+      case FaultTarget::kEveryone:
+        if (f.target != "*")
+          throw InputError(w, "a " + std::string(to_string(f.kind)) +
+                                  " hits everyone: expected no target (or \"*\")");
+        break;
     }
   }
 }

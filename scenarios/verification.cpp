@@ -128,15 +128,4 @@ void add_to_report(nlohmann::json& report, const Verification& v, const tst::Tst
   if (v.reason) report["reason"] = verify::to_json(*v.reason, tst);
 }
 
-void add_repair_verdicts(nlohmann::json& report, const ExecutionResult& e) {
-  if (!report.contains("execution") || !report["execution"].contains("repairs")) return;
-  auto& repairs = report["execution"]["repairs"];
-  for (std::size_t i = 0; i < e.repairs.size() && i < repairs.size(); ++i) {
-    const RepairOutcome& r = e.repairs[i];
-    repairs[i]["verified"] = r.verified ? nlohmann::json(*r.verified) : nlohmann::json(nullptr);
-    if (!r.verification.empty()) repairs[i]["verification"] = r.verification;
-    if (!r.reason.is_null()) repairs[i]["reason"] = r.reason;
-  }
-}
-
 }  // namespace tstsim::scenarios

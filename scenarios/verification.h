@@ -17,7 +17,6 @@
 #include "delegation/allocator.h"
 #include "delegation/verify/explain.h"
 #include "delegation/verify/verifier.h"
-#include "scenarios/execution.h"
 #include "scenarios/scenario.h"
 
 namespace tstsim::scenarios {
@@ -110,10 +109,5 @@ struct Verification {
 /// verifier's text when it failed ("verification"), and "reason" (explained failures) to a
 /// report.
 void add_to_report(nlohmann::json& report, const Verification& v, const tst::Tst& tst);
-
-/// Adds each repair's "verified" (true / false / null: no allocation to check or verification
-/// off), the verifier's text when it failed ("verification") and "reason" (a repair that found
-/// no allocation) to report["execution"]["repairs"].
-void add_repair_verdicts(nlohmann::json& report, const ExecutionResult& e);
 
 }  // namespace tstsim::scenarios

@@ -18,7 +18,7 @@
 #include <nlohmann/json.hpp>
 
 #include "scenarios/cli/cli.h"
-#include "scenarios/execution.h"
+#include "scenarios/execution/mission.h"
 #include "scenarios/scenario.h"
 
 #ifndef TSTSIM_DATA_DIR

@@ -15,7 +15,7 @@
 #include "render/mission_log.h"
 #include "render/video.h"
 #include "scenarios/cli/cli.h"
-#include "scenarios/execution.h"
+#include "scenarios/execution/mission.h"
 #include "scenarios/report/gantt.h"
 #include "scenarios/report/output_files.h"
 #include "scenarios/runner.h"

@@ -2,7 +2,7 @@ tstsim_add_test(scenarios_tests
   SOURCES scenario_test.cpp gantt_test.cpp execution_test.cpp mission_log_test.cpp
           verification_test.cpp
   UNITY_APART execution_test.cpp
-  LIBS tstsim::scenarios)
+  LIBS tstsim::scenarios tstsim::execution)
 
 # The scenario files under scenarios/data are examples that are also tests.
 add_test(NAME scenarios_cli_validate_case_study
@@ -95,5 +95,6 @@ if(Python3_FOUND)
   set_tests_properties(scenarios_big_places_near_linear PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE)
 endif()
 
+add_subdirectory(execution)
 add_subdirectory(study)
 add_subdirectory(mrta)

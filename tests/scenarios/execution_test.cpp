@@ -1,7 +1,7 @@
-// Tests of scenarios/execution.h: executing allocated missions in the physics-backed DES.
-// The two-box scenario (the case-study world, two deliver-box nodes) keeps the heavy parts short
-// under ASan; the full case study runs once fault-free and once with a crash.
-#include "scenarios/execution.h"
+// Tests of scenarios/execution/ (execute.h, mission.h): executing allocated missions in the
+// physics-backed DES. The two-box scenario (the case-study world, two deliver-box nodes) keeps the
+// heavy parts short under ASan; the full case study runs once fault-free and once with a crash.
+#include "scenarios/execution/mission.h"
 
 #include <array>
 #include <cmath>
@@ -63,7 +63,9 @@ std::unique_ptr<Scenario> load(const json& j) { return scenario_from_json(j, "te
 FaultSpec fault(const std::string& kind, const std::string& target, std::int64_t time_ns,
                 std::int64_t duration_ns = 0, double factor = 1.0) {
   FaultSpec f;
-  f.kind = kind;
+  const auto k = fault_kind_from_string(kind);
+  if (!k) ADD_FAILURE() << "no fault kind " << kind;
+  f.kind = k.value_or(FaultKind::kCrash);
   f.target = target;
   f.time_ns = time_ns;
   f.duration_ns = duration_ns;
@@ -331,7 +333,7 @@ TEST_F(TwoBox, GustPushesTheHelicoptersYetBothBoxesArrive) {
   const auto& e = r.execution;
   EXPECT_TRUE(e.all_succeeded) << r.printed;
   ASSERT_EQ(e.faults.size(), 1u);
-  EXPECT_EQ(e.faults[0].kind, "gust");
+  EXPECT_EQ(e.faults[0].kind, FaultKind::kGust);
   EXPECT_EQ(e.custody_violation, "");
   // The gust acted: during it the helicopters are pushed off the calm run's track (the
   // controller leans into the wind and pulls them back), yet every leg stays clear of the

@@ -8,7 +8,7 @@
 #include <fstream>
 
 #include "des/random.h"
-#include "scenarios/execution.h"
+#include "scenarios/execution/mission.h"
 #include "scenarios/logistics.h"
 #include "scenarios/report/mission_log_writer.h"
 #include "scenarios/runner.h"
@@ -223,7 +223,7 @@ RepairRun run_with(const Scenario& s, ReallocateFn reallocate) {
   ExecutionOptions eo;
   eo.config = config;
   FaultSpec crash;
-  crash.kind = "crash";
+  crash.kind = FaultKind::kCrash;
   crash.target = "P2";
   crash.time_ns = 10 * kS;
   eo.faults = std::vector<FaultSpec>{crash};

@@ -1,4 +1,6 @@
 // run_mission: allocation + execution on one simulator, with the mission log.
+#include "scenarios/execution/mission.h"
+
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
@@ -8,7 +10,6 @@
 #include "common/error.h"
 #include "common/mission_log_lines.h"
 #include "des/random.h"
-#include "scenarios/execution.h"
 #include "scenarios/report/mission_text.h"
 #include "scenarios/runner.h"
 
