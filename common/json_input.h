@@ -1,8 +1,9 @@
 #pragma once
 // Reading input with located errors (tstsim::InputError): files as text and JSON (the path is a
 // regular file no larger than a documented size, its text is UTF-8 JSON, a syntax error or an
-// out-of-range number literal is located as "<file>:<line>:<column>"), and numbers checked
-// against their documented bounds. Header-only, like the rest of common/.
+// out-of-range number literal is located as "<file>:<line>:<column>"). Reading the fields of the
+// parsed document (typed getters, numbers within their documented bounds, unknown keys) is
+// common/json_fields.h, included here. Header-only, like the rest of common/.
 
 #include <cmath>
 #include <cstdint>
@@ -16,6 +17,7 @@
 #include <nlohmann/json.hpp>
 
 #include "common/error.h"
+#include "common/json_fields.h"
 
 namespace tstsim {
 
@@ -124,48 +126,6 @@ inline void check_input_file(const std::string& path, const std::string& what = 
   return "this is " + found +
          ", not a mission log: expected JSON Lines (one JSON object per line, the first of type "
          "\"header\"), as `tstsim run` writes to OUT/mission.jsonl";
-}
-
-/// A bound as text: "0.01", "1e+06", "100".
-inline std::string format_bound(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%g", v);
-  return buf;
-}
-
-/// The finite number at `j`, within [lo, hi]; InputError at `where` saying the range and unit
-/// (e.g. "m/s") otherwise. `lo_open` excludes lo itself ("(0, 100]").
-[[nodiscard]] inline double number_in_range(const nlohmann::json& j, const std::string& where,
-                                            double lo, double hi, const std::string& unit,
-                                            bool lo_open = false) {
-  const std::string range = std::string(lo_open ? "(" : "[") + format_bound(lo) + ", " +
-                            format_bound(hi) + "]" + (unit.empty() ? "" : " " + unit);
-  if (!j.is_number())
-    throw InputError(where, "expected a number in " + range + ", found " + j.type_name());
-  const double v = j.get<double>();
-  if (!std::isfinite(v) || v < lo || v > hi || (lo_open && v == lo))
-    throw InputError(where, "expected a number in " + range + ", got " + j.dump());
-  return v;
-}
-
-/// A whole number in [lo, hi] (a JSON integer, or a number with no fraction such as 1e3).
-[[nodiscard]] inline std::uint64_t integer_in_range(const nlohmann::json& j,
-                                                    const std::string& where, std::uint64_t lo,
-                                                    std::uint64_t hi, const std::string& unit) {
-  const std::string range =
-      "[" + std::to_string(lo) + ", " + std::to_string(hi) + "]" + (unit.empty() ? "" : " " + unit);
-  if (j.is_number_unsigned()) {
-    const auto v = j.get<std::uint64_t>();
-    if (v >= lo && v <= hi) return v;
-  } else if (j.is_number_float()) {
-    const double d = j.get<double>();
-    if (std::isfinite(d) && d == std::floor(d) && d >= static_cast<double>(lo) &&
-        d <= static_cast<double>(hi))
-      return static_cast<std::uint64_t>(d);
-  } else if (!j.is_number_integer()) {
-    throw InputError(where, "expected a whole number in " + range + ", found " + j.type_name());
-  }
-  throw InputError(where, "expected a whole number in " + range + ", got " + j.dump());
 }
 
 }  // namespace tstsim

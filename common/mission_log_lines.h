@@ -19,6 +19,7 @@
 #include <nlohmann/json.hpp>
 
 #include "common/error.h"
+#include "common/json_fields.h"
 #include "common/json_input.h"
 
 namespace tstsim {
@@ -31,16 +32,14 @@ class MissionLogFraming final {
  public:
   /// Checks `line` (`where` = "<name>:<line>" prefixes the InputError) and returns its type.
   std::string check(const nlohmann::json& line, const std::string& where) {
-    if (!line.is_object()) throw InputError(where, "expected a JSON object");
-    auto ti = line.find("t_ns");
-    if (ti == line.end()) throw InputError(where, "missing field 't_ns'");
-    if (!ti->is_number_integer())
-      throw InputError(where, "field 't_ns': expected an integer (nanoseconds)");
-    const std::int64_t t = ti->get<std::int64_t>();
-    auto ty = line.find("type");
-    if (ty == line.end() || ty->is_null()) throw InputError(where, "missing field 'type'");
-    if (!ty->is_string()) throw InputError(where, "field 'type': expected a string");
-    std::string type = ty->get<std::string>();
+    // The line's object is located at "<name>:<line>", a value in it at
+    // "<name>:<line>#<JSON pointer>" (render/mission_log.cpp reads the rest the same way).
+    (void)object_at(line, where, "a JSON object");
+    const std::int64_t t =
+        integer_at(require_key(line, "t_ns", where), where + "#/t_ns", "an integer (nanoseconds)");
+    const nlohmann::json* ty = present_key(line, "type");
+    if (ty == nullptr) throw missing_key_error(where, "type");
+    std::string type = string_at(*ty, where + "#/type");
     if (!has_header_) {
       if (type != "header")
         throw InputError(where, "expected the 'header' line first, got '" + type + "'");

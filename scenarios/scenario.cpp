@@ -10,6 +10,7 @@
 #include <tuple>
 
 #include "common/error.h"
+#include "common/json_fields.h"
 #include "common/json_input.h"
 #include "delegation/bid_rules.h"
 #include "delegation/improve.h"
@@ -47,42 +48,29 @@ void write_file_atomic(const std::string& path, const std::string& text) {
 
 namespace {
 
-// Small located-access helpers: every failure names the JSON pointer.
+// The scenario's own kinds of value, on the shared located accessors (common/json_fields.h).
 struct Reader {
-  static void expect_object(const json& j, const std::string& where) {
-    if (!j.is_object()) throw InputError(where, "expected an object, found " + type(j));
+  // The fault parser's accessors (scenarios/execution owns it); the rest of this file calls
+  // common/json_fields.h directly.
+  static void expect_object(const json& j, const std::string& where) { (void)object_at(j, where); }
+  static std::string string(const json& j, const std::string& where) { return string_at(j, where); }
+  static void only_keys(const json& j, const std::string& where,
+                        std::initializer_list<std::string_view> keys) {
+    tstsim::only_keys(j, where, keys);
   }
-  static void expect_array(const json& j, const std::string& where) {
-    if (!j.is_array()) throw InputError(where, "expected an array, found " + type(j));
-  }
-  static std::string type(const json& j) { return j.type_name(); }
 
-  static std::string string(const json& j, const std::string& where) {
-    if (!j.is_string()) throw InputError(where, "expected a string, found " + type(j));
-    return j.get<std::string>();
-  }
-  static double number(const json& j, const std::string& where) {
-    if (!j.is_number()) throw InputError(where, "expected a number, found " + type(j));
-    return j.get<double>();
-  }
   static double probability(const json& j, const std::string& where) {
-    const double p = number(j, where);
-    if (!(p >= 0.0 && p <= 1.0)) throw InputError(where, "expected a probability in [0, 1]");
-    return p;
-  }
-  static double positive(const json& j, const std::string& where) {
-    const double v = number(j, where);
-    if (!(v > 0.0)) throw InputError(where, "expected a positive number");
-    return v;
+    return number_in_range(j, where, 0, 1, "(probability)");
   }
   static std::uint64_t seed(const json& j, const std::string& where) {
     if (!j.is_number_unsigned() && !(j.is_number_integer() && j.get<std::int64_t>() >= 0))
-      throw InputError(where, "expected a non-negative integer seed");
+      throw InputError(where, "expected a non-negative integer seed, got " +
+                                  (j.is_number() ? j.dump() : json_type_phrase(j)));
     return j.get<std::uint64_t>();
   }
   static std::int64_t duration(const json& j, const std::string& where) {
     const std::int64_t d = tst::duration_from_json(j, where);
-    if (d < 0) throw InputError(where, "expected a non-negative duration");
+    if (d < 0) throw InputError(where, "expected a non-negative duration, got " + j.dump());
     return d;
   }
   // A duration in [lo, hi] (ns); `range` says it in the message ("0 to 60 s").
@@ -93,14 +81,10 @@ struct Reader {
       throw InputError(where, "expected a duration of " + range + ", got " + j.dump());
     return d;
   }
-  static bool boolean(const json& j, const std::string& where) {
-    if (!j.is_boolean()) throw InputError(where, "expected true or false, found " + type(j));
-    return j.get<bool>();
-  }
   // A name: 1..kMaxName characters, no control characters (and, for platforms, none of the
   // characters targets and wildcards use).
   static std::string name(const json& j, const std::string& where, bool platform = false) {
-    const std::string v = string(j, where);
+    const std::string v = string_at(j, where, "a name");
     if (v.empty()) throw InputError(where, "expected a name, got an empty string");
     if (v.size() > kMaxName)
       throw InputError(where, "the name has " + std::to_string(v.size()) +
@@ -116,18 +100,6 @@ struct Reader {
     return v;
   }
   static constexpr std::size_t kMaxName = 64;
-  static void only_keys(const json& j, const std::string& where,
-                        std::initializer_list<const char*> keys) {
-    for (auto it = j.begin(); it != j.end(); ++it) {
-      bool known = false;
-      for (const char* k : keys) known = known || it.key() == k;
-      if (!known) {
-        std::string list;
-        for (const char* k : keys) list += std::string(list.empty() ? "" : ", ") + k;
-        throw InputError(where + "/" + it.key(), "unknown key (expected one of: " + list + ")");
-      }
-    }
-  }
 };
 
 std::string resolve(const std::string& base_dir, const std::string& p) {
@@ -137,41 +109,41 @@ std::string resolve(const std::string& base_dir, const std::string& p) {
 
 // A script step; add-constraint texts are kept raw and parsed once the TST is loaded.
 delegation::OperatorScriptStep parse_step(const json& j, const std::string& where) {
-  Reader::expect_object(j, where);
+  (void)object_at(j, where);
   if (!j.contains("do")) throw InputError(where, "missing key \"do\" (the step's action)");
-  const std::string what = Reader::string(j["do"], where + "/do");
+  const std::string what = string_at(j["do"], where + "/do");
   delegation::OperatorScriptStep s;
   using Kind = delegation::OperatorScriptStep::Kind;
   if (what == "approve") {
     s.kind = Kind::kApprove;
-    Reader::only_keys(j, where, {"do"});
+    only_keys(j, where, {"do"});
   } else if (what == "reject") {
     s.kind = Kind::kReject;
-    Reader::only_keys(j, where, {"do"});
+    only_keys(j, where, {"do"});
   } else if (what == "add-deadline") {
     s.kind = Kind::kAddDeadline;
-    Reader::only_keys(j, where, {"do", "deadline"});
+    only_keys(j, where, {"do", "deadline"});
     if (!j.contains("deadline")) throw InputError(where, "missing key \"deadline\"");
     s.deadline_ns = Reader::duration_in(j["deadline"], where + "/deadline", 1, tst::kMaxTimeNs,
                                         "more than 0 and at most 10^6 s");
   } else if (what == "add-constraint") {
     s.kind = Kind::kAddConstraint;
-    Reader::only_keys(j, where, {"do", "constraint"});
+    only_keys(j, where, {"do", "constraint"});
     if (!j.contains("constraint")) throw InputError(where, "missing key \"constraint\"");
-    s.text = Reader::string(j["constraint"], where + "/constraint");
+    s.text = string_at(j["constraint"], where + "/constraint");
   } else if (what == "borrow") {
     s.kind = Kind::kBorrow;
-    Reader::only_keys(j, where, {"do", "platform", "from"});
+    only_keys(j, where, {"do", "platform", "from"});
     if (!j.contains("platform")) throw InputError(where, "missing key \"platform\"");
-    s.platform = Reader::string(j["platform"], where + "/platform");
-    if (j.contains("from")) s.from = Reader::string(j["from"], where + "/from");
+    s.platform = string_at(j["platform"], where + "/platform");
+    if (j.contains("from")) s.from = string_at(j["from"], where + "/from");
     if (s.from.empty() && j.contains("from"))
       throw InputError(where + "/from", "expected the lending operator's name");
   } else if (what == "withdraw") {
     s.kind = Kind::kWithdraw;
-    Reader::only_keys(j, where, {"do", "platform"});
+    only_keys(j, where, {"do", "platform"});
     if (!j.contains("platform")) throw InputError(where, "missing key \"platform\"");
-    s.platform = Reader::string(j["platform"], where + "/platform");
+    s.platform = string_at(j["platform"], where + "/platform");
   } else {
     throw InputError(where + "/do",
                      "unknown step '" + what +
@@ -182,10 +154,10 @@ delegation::OperatorScriptStep parse_step(const json& j, const std::string& wher
 }
 
 des::LinkModel parse_link(const json& j, const std::string& where) {
-  Reader::expect_object(j, where);
-  Reader::only_keys(j, where,
-                    {"base_latency", "bandwidth_bytes_per_s", "jitter", "loss", "duplication",
-                     "reorder", "fifo"});
+  (void)object_at(j, where);
+  only_keys(j, where,
+            {"base_latency", "bandwidth_bytes_per_s", "jitter", "loss", "duplication", "reorder",
+             "fifo"});
   des::LinkModel m;
   m.base_latency = des::Time::ms(20);
   m.bandwidth_bytes_per_s = 250'000.0;  // ~2 Mbit/s radio
@@ -206,7 +178,7 @@ des::LinkModel parse_link(const json& j, const std::string& where) {
   if (j.contains("duplication"))
     m.duplication = Reader::probability(j["duplication"], where + "/duplication");
   if (j.contains("reorder")) m.reorder = Reader::probability(j["reorder"], where + "/reorder");
-  if (j.contains("fifo")) m.fifo = Reader::boolean(j["fifo"], where + "/fifo");
+  if (j.contains("fifo")) m.fifo = bool_at(j["fifo"], where + "/fifo");
   return m;
 }
 
@@ -340,24 +312,24 @@ const char* to_string(RepairMode m) {
 std::unique_ptr<Scenario> scenario_from_json(const json& j, const std::string& where,
                                              const std::string& base_dir,
                                              const LoadOptions& options) {
-  Reader::expect_object(j, where.empty() ? "scenario" : where);
+  (void)object_at(j, where.empty() ? "scenario" : where);
   if (!j.contains("fleet")) throw InputError(where, other_kind(j));
-  Reader::only_keys(j, where,
-                    {"format", "name", "description", "seed", "world", "platform_types", "fleet",
-                     "operators", "mission_operator", "network", "cost_model", "allocation",
-                     "execution", "tst", "tst_file", "faults"});
+  only_keys(j, where,
+            {"format", "name", "description", "seed", "world", "platform_types", "fleet",
+             "operators", "mission_operator", "network", "cost_model", "allocation", "execution",
+             "tst", "tst_file", "faults"});
   auto owned = std::make_unique<Scenario>();
   Scenario& s = *owned;
   if (j.contains("format")) {
-    const std::string f = Reader::string(j["format"], where + "/format");
+    const std::string f = string_at(j["format"], where + "/format");
     if (f != "tstsim-scenario/1")
       throw InputError(where + "/format",
                        "unknown format '" + f + "' (expected tstsim-scenario/1)");
   }
   if (!j.contains("name")) throw InputError(where, "missing key \"name\"");
-  s.name = Reader::string(j["name"], where + "/name");
+  s.name = string_at(j["name"], where + "/name");
   if (j.contains("description"))
-    s.description = Reader::string(j["description"], where + "/description");
+    s.description = string_at(j["description"], where + "/description");
   if (j.contains("seed")) s.seed = Reader::seed(j["seed"], where + "/seed");
 
   // Every place name the scenario uses, resolved once the places are known (world.places, or
@@ -369,10 +341,10 @@ std::unique_ptr<Scenario> scenario_from_json(const json& j, const std::string& w
   const json empty_object = json::object();
   const json& w = j.contains("world") ? j["world"] : empty_object;
   const std::string ww = where + "/world";
-  Reader::expect_object(w, ww);
-  Reader::only_keys(w, ww,
-                    {"heightmap", "metres_per_pixel", "height_scale", "height_offset", "origin",
-                     "voxel_m", "octree", "places", "planner", "limits"});
+  (void)object_at(w, ww);
+  only_keys(w, ww,
+            {"heightmap", "metres_per_pixel", "height_scale", "height_offset", "origin", "voxel_m",
+             "octree", "places", "planner", "limits"});
   if (w.contains("limits")) s.limits = parse_world_limits(w["limits"], ww + "/limits");
   if (w.contains("metres_per_pixel"))
     s.heightmap_spec.metres_per_pixel =
@@ -395,8 +367,8 @@ std::unique_ptr<Scenario> scenario_from_json(const json& j, const std::string& w
   if (w.contains("planner")) {
     const json& p = w["planner"];
     const std::string pw = ww + "/planner";
-    Reader::expect_object(p, pw);
-    Reader::only_keys(p, pw, {"max_altitude_m", "margin_xy_m", "max_iterations"});
+    (void)object_at(p, pw);
+    only_keys(p, pw, {"max_altitude_m", "margin_xy_m", "max_iterations"});
     if (p.contains("max_altitude_m"))
       s.planner.world_max_altitude_m =
           number_in_range(p["max_altitude_m"], pw + "/max_altitude_m", -1e4, 1e9, "m");
@@ -408,10 +380,9 @@ std::unique_ptr<Scenario> scenario_from_json(const json& j, const std::string& w
   }
   s.planner.seed = static_cast<std::uint32_t>(s.seed & 0xffffffffu);
   if (w.contains("heightmap"))
-    s.heightmap_path = resolve(base_dir, Reader::string(w["heightmap"], ww + "/heightmap"));
+    s.heightmap_path = resolve(base_dir, string_at(w["heightmap"], ww + "/heightmap"));
   std::string octree_path;
-  if (w.contains("octree"))
-    octree_path = resolve(base_dir, Reader::string(w["octree"], ww + "/octree"));
+  if (w.contains("octree")) octree_path = resolve(base_dir, string_at(w["octree"], ww + "/octree"));
   if (options.check_files) {
     for (const auto& [path, key] :
          {std::pair{s.heightmap_path, "heightmap"}, std::pair{octree_path, "octree"}}) {
@@ -435,23 +406,23 @@ std::unique_ptr<Scenario> scenario_from_json(const json& j, const std::string& w
   // Fleet: entries may name a platform type (a template merged under the entry's own keys).
   std::map<std::string, json> types;
   if (j.contains("platform_types")) {
-    Reader::expect_object(j["platform_types"], where + "/platform_types");
+    (void)object_at(j["platform_types"], where + "/platform_types");
     for (auto it = j["platform_types"].begin(); it != j["platform_types"].end(); ++it) {
-      Reader::expect_object(it.value(), where + "/platform_types/" + it.key());
+      (void)object_at(it.value(), json_pointer_child(where + "/platform_types", it.key()));
       types[it.key()] = it.value();
     }
   }
-  Reader::expect_array(j["fleet"], where + "/fleet");
+  (void)array_at(j["fleet"], where + "/fleet");
   std::set<std::string> platform_names;
   for (std::size_t i = 0; i < j["fleet"].size(); ++i) {
     const std::string fw = where + "/fleet/" + std::to_string(i);
     json entry = j["fleet"][i];
-    Reader::expect_object(entry, fw);
+    (void)object_at(entry, fw);
     const json own = entry;  // the entry's own keys, before its type is merged in
     std::string type_name;
     bool available = true;
     if (entry.contains("available")) {
-      available = Reader::boolean(entry["available"], fw + "/available");
+      available = bool_at(entry["available"], fw + "/available");
       entry.erase("available");
     }
     if (entry.contains("type") && entry["type"].is_string()) {
@@ -479,7 +450,7 @@ std::unique_ptr<Scenario> scenario_from_json(const json& j, const std::string& w
         const std::string rest = at.substr(fw.size());
         const std::string key = rest.substr(1, rest.find('/', 1) - 1);
         if (!own.contains(key) && types[type_name].contains(key))
-          throw InputError(where + "/platform_types/" + type_name + rest,
+          throw InputError(json_pointer_child(where + "/platform_types", type_name) + rest,
                            e.detail() + " (platform type '" + type_name + "', used by " +
                                fw.substr(where.size()) + ")");
       }
@@ -497,28 +468,28 @@ std::unique_ptr<Scenario> scenario_from_json(const json& j, const std::string& w
 
   // Operators.
   if (j.contains("operators")) {
-    Reader::expect_array(j["operators"], where + "/operators");
+    (void)array_at(j["operators"], where + "/operators");
     std::set<std::string> names;
     std::map<std::string, std::string> held_by;  // platform -> the operator listing it
     for (std::size_t i = 0; i < j["operators"].size(); ++i) {
       const std::string ow = where + "/operators/" + std::to_string(i);
       const json& o = j["operators"][i];
-      Reader::expect_object(o, ow);
-      Reader::only_keys(o, ow, {"name", "place", "platforms", "script"});
+      (void)object_at(o, ow);
+      only_keys(o, ow, {"name", "place", "platforms", "script"});
       OperatorEntry op;
       if (!o.contains("name")) throw InputError(ow, "missing key \"name\"");
       op.name = Reader::name(o["name"], ow + "/name");
       if (!names.insert(op.name).second)
         throw InputError(ow + "/name", "duplicate operator name '" + op.name + "'");
       if (o.contains("place")) {
-        op.place = Reader::string(o["place"], ow + "/place");
+        op.place = string_at(o["place"], ow + "/place");
         place_refs.emplace_back(ow + "/place", op.place);
       }
       if (o.contains("platforms")) {
-        Reader::expect_array(o["platforms"], ow + "/platforms");
+        (void)array_at(o["platforms"], ow + "/platforms");
         for (std::size_t k = 0; k < o["platforms"].size(); ++k) {
           const std::string pw = ow + "/platforms/" + std::to_string(k);
-          std::string p = Reader::string(o["platforms"][k], pw);
+          std::string p = string_at(o["platforms"][k], pw);
           if (!platform_names.count(p)) throw InputError(pw, "unknown platform '" + p + "'");
           if (std::find(op.platforms.begin(), op.platforms.end(), p) != op.platforms.end())
             throw InputError(pw, "platform '" + p + "' is listed twice");
@@ -537,7 +508,7 @@ std::unique_ptr<Scenario> scenario_from_json(const json& j, const std::string& w
         }
       }
       if (o.contains("script")) {
-        Reader::expect_array(o["script"], ow + "/script");
+        (void)array_at(o["script"], ow + "/script");
         for (std::size_t k = 0; k < o["script"].size(); ++k)
           op.script.push_back(parse_step(o["script"][k], ow + "/script/" + std::to_string(k)));
       }
@@ -567,7 +538,7 @@ std::unique_ptr<Scenario> scenario_from_json(const json& j, const std::string& w
     }
   }
   if (j.contains("mission_operator")) {
-    s.mission_operator = Reader::string(j["mission_operator"], where + "/mission_operator");
+    s.mission_operator = string_at(j["mission_operator"], where + "/mission_operator");
     if (!s.find_operator(s.mission_operator))
       throw InputError(where + "/mission_operator",
                        "unknown operator '" + s.mission_operator + "'");
@@ -601,33 +572,33 @@ std::unique_ptr<Scenario> scenario_from_json(const json& j, const std::string& w
   if (j.contains("allocation")) {
     const json& a = j["allocation"];
     const std::string aw = where + "/allocation";
-    Reader::expect_object(a, aw);
-    Reader::only_keys(a, aw, {"strategy", "backtracking", "bid", "improve"});
+    (void)object_at(a, aw);
+    only_keys(a, aw, {"strategy", "backtracking", "bid", "improve"});
     if (a.contains("strategy")) {
-      s.allocation.strategy = Reader::string(a["strategy"], aw + "/strategy");
+      s.allocation.strategy = string_at(a["strategy"], aw + "/strategy");
       if (s.allocation.strategy != "auction" && s.allocation.strategy != "random" &&
           s.allocation.strategy != "exhaustive")
         throw InputError(aw + "/strategy", "expected auction, random or exhaustive");
     }
     if (a.contains("backtracking")) {
-      s.allocation.backtracking = Reader::string(a["backtracking"], aw + "/backtracking");
+      s.allocation.backtracking = string_at(a["backtracking"], aw + "/backtracking");
       if (s.allocation.backtracking != "backjump" && s.allocation.backtracking != "chronological")
         throw InputError(aw + "/backtracking", "expected backjump or chronological");
     }
     if (a.contains("bid")) {
-      s.allocation.bid = Reader::string(a["bid"], aw + "/bid");
+      s.allocation.bid = string_at(a["bid"], aw + "/bid");
       (void)delegation::bid_rule_from_string(s.allocation.bid, aw + "/bid");
     }
     if (a.contains("improve")) {
-      s.allocation.improve = Reader::string(a["improve"], aw + "/improve");
+      s.allocation.improve = string_at(a["improve"], aw + "/improve");
       (void)delegation::improve_budget_from_string(s.allocation.improve, aw + "/improve");
     }
   }
   if (j.contains("execution")) {
     const json& e = j["execution"];
     const std::string ew = where + "/execution";
-    Reader::expect_object(e, ew);
-    Reader::only_keys(e, ew, {"pose_rate_hz", "physics_step_s", "wind_mps", "repair", "log_level"});
+    (void)object_at(e, ew);
+    only_keys(e, ew, {"pose_rate_hz", "physics_step_s", "wind_mps", "repair", "log_level"});
     // Bounded so a run's log and step count stay sensible over the 4-hour simulation cap.
     if (e.contains("pose_rate_hz"))
       s.execution.pose_rate_hz =
@@ -638,7 +609,7 @@ std::unique_ptr<Scenario> scenario_from_json(const json& j, const std::string& w
     if (e.contains("wind_mps"))
       s.execution.wind_mps = number_in_range(e["wind_mps"], ew + "/wind_mps", -100, 100, "m/s");
     if (e.contains("repair")) {
-      const std::string m = Reader::string(e["repair"], ew + "/repair");
+      const std::string m = string_at(e["repair"], ew + "/repair");
       if (m == "in-place")
         s.execution.repair = RepairMode::kInPlace;
       else if (m != "from-scratch")
@@ -646,7 +617,7 @@ std::unique_ptr<Scenario> scenario_from_json(const json& j, const std::string& w
                          "expected \"from-scratch\" or \"in-place\", not \"" + m + "\"");
     }
     if (e.contains("log_level")) {
-      const std::string l = Reader::string(e["log_level"], ew + "/log_level");
+      const std::string l = string_at(e["log_level"], ew + "/log_level");
       const auto level = parse_log_level(l);
       if (!level)
         throw InputError(ew + "/log_level",
@@ -664,7 +635,7 @@ std::unique_ptr<Scenario> scenario_from_json(const json& j, const std::string& w
     tst_doc = j["tst"];
     tst_at = where + "/tst";
   } else {
-    const std::string p = resolve(base_dir, Reader::string(j["tst_file"], where + "/tst_file"));
+    const std::string p = resolve(base_dir, string_at(j["tst_file"], where + "/tst_file"));
     std::error_code ec;
     const auto st = fs::status(p, ec);
     if (!fs::exists(st)) throw InputError(where + "/tst_file", "file not found: " + p);
@@ -693,9 +664,9 @@ std::unique_ptr<Scenario> scenario_from_json(const json& j, const std::string& w
   // Cost model.
   const json cm = j.contains("cost_model") ? j["cost_model"] : json{{"kind", "physics"}};
   const std::string cw = where + "/cost_model";
-  Reader::expect_object(cm, cw);
+  (void)object_at(cm, cw);
   if (!cm.contains("kind")) throw InputError(cw, "missing key \"kind\" (physics or table)");
-  s.cost_model_kind = Reader::string(cm["kind"], cw + "/kind");
+  s.cost_model_kind = string_at(cm["kind"], cw + "/kind");
   const vehicles::TableCostModel* table = nullptr;
   if (s.cost_model_kind == "table") {
     json tj = cm;
@@ -705,7 +676,7 @@ std::unique_ptr<Scenario> scenario_from_json(const json& j, const std::string& w
     table = model.get();
     s.cost_model = std::move(model);
   } else if (s.cost_model_kind == "physics") {
-    Reader::only_keys(cm, cw, {"kind"});
+    only_keys(cm, cw, {"kind"});
     if (s.heightmap_path.empty() && octree_path.empty())
       throw InputError(cw + "/kind",
                        "the physics cost model needs a terrain (world.heightmap or world.octree)");
@@ -729,7 +700,7 @@ std::unique_ptr<Scenario> scenario_from_json(const json& j, const std::string& w
   check_node_params(s.tst, tst_nodes, has_place);
 
   if (j.contains("faults")) {
-    Reader::expect_array(j["faults"], where + "/faults");
+    (void)array_at(j["faults"], where + "/faults");
     for (std::size_t i = 0; i < j["faults"].size(); ++i)
       s.faults.push_back(parse_fault(j["faults"][i], where + "/faults/" + std::to_string(i)));
   }

@@ -33,7 +33,7 @@ endfunction()
 tstsim_add_test(test_scale_tests SOURCES test_scale_test.cpp LIBS tstsim::common)
 
 add_subdirectory(fuzz)
-foreach(module des tst world vehicles carrier delegation delegation/verify render scenarios)
+foreach(module common des tst world vehicles carrier delegation delegation/verify render scenarios)
   add_subdirectory(${module})
 endforeach()
 add_subdirectory(architecture)

@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "common/error.h"
+#include "common/json_fields.h"
 #include "common/json_input.h"
 #include "tst/time_text.h"
 
@@ -17,42 +18,11 @@ using nlohmann::json;
 
 constexpr const char* kFormat = "tstsim-tst/1";
 
-std::string type_name(const json& j) { return j.type_name(); }
-
-void check_keys(const json& obj, const std::set<std::string>& allowed, const std::string& where) {
-  for (const auto& [key, value] : obj.items()) {
-    if (allowed.count(key) == 0) {
-      std::string list;
-      for (const auto& k : allowed) list += (list.empty() ? "" : ", ") + k;
-      throw InputError(where + "/" + key,
-                       "unknown key '" + key + "' (expected one of: " + list + ")");
-    }
-  }
-}
-
-const json& require(const json& obj, const char* key, const std::string& where) {
-  auto it = obj.find(key);
-  if (it == obj.end()) throw InputError(where, std::string("missing required key '") + key + "'");
-  return *it;
-}
-
-std::string get_string(const json& j, const std::string& where) {
-  if (!j.is_string()) throw InputError(where, "expected a string, found " + type_name(j));
-  return j.get<std::string>();
-}
-
-double get_number(const json& j, const std::string& where) {
-  if (!j.is_number()) throw InputError(where, "expected a number, found " + type_name(j));
-  const double v = j.get<double>();
-  if (!std::isfinite(v)) throw InputError(where, "expected a finite number");
-  return v;
-}
-
 TimeBounds bounds_from_json(const json& j, const std::string& where) {
   TimeBounds b;
   if (j.is_null()) return b;
   if (j.is_object()) {
-    check_keys(j, {"min", "max"}, where);
+    only_keys(j, where, {"min", "max"});
     if (j.contains("min")) b.min = duration_from_json(j["min"], where + "/min");
     if (j.contains("max")) b.max = duration_from_json(j["max"], where + "/max");
     return b;
@@ -72,12 +42,12 @@ json bounds_to_json(const TimeBounds& b) {
 
 Param param_from_json(const json& j, const std::string& where) {
   if (j.is_null()) return Param::open();
-  if (j.is_number()) return Param::of_number(get_number(j, where));
+  if (j.is_number()) return Param::of_number(number_at(j, where));
   if (j.is_string()) return Param::of_text(j.get<std::string>());
   if (j.is_object()) {
-    check_keys(j, {"min", "max"}, where);
-    const double lo = get_number(require(j, "min", where), where + "/min");
-    const double hi = get_number(require(j, "max", where), where + "/max");
+    only_keys(j, where, {"min", "max"});
+    const double lo = number_at(require_key(j, "min", where), where + "/min");
+    const double hi = number_at(require_key(j, "max", where), where + "/max");
     if (lo > hi) throw InputError(where, "min is greater than max");
     return Param::of_range(lo, hi);
   }
@@ -85,7 +55,7 @@ Param param_from_json(const json& j, const std::string& where) {
     if (j[0].is_number()) {
       std::vector<double> p;
       for (std::size_t i = 0; i < j.size(); ++i) {
-        p.push_back(get_number(j[i], where + "/" + std::to_string(i)));
+        p.push_back(number_at(j[i], where + "/" + std::to_string(i)));
       }
       if (p.size() != 2 && p.size() != 3) {
         throw InputError(where, "expected a point [x, y] or [x, y, z] (m)");
@@ -96,15 +66,15 @@ Param param_from_json(const json& j, const std::string& where) {
     for (std::size_t i = 0; i < j.size(); ++i) {
       const std::string w = where + "/" + std::to_string(i);
       if (!j[i].is_array() || j[i].size() != 2) throw InputError(w, "expected a vertex [x, y] (m)");
-      poly.push_back({get_number(j[i][0], w + "/0"), get_number(j[i][1], w + "/1")});
+      poly.push_back({number_at(j[i][0], w + "/0"), number_at(j[i][1], w + "/1")});
     }
     if (poly.size() < 3) throw InputError(where, "a polygon needs at least 3 vertices");
     return Param::of_polygon(std::move(poly));
   }
   throw InputError(where,
                    "expected null (open), a number, a string, a point [x, y(, z)], a polygon "
-                   "[[x, y], ...] or {\"min\": a, \"max\": b}; found " +
-                       type_name(j));
+                   "[[x, y], ...] or {\"min\": a, \"max\": b}; got " +
+                       json_type_phrase(j));
 }
 
 json param_to_json(const Param& p) {
@@ -153,17 +123,17 @@ std::int64_t duration_from_json(const json& j, const std::string& where) {
     if (!v) throw InputError(where, "bad time \"" + j.get<std::string>() + "\" (" + expected + ")");
     return *v;
   }
-  throw InputError(where, expected + "; found " + type_name(j));
+  throw InputError(where, expected + "; got " + json_type_phrase(j));
 }
 
 Tst tst_from_json(const json& j, const std::string& where) {
-  if (!j.is_object()) throw InputError(where, "expected a TST object, found " + type_name(j));
-  check_keys(j, {"format", "nodes", "constraints"}, where);
-  if (j.contains("format") && get_string(j["format"], where + "/format") != kFormat) {
+  (void)object_at(j, where, "a TST object");
+  only_keys(j, where, {"format", "nodes", "constraints"});
+  if (j.contains("format") && string_at(j["format"], where + "/format") != kFormat) {
     throw InputError(where + "/format",
                      std::string("unsupported format (expected \"") + kFormat + "\")");
   }
-  const json& nodes = require(j, "nodes", where);
+  const json& nodes = require_key(j, "nodes", where);
   const std::string wn = where + "/nodes";
   if (!nodes.is_array() || nodes.empty()) {
     throw InputError(wn, "expected a non-empty array of nodes");
@@ -183,18 +153,11 @@ Tst tst_from_json(const json& j, const std::string& where) {
   for (std::size_t i = 0; i < nodes.size(); ++i) {
     const json& n = nodes[i];
     const std::string w = wn + "/" + std::to_string(i);
-    if (!n.is_object()) throw InputError(w, "expected a node object, found " + type_name(n));
-    check_keys(n,
-               {"id", "name", "kind", "action", "children", "ts", "te", "params", "capabilities",
-                "constraints"},
-               w);
-    const json& id = require(n, "id", w);
-    if (!id.is_number_integer()) throw InputError(w + "/id", "expected an integer node id");
-    const auto idv = id.get<std::int64_t>();
-    if (idv < 0 || idv > kMaxNodeId) {
-      throw InputError(w + "/id",
-                       "node id out of range (expected 0.." + std::to_string(kMaxNodeId) + ")");
-    }
+    (void)object_at(n, w, "a node object");
+    only_keys(n, w,
+              {"id", "name", "kind", "action", "children", "ts", "te", "params", "capabilities",
+               "constraints"});
+    const auto idv = integer_at(require_key(n, "id", w), w + "/id", 0, kMaxNodeId, "a node id");
     raw[i].id = static_cast<NodeId>(idv);
     if (by_id.count(raw[i].id)) {
       throw InputError(w + "/id", "duplicate node id " + std::to_string(idv) + " (also at " + wn +
@@ -202,7 +165,7 @@ Tst tst_from_json(const json& j, const std::string& where) {
     }
     by_id[raw[i].id] = i;
     raw[i].name =
-        n.contains("name") ? get_string(n["name"], w + "/name") : "N" + std::to_string(raw[i].id);
+        n.contains("name") ? string_at(n["name"], w + "/name") : "N" + std::to_string(raw[i].id);
     if (!is_valid_node_name(raw[i].name)) {
       throw InputError(w + "/name", "node name '" + raw[i].name +
                                         "' is not valid (expected letters, digits and '_', not "
@@ -213,7 +176,7 @@ Tst tst_from_json(const json& j, const std::string& where) {
                                         "/" + std::to_string(by_name[raw[i].name]) + ")");
     }
     by_name[raw[i].name] = i;
-    const std::string kind = get_string(require(n, "kind", w), w + "/kind");
+    const std::string kind = string_at(require_key(n, "kind", w), w + "/kind");
     const auto k = node_kind_from_string(kind);
     if (!k) {
       throw InputError(w + "/kind", "unknown node kind '" + kind +
@@ -227,7 +190,7 @@ Tst tst_from_json(const json& j, const std::string& where) {
     const std::string w = wn + "/" + std::to_string(i) + "/children";
     auto it = nodes[i].find("children");
     if (it == nodes[i].end()) continue;
-    if (!it->is_array()) throw InputError(w, "expected an array of node names");
+    (void)array_at(*it, w, "an array of node names");
     if (!it->empty() && raw[i].kind != NodeKind::kSequence &&
         raw[i].kind != NodeKind::kConcurrent) {
       throw InputError(w, std::string("a ") + std::string(to_string(raw[i].kind)) +
@@ -235,7 +198,7 @@ Tst tst_from_json(const json& j, const std::string& where) {
     }
     for (std::size_t c = 0; c < it->size(); ++c) {
       const std::string wc = w + "/" + std::to_string(c);
-      const std::string name = get_string((*it)[c], wc);
+      const std::string name = string_at((*it)[c], wc);
       auto f = by_name.find(name);
       if (f == by_name.end()) throw InputError(wc, "unknown node '" + name + "'");
       if (f->second == i) throw InputError(wc, "a node cannot be its own child");
@@ -288,7 +251,7 @@ Tst tst_from_json(const json& j, const std::string& where) {
     const json& n = nodes[i];
     const std::string w = wn + "/" + std::to_string(i);
     std::string action;
-    if (n.contains("action")) action = get_string(n["action"], w + "/action");
+    if (n.contains("action")) action = string_at(n["action"], w + "/action");
     const NodeId parent = raw[i].parent ? raw[*raw[i].parent].id : kNoNode;
     try {
       tst.add_node_with_id(raw[i].id, parent, raw[i].kind, action, raw[i].name);
@@ -301,19 +264,19 @@ Tst tst_from_json(const json& j, const std::string& where) {
     if (n.contains("te")) node.te = bounds_from_json(n["te"], w + "/te");
     if (n.contains("params")) {
       const json& ps = n["params"];
-      if (!ps.is_object()) throw InputError(w + "/params", "expected an object of parameters");
+      (void)object_at(ps, w + "/params", "an object of parameters");
       for (const auto& [key, value] : ps.items()) {
-        if (key == "ts" || key == "te") {
-          throw InputError(w + "/params/" + key, "ts and te are node fields, not params");
-        }
-        node.params[key] = param_from_json(value, w + "/params/" + key);
+        const std::string wp = json_pointer_child(w + "/params", key);
+        if (key == "ts" || key == "te")
+          throw InputError(wp, "ts and te are node fields, not params");
+        node.params[key] = param_from_json(value, wp);
       }
     }
     if (n.contains("capabilities")) {
       const json& cs = n["capabilities"];
-      if (!cs.is_array()) throw InputError(w + "/capabilities", "expected an array of strings");
+      (void)array_at(cs, w + "/capabilities", "an array of strings");
       for (std::size_t k = 0; k < cs.size(); ++k) {
-        node.capabilities.push_back(get_string(cs[k], w + "/capabilities/" + std::to_string(k)));
+        node.capabilities.push_back(string_at(cs[k], w + "/capabilities/" + std::to_string(k)));
       }
     }
   }
@@ -323,20 +286,20 @@ Tst tst_from_json(const json& j, const std::string& where) {
     if (!n.contains("constraints")) continue;
     const std::string w = wn + "/" + std::to_string(i) + "/constraints";
     const json& cs = n["constraints"];
-    if (!cs.is_array()) throw InputError(w, "expected an array of constraint strings");
+    (void)array_at(cs, w, "an array of constraint strings");
     for (std::size_t k = 0; k < cs.size(); ++k) {
       const std::string wk = w + "/" + std::to_string(k);
-      const TemporalConstraint c = tst.parse_constraint(get_string(cs[k], wk), raw[i].id, wk);
+      const TemporalConstraint c = tst.parse_constraint(string_at(cs[k], wk), raw[i].id, wk);
       tst.node(raw[i].id).constraints.push_back(normalized(c));
     }
   }
   if (j.contains("constraints")) {
     const std::string w = where + "/constraints";
     const json& cs = j["constraints"];
-    if (!cs.is_array()) throw InputError(w, "expected an array of constraint strings");
+    (void)array_at(cs, w, "an array of constraint strings");
     for (std::size_t k = 0; k < cs.size(); ++k) {
       const std::string wk = w + "/" + std::to_string(k);
-      tst.add_tree_constraint(tst.parse_constraint(get_string(cs[k], wk), kNoNode, wk));
+      tst.add_tree_constraint(tst.parse_constraint(string_at(cs[k], wk), kNoNode, wk));
     }
   }
   // Tree constraint ids are 0..k-1 in file order here.

@@ -5,6 +5,7 @@
 #include <nlohmann/json.hpp>
 
 #include "common/error.h"
+#include "common/json_fields.h"
 #include "world/terrain.h"
 
 namespace tstsim::world {
@@ -17,22 +18,16 @@ constexpr std::pair<PlaceKind, std::string_view> kKindNames[] = {
     {PlaceKind::kOther, "other"},
 };
 
-double number_at(const nlohmann::json& j, const std::string& where) {
-  if (!j.is_number()) throw InputError(where, "expected a number, got " + j.dump());
-  const double v = j.get<double>();
-  if (!std::isfinite(v)) throw InputError(where, "expected a finite number");
-  if (std::abs(v) > kMaxPlaceCoordinateM)
-    throw InputError(where, "expected a coordinate within +-" +
-                                std::to_string(static_cast<long long>(kMaxPlaceCoordinateM)) +
-                                " m, got " + j.dump());
-  return v;
+// A coordinate (m) within the documented bound.
+double coordinate_at(const nlohmann::json& j, const std::string& where) {
+  return number_in_range(j, where, -kMaxPlaceCoordinateM, kMaxPlaceCoordinateM, "m");
 }
 
 Vec2 xy_at(const nlohmann::json& j, const std::string& where) {
   if (!j.is_array() || j.size() < 2 || j.size() > 3) {
     throw InputError(where, "expected [x, y] in metres, got " + j.dump());
   }
-  return {number_at(j[0], where + "/0"), number_at(j[1], where + "/1")};
+  return {coordinate_at(j[0], where + "/0"), coordinate_at(j[1], where + "/1")};
 }
 
 }  // namespace
@@ -92,28 +87,18 @@ void Places::set_ground_heights(const Terrain& terrain) {
 }
 
 Places parse_places(const nlohmann::json& j, const std::string& where, const Terrain* terrain) {
-  if (!j.is_array()) throw InputError(where, "expected an array of places");
+  (void)array_at(j, where, "an array of places");
   Places places;
   for (std::size_t k = 0; k < j.size(); ++k) {
     const std::string w = where + "/" + std::to_string(k);
-    const auto& e = j[k];
-    if (!e.is_object()) throw InputError(w, "expected a place object");
-    for (const auto& [key, v] : e.items()) {
-      if (key != "name" && key != "kind" && key != "at" && key != "polygon" && key != "z") {
-        throw InputError(w + "/" + key, "unknown key (expected name, kind, at, polygon, z)");
-      }
-    }
+    const auto& e = object_at(j[k], w, "a place object");
+    only_keys(e, w, {"name", "kind", "at", "polygon", "z"});
     Place p;
-    if (!e.contains("name") || !e["name"].is_string()) {
-      throw InputError(w + "/name", "expected the place name as a string");
-    }
-    p.name = e["name"].get<std::string>();
-    if (!e.contains("kind") || !e["kind"].is_string()) {
-      throw InputError(w + "/kind", "expected a kind string");
-    }
-    const auto kind = place_kind_from_string(e["kind"].get<std::string>());
+    p.name = string_at(require_key(e, "name", w), w + "/name", "a place name");
+    const std::string kind_text = string_at(require_key(e, "kind", w), w + "/kind", "a kind");
+    const auto kind = place_kind_from_string(kind_text);
     if (!kind) {
-      throw InputError(w + "/kind", "unknown kind '" + e["kind"].get<std::string>() +
+      throw InputError(w + "/kind", "unknown kind '" + kind_text +
                                         "' (expected depot, carrier-start, survivor, area, "
                                         "operator, start, other)");
     }
@@ -126,12 +111,12 @@ Places parse_places(const nlohmann::json& j, const std::string& where, const Ter
         p.area.push_back(xy_at(e["polygon"][v], w + "/polygon/" + std::to_string(v)));
       }
     } else {
-      if (!e.contains("at")) throw InputError(w + "/at", "expected \"at\": [x, y]");
+      if (!e.contains("at")) throw InputError(w, "missing key \"at\" (the place's [x, y], m)");
       const Vec2 xy = xy_at(e["at"], w + "/at");
       p.position = {xy.x, xy.y, 0.0};
       if (e.contains("polygon")) throw InputError(w + "/polygon", "only areas have polygons");
     }
-    if (e.contains("z")) p.position.z = number_at(e["z"], w + "/z");
+    if (e.contains("z")) p.position.z = coordinate_at(e["z"], w + "/z");
     places.add(std::move(p), w);
   }
   if (terrain != nullptr) places.set_ground_heights(*terrain);

@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "common/error.h"
+#include "common/json_fields.h"
 #include "scenarios/logistics.h"
 #include "scenarios/scenario.h"
 #include "scenarios/study/study_metrics.h"
@@ -26,39 +27,6 @@ const char* const kGeneratorArgs[] = {"boxes", "platforms", "world_size_m", "cos
 bool is_generator_arg(const std::string& k) {
   return std::any_of(std::begin(kGeneratorArgs), std::end(kGeneratorArgs),
                      [&](const char* g) { return k == g; });
-}
-
-// RFC 6901 escaping of one reference token (for error locations).
-std::string escape_token(const std::string& k) {
-  std::string out;
-  for (char c : k) {
-    if (c == '~')
-      out += "~0";
-    else if (c == '/')
-      out += "~1";
-    else
-      out += c;
-  }
-  return out;
-}
-
-std::string type_name(const ordered_json& j) { return j.type_name(); }
-
-void only_keys(const ordered_json& j, const std::string& where,
-               std::initializer_list<const char*> keys) {
-  for (auto it = j.begin(); it != j.end(); ++it) {
-    if (std::none_of(keys.begin(), keys.end(), [&](const char* k) { return it.key() == k; })) {
-      std::string list;
-      for (const char* k : keys) list += std::string(list.empty() ? "" : ", ") + k;
-      throw InputError(where + "/" + escape_token(it.key()),
-                       "unknown key (expected one of: " + list + ")");
-    }
-  }
-}
-
-std::string string_at(const ordered_json& j, const std::string& where) {
-  if (!j.is_string()) throw InputError(where, "expected a string, found " + type_name(j));
-  return j.get<std::string>();
 }
 
 // "2min", "90s", "1.5h", "20ms": a duration string tst::duration_from_json accepts.
@@ -98,11 +66,11 @@ std::vector<FactorValue> parse_values(const ordered_json& j, const std::string& 
   } else if (j.is_object()) {
     for (auto it = j.begin(); it != j.end(); ++it) {
       out.push_back(make_value(json(it.value()), it.key()));
-      out.back().where = where + "/" + escape_token(it.key());
+      out.back().where = json_pointer_child(where, it.key());
     }
   } else {
-    throw InputError(
-        where, "expected a list of values (or an object of label: value), found " + type_name(j));
+    throw InputError(where, "expected a list of values (or an object of label: value), got " +
+                                json_type_phrase(j));
   }
   if (out.empty()) throw InputError(where, "empty list of values: the grid would have no runs");
   std::set<std::string> labels;
@@ -380,7 +348,7 @@ StudySpec study_from_json(const ordered_json& doc, const std::string& where,
                           const std::string& base_dir) {
   StudySpec s;
   s.base_dir = base_dir;
-  if (!doc.is_object()) throw InputError(where, "expected a study object");
+  (void)object_at(doc, where, "a study object");
   only_keys(doc, where,
             {"format", "name", "description", "base", "mode", "factors", "repeat", "seed", "seeds",
              "timeout_s", "keep_logs", "metrics", "plots"});
@@ -399,10 +367,8 @@ StudySpec study_from_json(const ordered_json& doc, const std::string& where,
   std::string base_text;
   parse_base(s, doc["base"], where + "/base", base_text);
   if (doc.contains("repeat")) {
-    const auto& r = doc["repeat"];
-    if (!r.is_number_integer() || r.get<long long>() < 1 || r.get<long long>() > 100000)
-      throw InputError(where + "/repeat", "expected an integer number of seeds in [1, 100000]");
-    s.repeat = r.get<int>();
+    s.repeat = static_cast<int>(
+        integer_at(doc["repeat"], where + "/repeat", 1, 100000, "a whole number of seeds"));
   }
   if (doc.contains("seed")) {
     if (!doc["seed"].is_number_integer() || doc["seed"].get<long long>() < 0)
@@ -425,16 +391,13 @@ StudySpec study_from_json(const ordered_json& doc, const std::string& where,
     s.timeout_s = t;
   }
   if (doc.contains("keep_logs")) {
-    if (!doc["keep_logs"].is_boolean())
-      throw InputError(where + "/keep_logs", "expected true or false");
-    s.keep_logs = doc["keep_logs"].get<bool>();
+    s.keep_logs = bool_at(doc["keep_logs"], where + "/keep_logs");
   }
   if (doc.contains("factors")) {
     const auto& fs_ = doc["factors"];
-    if (!fs_.is_object())
-      throw InputError(where + "/factors", "expected an object of factor name: values");
+    (void)object_at(fs_, where + "/factors", "an object of factor name: values");
     for (auto it = fs_.begin(); it != fs_.end(); ++it)
-      parse_factor(s, it.key(), it.value(), where + "/factors/" + escape_token(it.key()));
+      parse_factor(s, it.key(), it.value(), json_pointer_child(where + "/factors", it.key()));
   }
   std::set<std::string> names;
   for (const auto& f : s.factors)
@@ -446,7 +409,7 @@ StudySpec study_from_json(const ordered_json& doc, const std::string& where,
   // Metrics and plots name known metrics and factors.
   if (doc.contains("metrics")) {
     const auto& m = doc["metrics"];
-    if (!m.is_array()) throw InputError(where + "/metrics", "expected a list of metric names");
+    (void)array_at(m, where + "/metrics", "a list of metric names");
     for (std::size_t i = 0; i < m.size(); ++i) {
       const std::string name = string_at(m[i], where + "/metrics/" + std::to_string(i));
       if (!find_metric(name))
@@ -462,7 +425,7 @@ StudySpec study_from_json(const ordered_json& doc, const std::string& where,
   }
   if (doc.contains("plots")) {
     const auto& p = doc["plots"];
-    if (!p.is_array()) throw InputError(where + "/plots", "expected a list of {metric, x}");
+    (void)array_at(p, where + "/plots", "a list of {metric, x}");
     for (std::size_t i = 0; i < p.size(); ++i) {
       const std::string pw = where + "/plots/" + std::to_string(i);
       if (!p[i].is_object()) throw InputError(pw, "expected {\"metric\": M, \"x\": FACTOR}");

@@ -148,16 +148,20 @@ TEST(MissionLog, MalformedLinesNameTheirLineNumber) {
   EXPECT_NE(error_of("{not json").find("not valid JSON"), std::string::npos);
   EXPECT_NE(error_of("\n\n"
                      R"({"type":"pose"})")
-                .find("m.jsonl:4: missing field 't_ns'"),
+                .find("m.jsonl:4: missing key \"t_ns\""),
             std::string::npos);
   const std::string bad_pos = error_of(R"({"t_ns":1,"type":"pose","platform":"P1","pos":[1,2]})");
-  EXPECT_NE(bad_pos.find("m.jsonl:2: field 'pos': expected an array of 3 numbers"),
+  EXPECT_NE(bad_pos.find("m.jsonl:2#/pos: expected an array of 3 numbers, got an array of 2"),
             std::string::npos)
       << bad_pos;
-  EXPECT_NE(
-      error_of(R"({"t_ns":1,"type":"pose","platform":"P1","pos":[1,2,"x"]})").find("m.jsonl:2"),
-      std::string::npos);
-  EXPECT_NE(error_of(R"({"t_ns":1.5,"type":"event","text":"x"})").find("'t_ns'"),
+  // A value inside the line is located by its JSON pointer in the line.
+  EXPECT_NE(error_of(R"({"t_ns":1,"type":"pose","platform":"P1","pos":[1,2,"x"]})")
+                .find("m.jsonl:2#/pos/2: expected a number, got a string"),
+            std::string::npos);
+  EXPECT_NE(error_of(R"({"t_ns":1.5,"type":"event","text":"x"})").find("m.jsonl:2#/t_ns: "),
+            std::string::npos);
+  EXPECT_NE(error_of(R"({"t_ns":1,"type":"schedule","nodes":[{"node":"A"},{"node":true}]})")
+                .find("m.jsonl:2#/nodes/1/node: expected a string, got a boolean"),
             std::string::npos);
   EXPECT_NE(error_of(R"({"t_ns":5,"type":"event","text":"a"})"
                      "\n"

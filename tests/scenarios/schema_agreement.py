@@ -18,8 +18,11 @@ import sys
 import jsonschema
 
 
-# Loader errors about the document's shape, which the schema expresses too.
-STRUCTURAL = re.compile(r"unknown (\w+ )?key|expected an? (object|array)\b|found (string|number|array|object|boolean|null)")
+# Loader errors about the document's shape, which the schema expresses too (the wording of
+# common/json_fields.h: "unknown key \"k\"", "expected an object, got an array", "expected a
+# string, got a number").
+STRUCTURAL = re.compile(r"unknown (\w+ )?key|expected an? (object|array)\b|"
+                        r"got (a string|a number|an array|an object|a boolean|null)$", re.M)
 
 
 def main():

@@ -45,7 +45,10 @@ void expect_error_at(const std::string& json, const std::string& where) {
 
 TEST(Places, ErrorsSayWhere) {
   expect_error_at(R"({"a": 1})", "s.json#/places");
-  expect_error_at(R"([{"name": "x", "kind": "depot"}])", "s.json#/places/0/at");
+  // A missing key is located at its object; a bad value at its own pointer (escaped, RFC 6901).
+  expect_error_at(R"([{"name": "x", "kind": "depot"}])", "s.json#/places/0");
+  expect_error_at(R"([{"name": "x", "kind": "depot", "at": [0, 0], "a/b": 1}])",
+                  "s.json#/places/0/a~1b");
   expect_error_at(R"([{"name": "x", "kind": "castle", "at": [1, 2]}])", "s.json#/places/0/kind");
   expect_error_at(R"([{"name": "x", "kind": "depot", "at": [1, "y"]}])", "s.json#/places/0/at/1");
   expect_error_at(R"([{"name": "x", "kind": "depot", "at": [1, 2]},

@@ -6,7 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include "common/error.h"
-#include "common/json_input.h"
+#include "common/json_fields.h"
 
 namespace tstsim::vehicles {
 namespace {
@@ -53,11 +53,6 @@ constexpr NumberField kNumbers[] = {
     {"turn_s", &PlatformModel::turn_s, 0, 3600, false, "s"},
 };
 
-std::string string_at(const nlohmann::json& j, const std::string& where) {
-  if (!j.is_string()) throw InputError(where, "expected a string, got " + j.dump());
-  return j.get<std::string>();
-}
-
 }  // namespace
 
 PlatformModel rmax_model(std::string name) {
@@ -67,12 +62,11 @@ PlatformModel rmax_model(std::string name) {
 }
 
 PlatformModel parse_platform_model(const nlohmann::json& j, const std::string& where) {
-  if (!j.is_object()) throw InputError(where, "expected a platform object");
-  if (!j.contains("name")) throw InputError(where + "/name", "a platform needs a \"name\"");
-  PlatformModel m = rmax_model(string_at(j["name"], where + "/name"));
-  if (m.name.empty()) throw InputError(where + "/name", "platform name must not be empty");
+  (void)object_at(j, where, "a platform object");
+  PlatformModel m = rmax_model(string_at(require_key(j, "name", where), where + "/name"));
+  if (m.name.empty()) throw InputError(where + "/name", "expected a name, got an empty string");
   for (const auto& [key, v] : j.items()) {
-    const std::string w = where + "/" + key;
+    const std::string w = json_pointer_child(where, key);
     if (key == "name") continue;
     if (key == "type") {
       m.type = string_at(v, w);
@@ -87,7 +81,7 @@ PlatformModel parse_platform_model(const nlohmann::json& j, const std::string& w
         m.home_place = string_at(v, w);
       }
     } else if (key == "capabilities") {
-      if (!v.is_array()) throw InputError(w, "expected an array of capability names");
+      (void)array_at(v, w, "an array of capability names");
       m.capabilities.clear();
       for (std::size_t k = 0; k < v.size(); ++k) {
         m.capabilities.insert(string_at(v[k], w + "/" + std::to_string(k)));
@@ -97,9 +91,7 @@ PlatformModel parse_platform_model(const nlohmann::json& j, const std::string& w
       for (const auto& n : kNumbers) {
         if (key == n.key) f = &n;
       }
-      if (f == nullptr) {
-        throw InputError(w, "unknown platform key (see docs/world.md for the platform fields)");
-      }
+      if (f == nullptr) throw unknown_key_error(where, key, "a platform field of docs/world.md");
       const double x = number_in_range(v, w, f->lo, f->hi, f->unit, f->lo_open);
       m.*(f->member) = x;
     }

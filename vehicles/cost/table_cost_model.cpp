@@ -7,30 +7,17 @@
 #include <nlohmann/json.hpp>
 
 #include "common/error.h"
+#include "common/json_fields.h"
 #include "vehicles/cost/action_models.h"
 
 namespace tstsim::vehicles {
 namespace {
 
+// Seconds >= 0 (a cell of a travel table, a duration).
 double seconds_at(const nlohmann::json& v, const std::string& where) {
-  if (!v.is_number()) throw InputError(where, "expected a time in seconds, got " + v.dump());
-  const double s = v.get<double>();
-  if (!std::isfinite(s) || s < 0.0)
-    throw InputError(where, "expected seconds >= 0, got " + v.dump());
+  const double s = number_at(v, where, "a time in seconds");
+  if (s < 0.0) throw InputError(where, "expected seconds >= 0, got " + v.dump());
   return s;
-}
-
-std::string ptr_escape(const std::string& key) {
-  std::string out;
-  for (char c : key) {
-    if (c == '~')
-      out += "~0";
-    else if (c == '/')
-      out += "~1";
-    else
-      out += c;
-  }
-  return out;
 }
 
 const std::string kTravelTable = "travel_s";
@@ -55,24 +42,15 @@ struct TableCostModel::Closure {
 };
 
 TableCostModel TableCostModel::parse(const nlohmann::json& j, const std::string& where) {
-  if (!j.is_object()) throw InputError(where, "expected a cost table object");
-  for (const auto& [k, v] : j.items()) {
-    if (k != "places" && k != "travel_s" && k != "loaded_travel_s" && k != "symmetric" &&
-        k != "durations_s") {
-      throw InputError(
-          where + "/" + ptr_escape(k),
-          "unknown key (expected places, travel_s, loaded_travel_s, symmetric, durations_s)");
-    }
-  }
+  (void)object_at(j, where, "a cost table object");
+  only_keys(j, where, {"places", "travel_s", "loaded_travel_s", "symmetric", "durations_s"});
   TableCostModel t;
   std::vector<std::string> places;
   if (j.contains("places")) {
     const auto& p = j["places"];
-    if (!p.is_array()) throw InputError(where + "/places", "expected an array of place names");
+    (void)array_at(p, where + "/places", "an array of place names");
     for (std::size_t i = 0; i < p.size(); ++i) {
-      if (!p[i].is_string())
-        throw InputError(where + "/places/" + std::to_string(i), "expected a name");
-      places.push_back(p[i].get<std::string>());
+      places.push_back(string_at(p[i], where + "/places/" + std::to_string(i), "a place name"));
       for (std::size_t q = 0; q + 1 < places.size(); ++q) {
         if (places[q] == places.back()) {
           throw InputError(where + "/places/" + std::to_string(i),
@@ -84,21 +62,19 @@ TableCostModel TableCostModel::parse(const nlohmann::json& j, const std::string&
   }
   bool symmetric = false;
   if (j.contains("symmetric")) {
-    if (!j["symmetric"].is_boolean())
-      throw InputError(where + "/symmetric", "expected true or false");
-    symmetric = j["symmetric"].get<bool>();
+    symmetric = bool_at(j["symmetric"], where + "/symmetric");
   }
   for (const std::string& name : {kTravelTable, kLoadedTable}) {
     if (!j.contains(name)) continue;
     const bool loaded = name == kLoadedTable;
     const auto& tr = j[name];
-    if (!tr.is_object()) throw InputError(where + "/" + name, "expected {platform: matrix}");
+    (void)object_at(tr, where + "/" + name, "{platform: matrix}");
     if (places.empty()) throw InputError(where + "/places", name + " needs the \"places\" list");
     for (const auto& item : tr.items()) {
       // Not structured bindings: clang 14 (the fuzz build) cannot capture one in `set`.
       const std::string& plat = item.key();
       const nlohmann::json& mat = item.value();
-      const std::string w = where + "/" + name + "/" + ptr_escape(plat);
+      const std::string w = json_pointer_child(where + "/" + name, plat);
       if (!mat.is_array() || mat.size() != places.size()) {
         throw InputError(w, "expected a " + std::to_string(places.size()) + "x" +
                                 std::to_string(places.size()) + " matrix (rows = from)");
@@ -132,18 +108,18 @@ TableCostModel TableCostModel::parse(const nlohmann::json& j, const std::string&
   }
   if (j.contains("durations_s")) {
     const auto& du = j["durations_s"];
-    if (!du.is_object()) throw InputError(where + "/durations_s", "expected {platform: {key: s}}");
+    (void)object_at(du, where + "/durations_s", "{platform: {key: s}}");
     for (const auto& [plat, table] : du.items()) {
-      const std::string w = where + "/durations_s/" + ptr_escape(plat);
-      if (!table.is_object()) throw InputError(w, "expected {\"TYPE[@PLACE]\": seconds}");
+      const std::string w = json_pointer_child(where + "/durations_s", plat);
+      (void)object_at(table, w, "{\"TYPE[@PLACE]\": seconds}");
       for (const auto& [key, v] : table.items()) {
         // Any action type name: a type the model does not know is priced by its durations.
         if (key.empty() || key.front() == '@') {
-          throw InputError(w + "/" + ptr_escape(key),
+          throw InputError(json_pointer_child(w, key),
                            "expected an action type name before '@' (TYPE, TYPE@PLACE or "
                            "TYPE@FROM>TO)");
         }
-        t.set_duration(plat, key, seconds_at(v, w + "/" + ptr_escape(key)));
+        t.set_duration(plat, key, seconds_at(v, json_pointer_child(w, key)));
       }
     }
   }

@@ -99,6 +99,12 @@ bad_value("top-seed-fraction", ["seed"], 1.5)
 bad_value("top-seed-text", ["seed"], "one")
 scen("top-unknown-key", setter(["fleeet"], []), "/fleeet")
 scen("top-no-fleet", deleter(["fleet"]), "", prefix="error: {file}")
+# One wording for every input format (common/json_fields.h), so these prefixes hold the message
+# too; a member name with "/" or "~" is escaped in its pointer (RFC 6901: "~1", "~0").
+scen("top-unknown-key-escaped", setter(["fle/et~"], []), "/fle~1et~0",
+     prefix='error: {file}#/fle~1et~0: unknown key "fle/et~" (expected one of: format, name, ')
+scen("top-name-type-wording", setter(["name"], 7), "/name",
+     prefix="error: {file}#/name: expected a string, got a number")
 
 # --- world ---
 bad_value("world-heightmap-missing", ["world", "heightmap"], "no-such-terrain.png")
@@ -133,6 +139,8 @@ bad_value("world-place-at-one", ["world", "places", 0, "at"], [1])
 bad_value("world-place-at-text", ["world", "places", 0, "at"], ["a", 2])
 bad_value("world-place-at-huge", ["world", "places", 0, "at"], [1e308, 0])
 bad_value("world-place-kind-unknown", ["world", "places", 0, "kind"], "volcano")
+bad_value("world-place-name-number", ["world", "places", 0, "name"], 5,
+          prefix="error: {file}#/world/places/0/name: expected a place name, got a number")
 bad_value("world-origin-three", ["world", "origin"], [0, 0, 0])
 bad_value("world-limits-unknown", ["world", "limits"], {"voxels": 3})
 
@@ -150,6 +158,18 @@ bad_value("type-mass-negative", T + ["mass_kg"], -3)
 bad_value("type-unknown-key", T + ["warp_factor"], 9)
 bad_value("type-not-object", T, 5)
 
+
+def rename_type(s):
+    """The platform type renamed "r/max~" (its fleet entries follow), with a bad speed."""
+    s["platform_types"]["r/max~"] = s["platform_types"].pop("rmax")
+    s["platform_types"]["r/max~"]["cruise_speed_mps"] = 0
+    for f in s["fleet"]:
+        if f.get("type") == "rmax":
+            f["type"] = "r/max~"
+
+
+scen("type-name-escaped", rename_type, "/platform_types/r~1max~0/cruise_speed_mps")
+
 # --- fleet ---
 bad_value("fleet-empty", ["fleet"], [])
 bad_value("fleet-not-array", ["fleet"], {})
@@ -163,6 +183,8 @@ bad_value("fleet-type-unknown", ["fleet", 0, "type"], "rmaxx")
 bad_value("fleet-capabilities-text", ["fleet", 0, "capabilities"], "fly")
 bad_value("fleet-start-unknown", ["fleet", 0, "start_place"], "nowhere")
 bad_value("fleet-available-text", ["fleet", 0, "available"], "no")
+scen("fleet-name-missing", deleter(["fleet", 0, "name"]), "/fleet/0",
+     prefix='error: {file}#/fleet/0: missing key "name"')
 
 # --- operators ---
 O = ["operators", 0]

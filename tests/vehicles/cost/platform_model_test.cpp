@@ -50,7 +50,8 @@ void expect_error_at(const char* json, const std::string& where) {
 
 TEST(PlatformModel, ErrorsSayWhere) {
   expect_error_at(R"([1])", "s.json#/fleet/0");
-  expect_error_at(R"({"type": "rmax"})", "s.json#/fleet/0/name");
+  expect_error_at(R"({"type": "rmax"})", "s.json#/fleet/0");  // missing key: at its object
+  expect_error_at(R"({"name": "P1", "sp~eed": 3})", "s.json#/fleet/0/sp~0eed");
   expect_error_at(R"({"name": "P1", "cruise_speed_mps": 0})", "s.json#/fleet/0/cruise_speed_mps");
   expect_error_at(R"({"name": "P1", "mass_kg": "heavy"})", "s.json#/fleet/0/mass_kg");
   expect_error_at(R"({"name": "P1", "speed": 3})", "s.json#/fleet/0/speed");
