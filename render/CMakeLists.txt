@@ -51,6 +51,8 @@ target_link_libraries(tstsim_render
   PRIVATE tstsim_warnings PkgConfig::OSMESA assimp::assimp PNG::PNG Threads::Threads)
 # Heightmaps are read with world/'s loader (one convention for the whole project).
 target_link_libraries(tstsim_render PUBLIC tstsim::world)
+# The synthetic log names its action types from the one table (tst/action_types.h).
+target_link_libraries(tstsim_render PRIVATE tstsim::tst)
 
 # MCAP export (its own library: tstsim::render_mcap).
 add_subdirectory(mcap)

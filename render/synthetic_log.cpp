@@ -15,6 +15,7 @@
 #include "render/height_grid.h"
 #include "render/image_io.h"
 #include "render/mission_log.h"
+#include "tst/action_types.h"
 
 #ifndef TSTSIM_RENDER_SOURCE_ROOT
 #define TSTSIM_RENDER_SOURCE_ROOT ""
@@ -24,6 +25,13 @@ namespace tstsim::render {
 namespace {
 
 using Json = nlohmann::ordered_json;
+// Action type names: the one table's (tst/action_types.h).
+using tst::action::kDeliverBox;
+using tst::action::kFlyCarrier;
+using tst::action::kFlyTo;
+using tst::action::kLoadBox;
+using tst::action::kScanArea;
+using tst::action::kUnloadDeliver;
 
 constexpr double kRef = 1024.0;  // positions below are metres on a 1024 m reference square
 
@@ -260,19 +268,18 @@ void write_synthetic_log(const std::string& path, const SyntheticLogOptions& opt
     poly.push_back(Json::array({round_mm(w.x()), round_mm(w.y())}));
   }
   header["areas"] = Json::array({{{"name", "A1"}, {"polygon", poly}}});
-  header["platforms"] =
-      Json::array({{{"name", "P1"},
-                    {"operator", "OP1"},
-                    {"capabilities", {"fly-carrier", "load-box", "unload-deliver"}},
-                    {"color", {0.90, 0.20, 0.15}}},
-                   {{"name", "P2"},
-                    {"operator", "OP1"},
-                    {"capabilities", {"scan-area", "fly-to"}},
-                    {"color", {0.15, 0.45, 0.95}}},
-                   {{"name", "P3"},
-                    {"operator", "OP1"},
-                    {"capabilities", {"deliver-box", "fly-to"}},
-                    {"color", {0.95, 0.80, 0.10}}}});
+  header["platforms"] = Json::array({{{"name", "P1"},
+                                      {"operator", "OP1"},
+                                      {"capabilities", {kFlyCarrier, kLoadBox, kUnloadDeliver}},
+                                      {"color", {0.90, 0.20, 0.15}}},
+                                     {{"name", "P2"},
+                                      {"operator", "OP1"},
+                                      {"capabilities", {kScanArea, kFlyTo}},
+                                      {"color", {0.15, 0.45, 0.95}}},
+                                     {{"name", "P3"},
+                                      {"operator", "OP1"},
+                                      {"capabilities", {kDeliverBox, kFlyTo}},
+                                      {"color", {0.95, 0.80, 0.10}}}});
   header["boxes"] = Json::array();
   for (int b = 1; b <= 5; ++b) header["boxes"].push_back({{"name", "B" + std::to_string(b)}});
   header["carriers"] = Json::array({{{"name", "C1"}, {"slots", 4}}});
@@ -284,25 +291,26 @@ void write_synthetic_log(const std::string& path, const SyntheticLogOptions& opt
     const char* id;
     const char* name;
     const char* platform;
-    const char* action;
+    std::string_view action;
   };
-  const std::vector<NodeDef> nodes = {{"N2", "to-depot", "P1", "fly-to"},
-                                      {"N3", "load-boxes", "P1", "load-box"},
-                                      {"N4", "to-area", "P2", "fly-to"},
-                                      {"N5", "scan-A1", "P2", "scan-area"},
-                                      {"N7", "carrier-to-LZ", "P1", "fly-carrier"},
-                                      {"N8", "B5-to-S5", "P3", "deliver-box"},
-                                      {"N9", "B1-to-S1", "P1", "unload-deliver"},
-                                      {"N10", "B2-to-S2", "P1", "unload-deliver"},
-                                      {"N11", "B3-to-S3", "P1", "unload-deliver"},
-                                      {"N12", "B4-to-S4", "P1", "unload-deliver"}};
+  const std::vector<NodeDef> nodes = {{"N2", "to-depot", "P1", kFlyTo},
+                                      {"N3", "load-boxes", "P1", kLoadBox},
+                                      {"N4", "to-area", "P2", kFlyTo},
+                                      {"N5", "scan-A1", "P2", kScanArea},
+                                      {"N7", "carrier-to-LZ", "P1", kFlyCarrier},
+                                      {"N8", "B5-to-S5", "P3", kDeliverBox},
+                                      {"N9", "B1-to-S1", "P1", kUnloadDeliver},
+                                      {"N10", "B2-to-S2", "P1", kUnloadDeliver},
+                                      {"N11", "B3-to-S3", "P1", kUnloadDeliver},
+                                      {"N12", "B4-to-S4", "P1", kUnloadDeliver}};
   Json sched = Json::array();
   for (const auto& n : nodes) {
     sched.push_back(
         {{"node", n.id}, {"name", n.name}, {"platform", n.platform}, {"action", n.action}});
     emit(0, {{"type", "event"},
              {"kind", "allocation"},
-             {"text", std::string(n.id) + " " + n.action + " allocated to " + n.platform}});
+             {"text",
+              std::string(n.id) + " " + std::string(n.action) + " allocated to " + n.platform}});
   }
   emit(0, {{"type", "schedule"}, {"nodes", sched}});
 

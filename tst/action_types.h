@@ -11,6 +11,17 @@
 
 namespace tstsim::tst {
 
+/// The names of the action types, for code that names one (the cost models, the synthetic
+/// mission log); kActionTypes below is built from them.
+namespace action {
+inline constexpr std::string_view kFlyTo = "fly-to";
+inline constexpr std::string_view kScanArea = "scan-area";
+inline constexpr std::string_view kLoadBox = "load-box";
+inline constexpr std::string_view kFlyCarrier = "fly-carrier";
+inline constexpr std::string_view kUnloadDeliver = "unload-deliver";
+inline constexpr std::string_view kDeliverBox = "deliver-box";
+}  // namespace action
+
 /// One action type: its name in TST files and the capabilities it needs by default, in order
 /// (empty entries unused).
 struct ActionType {
@@ -20,12 +31,12 @@ struct ActionType {
 
 /// Every action type the domain knows.
 inline constexpr std::array<ActionType, 6> kActionTypes = {{
-    {"fly-to", {"fly", ""}},
-    {"scan-area", {"fly", "scan"}},
-    {"load-box", {"fly", "carry-box"}},
-    {"fly-carrier", {"fly", "fly-carrier"}},
-    {"unload-deliver", {"fly", "carry-box"}},
-    {"deliver-box", {"fly", "carry-box"}},
+    {action::kFlyTo, {"fly", ""}},
+    {action::kScanArea, {"fly", "scan"}},
+    {action::kLoadBox, {"fly", "carry-box"}},
+    {action::kFlyCarrier, {"fly", "fly-carrier"}},
+    {action::kUnloadDeliver, {"fly", "carry-box"}},
+    {action::kDeliverBox, {"fly", "carry-box"}},
 }};
 
 /// The action type named `name`, or nullptr when the domain has none of that name.

@@ -9,20 +9,14 @@
 #include <string>
 #include <vector>
 
+#include "tst/action_types.h"
 #include "vehicles/cost/platform_model.h"
 #include "world/geometry.h"
 
 namespace tstsim::vehicles {
 
-/// Action type names of the logistics domain.
-namespace action {
-inline constexpr std::string_view kFlyTo = "fly-to";
-inline constexpr std::string_view kScanArea = "scan-area";
-inline constexpr std::string_view kLoadBox = "load-box";
-inline constexpr std::string_view kFlyCarrier = "fly-carrier";
-inline constexpr std::string_view kUnloadDeliver = "unload-deliver";
-inline constexpr std::string_view kDeliverBox = "deliver-box";
-}  // namespace action
+/// Action type names of the logistics domain: the one table's (tst/action_types.h).
+namespace action = tst::action;
 
 /// The action's parameters (a node's task parameters). Which fields matter per type:
 ///  fly-to:         to (place) or to_position
