@@ -218,7 +218,7 @@ void PlatformAgent::extend_candidates(int k) {
     if (std::find(d.cands.begin(), d.cands.end(), c) == d.cands.end()) d.cands.push_back(c);
 }
 
-void PlatformAgent::repair(const Msg& m) {
+void PlatformAgent::on_repair_request(const Msg& m) {
   // The operator rejected the proposal after adding constraints (or borrowing platforms): the
   // allocation stays in place and the depth-first search resumes from its last decision, as in
   // paper §6.2 ("the last allocated node must therefore be re-allocated").

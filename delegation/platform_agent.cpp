@@ -362,7 +362,7 @@ void PlatformAgent::handle_request(int from, Msg&& m) {
         return;
       }
       if (m.sub == kSubRepair) {
-        repair(m);
+        on_repair_request(m);
         return;
       }
       if (m.sub == kSubRepairAt) {

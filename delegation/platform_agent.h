@@ -105,7 +105,9 @@ class PlatformAgent final : public RpcAgent {
   /// (nothing below k was explored), else a chronological step back. `failed`: the failure
   /// point of the dead end that led here (reported when the search ends without allocation).
   void retry(int k, bool leaf, int failed);
-  void repair(const wire::Msg& m);
+  /// The operator's reject-after-adding-constraints (kSubRepair): re-allocates in place from the
+  /// last decision (allocator_role.cpp). Not execution's repair (scenarios/, ExecutionOptions).
+  void on_repair_request(const wire::Msg& m);
   void backtrack_from(int k, int failed);
   void dead_end(int k);
   /// Search Upwards from the failure point F: with the branches of M before b disconnected,
