@@ -122,6 +122,10 @@ TEST(TypedGetters, IntegerWithinBounds) {
   EXPECT_EQ(error_of([] { (void)integer_at(json("1"), "w", 0, 10); }).second,
             "expected an integer in [0, 10], got a string");
   // An unsigned value above int64's range is out of range, not wrapped to a negative number.
+  EXPECT_EQ(error_of([] {
+              (void)integer_at(json(std::numeric_limits<std::uint64_t>::max()), "w", -10, 10);
+            }).second,
+            "expected an integer in [-10, 10], got 18446744073709551615");
   EXPECT_THROW((void)integer_at(json(std::numeric_limits<std::uint64_t>::max()), "w", 0,
                                 std::numeric_limits<std::int64_t>::max()),
                InputError);
