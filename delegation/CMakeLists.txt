@@ -12,6 +12,7 @@ add_library(tstsim_delegation STATIC
   contractor_role.cpp
   timeline.cpp
   bid_rules.cpp
+  network_bid.cpp
   improve.cpp
   constraint_store.cpp
   distributed_check.cpp

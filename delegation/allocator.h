@@ -93,6 +93,17 @@ struct CheckObservation {
   std::vector<std::int64_t> earliest;
 };
 
+/// One bid of a node auction, for the test hook (instrumentation, not protocol): the bidder's
+/// answer to the cfp under AllocationConfig::bid and, with BidRule::kNetwork, the price the
+/// allocator got from the bidder's trial insertion (the mission makespan after it, ns; empty
+/// when the trial found no consistent position or did not run).
+struct BidObservation {
+  tst::NodeId node = tst::kNoNode;
+  std::string platform;
+  std::int64_t bid_ns = 0;
+  std::optional<std::int64_t> network_makespan_ns;
+};
+
 /// Settings of one allocation run.
 struct AllocationConfig {
   Strategy strategy = Strategy::kAuction;
@@ -126,6 +137,9 @@ struct AllocationConfig {
   /// Called after every distributed consistency check with the global network (tests re-check
   /// it with tst::oracle_check). Slow: builds an Stn per check. Empty: not called.
   std::function<void(const CheckObservation&)> on_check;
+  /// Called for every bid an auction's allocator ranks (tests read the bid values). Empty: not
+  /// called.
+  std::function<void(const BidObservation&)> on_bid;
 };
 
 /// A node already done (or running) when re-allocating during execution: pinned to its platform

@@ -83,6 +83,12 @@ std::vector<int> PlatformAgent::candidates(int k, const std::vector<std::int16_t
         bids.push_back({replies[pos].value, static_cast<int>(t)});
     }
     std::sort(bids.begin(), bids.end());
+    if (rt_.cfg.bid == BidRule::kNetwork) {
+      rank_by_network(k, team, bids);  // trial insertions: waits for the bidders' prices
+    } else if (rt_.cfg.on_bid) {
+      for (const auto& [value, t] : bids)
+        rt_.cfg.on_bid({pb.order[k], pb.platform_name[team[t]], value, std::nullopt});
+    }
     for (auto& b : bids) out.push_back(team[b.second]);
   }
   // Replay hint (re-allocation after a reject): the previous choice first.

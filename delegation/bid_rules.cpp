@@ -17,6 +17,8 @@ std::string_view to_string(BidRule b) {
       return "makespan";
     case BidRule::kScarce:
       return "scarce";
+    case BidRule::kNetwork:
+      return "network";
   }
   return "?";
 }
@@ -25,14 +27,18 @@ BidRule bid_rule_from_string(std::string_view text, const std::string& where) {
   if (text == "marginal") return BidRule::kMarginal;
   if (text == "makespan") return BidRule::kMakespan;
   if (text == "scarce") return BidRule::kScarce;
+  if (text == "network") return BidRule::kNetwork;
   throw InputError(where, "unknown bid rule '" + std::string(text) +
-                              "' (expected marginal, makespan or scarce)");
+                              "' (expected marginal, makespan, scarce or network)");
 }
 
 namespace detail {
 
 std::optional<std::int64_t> PlatformAgent::bid(int k) {
-  if (rt_.cfg.bid == BidRule::kMarginal) return marginal_cost(k);
+  // kNetwork: the bidder answers its marginal cost (capable, a feasible position, the tie
+  // break); the allocator then prices the bidders by trial insertions (network_bid.cpp).
+  if (rt_.cfg.bid == BidRule::kMarginal || rt_.cfg.bid == BidRule::kNetwork)
+    return marginal_cost(k);
   const std::optional<std::int64_t> best = best_completion(k);
   if (!best) return std::nullopt;
   bool f = false;

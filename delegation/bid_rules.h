@@ -8,7 +8,12 @@
 //  - kScarce: kMakespan plus the bidder's expected share of the primitive nodes still to be
 //    auctioned (later in pre-order) that it is capable of, each node's duration on the bidder
 //    divided by the number of available team platforms capable of it: a platform holding a
-//    capability few others have bids high for work others could do.
+//    capability few others have bids high for work others could do;
+//  - kNetwork: the mission makespan after a trial insertion of the node at the bidder's first
+//    consistent timeline position, propagated through the whole constraint network by a
+//    distributed consistency check that is then rolled back (network_bid.cpp): a synchronized
+//    partner delayed on another platform is seen. The trial's messages (cfp, check, schedule
+//    requests, retractions) count in the protocol's totals; ties break on the marginal bid.
 
 #include <string>
 #include <string_view>
@@ -16,11 +21,11 @@
 namespace tstsim::delegation {
 
 /// The node auction's bid rule (AllocationConfig::bid).
-enum class BidRule { kMarginal, kMakespan, kScarce };
+enum class BidRule { kMarginal, kMakespan, kScarce, kNetwork };
 
-/// "marginal" | "makespan" | "scarce".
+/// "marginal" | "makespan" | "scarce" | "network".
 [[nodiscard]] std::string_view to_string(BidRule b);
-/// "marginal" | "makespan" | "scarce"; throws InputError(where, ...) otherwise.
+/// "marginal" | "makespan" | "scarce" | "network"; throws InputError(where, ...) otherwise.
 [[nodiscard]] BidRule bid_rule_from_string(std::string_view text, const std::string& where);
 
 }  // namespace tstsim::delegation

@@ -339,6 +339,13 @@ void PlatformAgent::handle_request(int from, Msg&& m) {
         }
         return;
       }
+      if (m.sub == kSubPrice) {  // rpc: a network bid's trial insertion (network_bid.cpp)
+        const std::optional<std::int64_t> price = lost() ? std::nullopt : trial_makespan(k);
+        Msg r = with_token(price ? Perf::kPropose : Perf::kRefuse, 0, k);
+        if (price) r.value = *price;
+        reply(from, m, r);
+        return;
+      }
       // Primitive: rpc.
       PrimState s;
       const bool trial = m.sub == kSubTrial;

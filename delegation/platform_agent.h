@@ -168,6 +168,20 @@ class PlatformAgent final : public RpcAgent {
   [[nodiscard]] std::optional<std::int64_t> bid(int k);
   /// kScarce: this platform's expected share of the primitive nodes after k (bid_rules.h).
   [[nodiscard]] std::int64_t future_share(int k);
+
+  // --- network bid (network_bid.cpp)
+  /// kNetwork, allocator side: reorders the capable bidders (bid, team position) of primitive
+  /// node k by the mission makespan after each one's trial insertion (bids without a
+  /// consistent trial last, ties on the bid); every bidder stays a candidate.
+  void rank_by_network(int k, const std::vector<std::int16_t>& team,
+                       std::vector<std::pair<std::int64_t, int>>& bids);
+  /// The trial price of candidate c (this platform or a cfp with kSubPrice to c).
+  [[nodiscard]] std::optional<std::int64_t> network_price(int c, int k);
+  /// Contractor side: inserts k at its positions in order, and at the first consistent one
+  /// reads the mission makespan from every holder's labels, then undoes the insertion.
+  [[nodiscard]] std::optional<std::int64_t> trial_makespan(int k);
+  /// After a consistent check: the latest of every holder's completion and the root's end.
+  [[nodiscard]] std::optional<std::int64_t> mission_makespan();
   [[nodiscard]] std::vector<int> connected_timeline() const;
 
   // --- constraint store and distributed check (the check itself: DistributedCheck)

@@ -67,6 +67,7 @@ inline constexpr std::uint8_t kSubSD = 8;         ///< backjump-search: Search D
 inline constexpr std::uint8_t kSubRepair = 9;     ///< operator reject: repair in place
 inline constexpr std::uint8_t kSubRepairAt = 10;  ///< reject-proposal: re-allocate this decision
 inline constexpr std::uint8_t kSubAbandon = 11;   ///< refuse to the operator: round abandoned
+inline constexpr std::uint8_t kSubPrice = 12;     ///< cfp: trial insertion priced (network bid)
 inline constexpr std::uint8_t kSubFailedAck = 1;  ///< check-ack: the sender's part failed
 inline constexpr std::uint8_t kSubReset = 1;      ///< values / check-reset: check from scratch
 }  // namespace qualifier

@@ -57,7 +57,7 @@ struct FaultSpec {
 struct AllocationSettings {
   std::string strategy = "auction";       ///< auction | random | exhaustive
   std::string backtracking = "backjump";  ///< backjump | chronological
-  std::string bid = "marginal";           ///< marginal | makespan | scarce (bid_rules.h)
+  std::string bid = "marginal";           ///< marginal | makespan | scarce | network (bid_rules.h)
   std::string improve;                    ///< --improve budget text (empty: none; improve.h)
 };
 

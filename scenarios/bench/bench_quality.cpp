@@ -47,6 +47,7 @@ const std::vector<QualityRun>& runs() {
       {"marginal", Strategy::kAuction, "marginal", 0.0, true},
       {"bid_makespan", Strategy::kAuction, "makespan", 0.0, true},
       {"bid_scarce", Strategy::kAuction, "scarce", 0.0, true},
+      {"network", Strategy::kAuction, "network", 0.0, true},
       {"improve", Strategy::kAuction, "", 10.0, true},
   };
   return kRuns;
@@ -131,6 +132,8 @@ struct FamilyStats {
   double auction_messages_sum = 0;
   double improve_messages_sum = 0;       ///< the improve run's messages, first allocation included
   std::map<std::string, GapStats> gaps;  ///< by run key
+  /// Messages of every category a run sent, summed over the proven instances, by run key.
+  std::map<std::string, double> messages_sum;
 };
 
 void put(nlohmann::json& j, const std::string& prefix, const FamilyStats& f) {
@@ -149,6 +152,9 @@ void put(nlohmann::json& j, const std::string& prefix, const FamilyStats& f) {
     const GapStats& g = f.gaps.at(run.key);
     j[k + "mean_pct"] = g.mean();
     j[k + "min_pct"] = g.min();
+    const auto m = f.messages_sum.find(run.key);
+    j[prefix + run.key + "_messages_mean"] =
+        f.optimum_proven > 0 && m != f.messages_sum.end() ? m->second / f.optimum_proven : 0.0;
   }
   j[prefix + "auction_within_5pct_share"] = f.gaps.at("auction").within(5.0);
   j[prefix + "improve_messages_ratio"] =
@@ -229,6 +235,7 @@ nlohmann::json bench_quality(std::ostream& out, int mrta_instances) {
           f.auction_messages_sum += static_cast<double>(auction_messages);
         }
         if (run.key == "improve") f.improve_messages_sum += static_cast<double>(messages(r));
+        f.messages_sum[run.key] += static_cast<double>(messages(r));
         if (r.status != delegation::AllocationStatus::kAllocated) {
           ++f.not_allocated;
           continue;
@@ -248,6 +255,7 @@ nlohmann::json bench_quality(std::ostream& out, int mrta_instances) {
     all.exhaustive_cpu_s_max = std::max(all.exhaustive_cpu_s_max, f.exhaustive_cpu_s_max);
     all.auction_messages_sum += f.auction_messages_sum;
     all.improve_messages_sum += f.improve_messages_sum;
+    for (const auto& [key, m] : f.messages_sum) all.messages_sum[key] += m;
     for (auto& [key, g] : f.gaps)
       all.gaps[key].gaps_pct.insert(all.gaps[key].gaps_pct.end(), g.gaps_pct.begin(),
                                     g.gaps_pct.end());

@@ -1,5 +1,6 @@
 // `tstsim allocate SCENARIO [--strategy auction|random|exhaustive] [--seed N]
-//  [--backtracking backjump|chronological] [--bid marginal|makespan|scarce] [--improve BUDGET]
+//  [--backtracking backjump|chronological] [--bid marginal|makespan|scarce|network] [--improve
+//  BUDGET]
 //  [--out DIR] [--json] [--no-verify]`
 // Every allocation is checked by the independent verifier (exit 3 naming the violated
 // constraint if it fails); "no allocation" comes with the reason.
@@ -33,8 +34,9 @@ void add_allocate_command(CLI::App& app) {
   add_seed_option(cmd, o->seed, "run seed (default: the scenario's)");
   auto* bt = cmd->add_option("--backtracking", o->backtracking, "backjump | chronological")
                  ->check(CLI::IsMember({"backjump", "chronological"}));
-  auto* bid = cmd->add_option("--bid", o->bid, "node auction bid: marginal | makespan | scarce")
-                  ->check(CLI::IsMember({"marginal", "makespan", "scarce"}));
+  auto* bid =
+      cmd->add_option("--bid", o->bid, "node auction bid: marginal | makespan | scarce | network")
+          ->check(CLI::IsMember({"marginal", "makespan", "scarce", "network"}));
   auto* improve = cmd->add_option("--improve", o->improve,
                                   "after the first allocation, branch and bound within "
                                   "messages=N | checks=N | protocol_s=X | cpu_s=X | unlimited");

@@ -57,8 +57,9 @@ void add_table1_command(CLI::App& app) {
   cmd->add_option("--out", o->out, "keep the study folder here (default: a temporary folder)");
   cmd->add_option("--jobs,-j", o->jobs, "runs at once (default: the number of cores)")
       ->check(CLI::Range(1, 1024));
-  cmd->add_option("--bid", o->bid, "node auction bid: marginal (the paper's) | makespan | scarce")
-      ->check(CLI::IsMember({"marginal", "makespan", "scarce"}));
+  cmd->add_option("--bid", o->bid,
+                  "node auction bid: marginal (the paper's) | makespan | scarce | network")
+      ->check(CLI::IsMember({"marginal", "makespan", "scarce", "network"}));
   cmd->callback([o] {
     const std::string path = TSTSIM_STUDIES_DIR "/table1.json";
     std::ifstream in(path);

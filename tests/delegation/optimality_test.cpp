@@ -132,8 +132,9 @@ struct Gap {
 };
 
 TEST(BidQualityTest, EveryRuleIsVerifiedAndMeasuredAgainstTheOptimum) {
-  const BidRule rules[] = {BidRule::kMarginal, BidRule::kMakespan, BidRule::kScarce};
-  Gap gaps[3];
+  const BidRule rules[] = {BidRule::kMarginal, BidRule::kMakespan, BidRule::kScarce,
+                           BidRule::kNetwork};
+  Gap gaps[4];
   int instances_compared = 0;
   std::uint64_t seed = 0;
   const std::uint64_t n = test::scaled_count(40);
@@ -142,7 +143,7 @@ TEST(BidQualityTest, EveryRuleIsVerifiedAndMeasuredAgainstTheOptimum) {
     const testing::BruteForce bf = testing::brute_force(sc, {}, kMaxBruteForceSteps);
     if (bf.budget_hit || !bf.feasible || bf.best == 0) continue;
     ++instances_compared;
-    for (int k = 0; k < 3; ++k) {
+    for (int k = 0; k < 4; ++k) {
       const AllocationResult r = allocate_mission(sc.tst, sc.team, testing::one_operator(),
                                                   sc.model(), config(rules[k], seed));
       Gap& g = gaps[k];
@@ -164,7 +165,7 @@ TEST(BidQualityTest, EveryRuleIsVerifiedAndMeasuredAgainstTheOptimum) {
       g.messages += r.auction.messages + r.delegation.messages + r.constraint.messages;
     }
   }
-  for (int k = 0; k < 3; ++k) {
+  for (int k = 0; k < 4; ++k) {
     const Gap& g = gaps[k];
     std::printf(
         "bid %-8s: %d instances, %d allocated (%d verified, %d without allocation), mean "
@@ -257,6 +258,7 @@ TEST(ImproveTest, BudgetTextIsReadOrRejected) {
         "protocol_s=-1", "cpu_s=abc", "cpu_s=1s", "steps=4", "protocol_s=nan"})
     EXPECT_THROW((void)improve_budget_from_string(bad, "--improve"), InputError) << bad;
   EXPECT_EQ(bid_rule_from_string("scarce", "--bid"), BidRule::kScarce);
+  EXPECT_EQ(bid_rule_from_string("network", "--bid"), BidRule::kNetwork);
   EXPECT_THROW((void)bid_rule_from_string("regret", "--bid"), InputError);
 }
 

@@ -1,0 +1,205 @@
+// The network bid (delegation/network_bid.cpp, BidRule::kNetwork):
+//  - on a hand-made instance with a synchronized pair (N.ts == Y.ts, Y on another platform),
+//    the paper's marginal bid is 0 for the platform whose insertion delays Y and the whole
+//    chain after it, and the allocation pays +20 s of makespan; the network bid prices that
+//    platform at the delayed makespan and the allocation reaches the brute-force optimum;
+//  - on small random instances every network-bid answer passes the independent verifier and is
+//    never below the brute-force optimum, and the exhaustive strategy with the network bid
+//    still finds the optimum.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <map>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "delegation/allocator.h"
+#include "delegation/guarantee.h"
+#include "tests/delegation/test_scenarios.h"
+#include "tests/test_scale.h"
+
+namespace tstsim::delegation {
+namespace {
+
+using testing::Family;
+using testing::Scenario;
+
+constexpr std::int64_t kS = 1'000'000'000;  // ns per s
+
+// Platforms A {a, n}, B {b}, C {n, c}; places L0 and L1, 10 s apart; no homes.
+// Root concurrent, in pre-order: Y, Y2 (b, 100 s each, Y before Y2) on B: B's chain [0, 200];
+// G1, G2 (a, 10 s at L0) on A, G1 at the mission start, G2.ts == Y2.ts: A idles from 10 s to
+// 100 s; H (c, 100 s at L0) on C; then N (n, 50 s at L1) with N.ts == Y.ts.
+// A can insert N in its idle gap: its own completion stays 110 s (marginal bid 0), but N then
+// starts at 20 s and so must Y: B's chain ends at 220 s. C (starting at L1) does N first at
+// [0, 50] and H after it: its completion rises by 50 s, Y stays at 0 and the makespan at 200 s.
+Scenario sync_pair_scenario() {
+  Scenario sc;
+  const std::vector<std::pair<std::string, std::set<std::string>>> team = {
+      {"A", {"a", "n"}}, {"B", {"b"}}, {"C", {"n", "c"}}};
+  for (const auto& [name, caps] : team) {
+    TeamMember m;
+    m.model.name = name;
+    m.model.operator_name = "OP1";
+    m.model.capabilities = {caps.begin(), caps.end()};
+    m.model.start_place = name == "C" ? "L1" : "L0";
+    m.start.place = m.model.start_place;
+    m.start.airborne = true;
+    m.operator_name = "OP1";
+    sc.team.push_back(m);
+    for (const char* a : {"L0", "L1"})
+      for (const char* b : {"L0", "L1"})
+        sc.cost.set_travel(name, a, b, std::string(a) == b ? 0 : 10);
+    sc.cost.set_duration(name, "job-y", 100);
+    sc.cost.set_duration(name, "job-g", 10);
+    sc.cost.set_duration(name, "job-h", 100);
+    sc.cost.set_duration(name, "job-n", 50);
+  }
+  const tst::NodeId root = sc.tst.add_root(tst::NodeKind::kConcurrent, {}, "root");
+  auto action = [&](const std::string& name, const std::string& type, const std::string& cap,
+                    const std::string& place) {
+    const tst::NodeId id = sc.tst.add_action(root, type, name);
+    sc.tst.node(id).capabilities = {cap};
+    sc.tst.set_param(id, "place", tst::Param::of_text(place));
+    return id;
+  };
+  const tst::NodeId y = action("Y", "job-y", "b", "L0");
+  const tst::NodeId y2 = action("Y2", "job-y", "b", "L0");
+  const tst::NodeId g1 = action("G1", "job-g", "a", "L0");
+  const tst::NodeId g2 = action("G2", "job-g", "a", "L0");
+  (void)action("H", "job-h", "c", "L0");
+  const tst::NodeId n = action("N", "job-n", "n", "L1");
+  using tst::TemporalConstraint;
+  using tst::TimeRef;
+  sc.tst.add_tree_constraint(TemporalConstraint::precedence(TimeRef::te(y), TimeRef::ts(y2)));
+  sc.tst.add_tree_constraint(TemporalConstraint::max_gap(TimeRef::origin(), TimeRef::ts(g1), 0));
+  sc.tst.add_tree_constraint(TemporalConstraint::same_time(TimeRef::ts(g2), TimeRef::ts(y2)));
+  sc.tst.add_tree_constraint(TemporalConstraint::same_time(TimeRef::ts(n), TimeRef::ts(y)));
+  return sc;
+}
+
+struct SyncPairRun {
+  AllocationResult result;
+  std::map<std::string, BidObservation> bids_for_n;  // by platform
+};
+
+SyncPairRun allocate_sync_pair(const Scenario& sc, BidRule rule,
+                               Strategy strategy = Strategy::kAuction) {
+  AllocationConfig c = testing::test_config(strategy, Backtracking::kBackjump, 1);
+  c.bid = rule;
+  SyncPairRun run;
+  const tst::NodeId n = *sc.tst.find("N");
+  c.on_bid = [&](const BidObservation& o) {
+    if (o.node == n) run.bids_for_n[o.platform] = o;
+  };
+  run.result = allocate_mission(sc.tst, sc.team, testing::one_operator(), sc.model(), c);
+  return run;
+}
+
+TEST(NetworkBidTest, SeesTheDelayOfASynchronizedPartnerThatTheMarginalBidMisses) {
+  const Scenario sc = sync_pair_scenario();
+  const testing::BruteForce bf = testing::brute_force(sc);
+  ASSERT_TRUE(bf.feasible);
+  EXPECT_EQ(bf.best, 200 * kS);
+  const tst::NodeId n = *sc.tst.find("N");
+
+  // The paper's bid: A bids 0 (N fits in its idle gap), C bids 50 s; A gets N and the
+  // synchronized Y moves from 0 to 20 s, B's chain with it.
+  const SyncPairRun marginal = allocate_sync_pair(sc, BidRule::kMarginal);
+  ASSERT_EQ(marginal.result.status, AllocationStatus::kAllocated);
+  EXPECT_TRUE(testing::verify_answer(sc, marginal.result).ok());
+  ASSERT_EQ(marginal.bids_for_n.size(), 2u);
+  EXPECT_EQ(marginal.bids_for_n.at("A").bid_ns, 0);
+  EXPECT_EQ(marginal.bids_for_n.at("C").bid_ns, 50 * kS);
+  EXPECT_FALSE(marginal.bids_for_n.at("A").network_makespan_ns);
+  EXPECT_EQ(marginal.result.allocation.at(n), "A");
+  EXPECT_EQ(marginal.result.makespan_ns, 220 * kS);
+
+  // The network bid: the same answers to the cfp, and trial prices A 220 s, C 200 s.
+  const SyncPairRun network = allocate_sync_pair(sc, BidRule::kNetwork);
+  ASSERT_EQ(network.result.status, AllocationStatus::kAllocated);
+  const verify::Verdict v = testing::verify_answer(sc, network.result);
+  EXPECT_TRUE(v.ok()) << v.text;
+  ASSERT_EQ(network.bids_for_n.size(), 2u);
+  EXPECT_EQ(network.bids_for_n.at("A").bid_ns, 0);
+  EXPECT_EQ(network.bids_for_n.at("A").network_makespan_ns, 220 * kS);
+  EXPECT_EQ(network.bids_for_n.at("C").bid_ns, 50 * kS);
+  EXPECT_EQ(network.bids_for_n.at("C").network_makespan_ns, 200 * kS);
+  EXPECT_EQ(network.result.allocation.at(n), "C");
+  EXPECT_EQ(network.result.makespan_ns, bf.best);
+  // The trials' checks are real checks: more of them than the marginal run's.
+  EXPECT_GT(network.result.consistency_checks, marginal.result.consistency_checks);
+  EXPECT_GT(network.result.constraint.messages, marginal.result.constraint.messages);
+
+  // The bidders' own-timeline rules do not see it either.
+  for (BidRule rule : {BidRule::kMakespan, BidRule::kScarce}) {
+    const SyncPairRun r = allocate_sync_pair(sc, rule);
+    ASSERT_EQ(r.result.status, AllocationStatus::kAllocated);
+    EXPECT_EQ(r.result.makespan_ns, 220 * kS) << to_string(rule);
+  }
+}
+
+TEST(NetworkBidTest, AnswersAreVerifiedAndTheExhaustiveSearchStaysExact) {
+  int compared = 0, optimal = 0, exhaustive_compared = 0;
+  double gap_sum = 0;
+  const std::uint64_t n = test::scaled_count(25);
+  for (std::uint64_t seed = 1; seed <= n; ++seed) {
+    std::vector<Scenario> scs;
+    scs.push_back(testing::random_scenario(seed));
+    for (Family f : {Family::kMetric, Family::kNonMetric, Family::kLoaded})
+      scs.push_back(testing::rich_scenario(seed, f, 7, 3));
+    for (const Scenario& sc : scs) {
+      const testing::BruteForce bf = testing::brute_force(sc, {}, 50'000);
+      if (bf.budget_hit) continue;
+      AllocationConfig c = testing::test_config(Strategy::kAuction, Backtracking::kBackjump, seed);
+      c.bid = BidRule::kNetwork;
+      c.max_checks = 60'000;
+      const AllocationResult r =
+          allocate_mission(sc.tst, sc.team, testing::one_operator(), sc.model(), c);
+      // Where the guarantee analysis calls the search sound only, a missed allocation or
+      // optimum is not a failure (as in property_test.cpp); answers must still verify.
+      const bool complete =
+          analyze_guarantee(sc.tst, sc.team, sc.model()).level == Guarantee::Level::kComplete;
+      if (!bf.feasible) {
+        EXPECT_NE(r.status, AllocationStatus::kAllocated) << "seed " << seed;
+        continue;
+      }
+      if (r.status != AllocationStatus::kAllocated) {
+        EXPECT_FALSE(complete) << "seed " << seed << ": no allocation, brute force " << bf.best;
+        continue;
+      }
+      const verify::Verdict v = testing::verify_answer(sc, r);
+      EXPECT_TRUE(v.ok()) << "seed " << seed << ": " << v.text;
+      if (!sc.brute_force_model) {
+        EXPECT_GE(r.makespan_ns, bf.best) << "seed " << seed;
+      }
+      ++compared;
+      if (r.makespan_ns == bf.best) ++optimal;
+      if (bf.best > 0)
+        gap_sum +=
+            100.0 * static_cast<double>(r.makespan_ns - bf.best) / static_cast<double>(bf.best);
+      // The branch and bound with network-priced candidates: still the optimum.
+      if (sc.brute_force_model) continue;  // non-metric tables: the brute force's own closure
+      AllocationConfig e = c;
+      e.strategy = Strategy::kExhaustive;
+      const AllocationResult x =
+          allocate_mission(sc.tst, sc.team, testing::one_operator(), sc.model(), e);
+      if (x.status == AllocationStatus::kSearchLimit || !complete) continue;
+      ASSERT_EQ(x.status, AllocationStatus::kAllocated) << "seed " << seed;
+      EXPECT_TRUE(testing::verify_answer(sc, x).ok()) << "seed " << seed;
+      EXPECT_EQ(x.makespan_ns, bf.best) << "seed " << seed;
+      EXPECT_TRUE(x.exhausted);
+      ++exhaustive_compared;
+    }
+  }
+  std::printf(
+      "network bid: %d feasible instances, %d at the brute-force optimum, mean gap %.2f %%; "
+      "exhaustive with it compared on %d\n",
+      compared, optimal, compared ? gap_sum / compared : 0.0, exhaustive_compared);
+  EXPECT_GE(compared, test::scaled_threshold(40, n, 25));
+  EXPECT_GE(exhaustive_compared, test::scaled_threshold(20, n, 25));
+}
+
+}  // namespace
+}  // namespace tstsim::delegation
