@@ -31,10 +31,12 @@ void PlatformAgent::rank_by_network(int k, const std::vector<std::int16_t>& team
   constexpr std::int64_t kNone = std::numeric_limits<std::int64_t>::max();
   // (network makespan, bid, team position), in the auction's bid order first.
   std::vector<std::tuple<std::int64_t, std::int64_t, int>> ranked;
+  // A single bidder has nothing to be ranked against: no trial (no messages) for it.
+  const bool trials = bids.size() > 1;
   for (const auto& [bid, t] : bids) {
     const int c = team[t];
     std::optional<std::int64_t> price;
-    if (!lost() && !tok_.limit) price = network_price(c, k);
+    if (trials && !lost() && !tok_.limit) price = network_price(c, k);
     ranked.push_back({price.value_or(kNone), bid, t});
     if (rt_.cfg.on_bid) {
       BidObservation o;

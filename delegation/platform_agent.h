@@ -172,7 +172,8 @@ class PlatformAgent final : public RpcAgent {
   // --- network bid (network_bid.cpp)
   /// kNetwork, allocator side: reorders the capable bidders (bid, team position) of primitive
   /// node k by the mission makespan after each one's trial insertion (bids without a
-  /// consistent trial last, ties on the bid); every bidder stays a candidate.
+  /// consistent trial last, ties on the bid); every bidder stays a candidate. A single bidder
+  /// is not priced.
   void rank_by_network(int k, const std::vector<std::int16_t>& team,
                        std::vector<std::pair<std::int64_t, int>>& bids);
   /// The trial price of candidate c (this platform or a cfp with kSubPrice to c).
