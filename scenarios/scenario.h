@@ -60,7 +60,7 @@ struct AllocationSettings {
   /// auction | random | exhaustive in the file (delegation::to_string / strategy_from_string).
   delegation::Strategy strategy = delegation::Strategy::kAuction;
   std::string backtracking = "backjump";  ///< backjump | chronological
-  std::string bid = "marginal";           ///< marginal | makespan | scarce (bid_rules.h)
+  std::string bid = "marginal";           ///< marginal | makespan | scarce | network (bid_rules.h)
   std::string improve;                    ///< --improve budget text (empty: none; improve.h)
 };
 
