@@ -174,6 +174,8 @@ AllocationResult run(des::Simulator& sim, des::Network& net, const tst::Tst& tst
   r.nodes_skipped = rt.stats.skipped;
   r.consistency_checks = rt.stats.checks;
   r.full_checks = rt.stats.full_checks;
+  r.replaced_implied = rt.stats.replaced_implied;
+  r.replaced_not_implied = rt.stats.replaced_not_implied;
   r.trace = std::move(rt.trace);
   r.performative_of_message = std::move(rt.performative_of);
   for (int p : op.team) r.team.push_back(team[p].model.name);

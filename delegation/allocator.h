@@ -196,8 +196,11 @@ struct AllocationResult {
   std::uint64_t nodes_skipped = 0;       ///< allocated nodes discarded by backjumps
   std::uint64_t consistency_checks = 0;  ///< distributed checks run
   std::uint64_t full_checks = 0;         ///< of which from scratch (after removals)
-  des::Time protocol_time;               ///< when the operator received the final proposal
-  double cpu_time_s = 0.0;               ///< thread cpu time of the whole run (not deterministic)
+  /// Insertions into a non-empty timeline whose replaced timeline constraints the new path
+  /// implies (the check went on from the labels) and those it does not (from scratch).
+  std::uint64_t replaced_implied = 0, replaced_not_implied = 0;
+  des::Time protocol_time;  ///< when the operator received the final proposal
+  double cpu_time_s = 0.0;  ///< thread cpu time of the whole run (not deterministic)
   std::uint64_t seed = 0;
   Strategy strategy = Strategy::kAuction;
   Backtracking backtracking = Backtracking::kBackjump;

@@ -109,6 +109,8 @@ bool PlatformAgent::try_insert(int k, int pos) {
       return false;
     }
     loose = loosened(before, after);
+    if (before.steps.size() > 1)
+      ++(loose ? rt_.stats.replaced_not_implied : rt_.stats.replaced_implied);
   }
   post_constraints(k);
   if (loose) tok_.dirty = true;

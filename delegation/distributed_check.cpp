@@ -21,6 +21,7 @@ DistributedCheck::DistributedCheck(int self, int hop_bound, ConstraintStore& sto
       lb_(store.num_vars(), 0),
       hops_(store.num_vars(), 0),
       hop_stamp_(store.num_vars(), 0),
+      journal_stamp_(store.num_vars(), 0),
       in_queue_(store.num_vars(), 0) {}
 
 void DistributedCheck::push(int v) {
@@ -32,6 +33,10 @@ void DistributedCheck::push(int v) {
 
 void DistributedCheck::relax_local(int v, std::int64_t cand, int h) {
   if (cand <= lb_[v]) return;
+  if (journal_id_ != 0 && journal_stamp_[v] != cs_.id) {
+    journal_stamp_[v] = cs_.id;
+    journal_.push_back({v, lb_[v]});
+  }
   lb_[v] = cand;
   hops_[v] = h;
   hop_stamp_[v] = cs_.id;
@@ -146,6 +151,7 @@ void DistributedCheck::flush() {
     m.sub = cs_.reset ? kSubReset : 0;
     m.value = cs_.id;
     m.a = cs_.initiator;
+    if (cs_.restore != 0) m.node = static_cast<std::int32_t>(cs_.restore);  // b: the posts
     CheckPayload payload;
     auto pp = posts_.find(p);
     if (pp != posts_.end()) payload.posts = pp->second;
@@ -165,29 +171,42 @@ void DistributedCheck::flush() {
   if (unsent) fail();
 }
 
-void DistributedCheck::begin(std::uint32_t id, int initiator, bool reset) {
+void DistributedCheck::begin(std::uint32_t id, int initiator, bool reset, std::uint32_t restore) {
   release_watches();
+  // Undoing check `restore` here: its constraints are gone, so the labels go back to what
+  // they were at its start (a consistent state of the network as it is again now). A platform
+  // that did not take part in it has not raised a label since.
+  if (!reset && restore != 0 && journal_id_ == restore)
+    for (const auto& [v, old] : journal_) lb_[v] = old;
+  // A restoring check starts from the same labels as the one it restores: it keeps its id as
+  // the journal's, so a platform that missed it (its messages overtaken by a later restore of
+  // the same state) still finds its journal matching.
+  if (reset || restore == 0 || journal_id_ == restore) journal_.clear();
+  journal_id_ = reset ? 0 : (restore != 0 ? restore : id);
   cs_ = CheckState{};
   cs_.id = id;
   cs_.initiator = initiator;
   cs_.reset = reset;
+  cs_.restore = reset ? 0 : restore;
   cs_.is_initiator = initiator == self_;
   if (reset) reset_labels();
 }
 
-void DistributedCheck::initiate(std::uint32_t id, bool reset, const std::vector<int>& holders) {
-  begin(id, self_, reset);
+void DistributedCheck::initiate(std::uint32_t id, bool reset, std::uint32_t restore,
+                                const std::vector<int>& holders) {
+  begin(id, self_, reset, restore);
   apply_touched();
   propagate();
-  if (reset && !cs_.failed)
-    for (int p : holders) out_[p];  // every holder restarts from scratch
+  if ((reset || cs_.restore != 0) && !cs_.failed)
+    for (int p : holders) out_[p];  // every holder restarts from scratch, or undoes `restore`
   flush();
   if (cs_.deficit == 0) cs_.done = true;
 }
 
 void DistributedCheck::on_values(int from, const Msg& m) {
   const auto id = static_cast<std::uint32_t>(m.value);
-  if (id > cs_.id) begin(id, m.a, (m.sub & kSubReset) != 0);
+  if (id > cs_.id)
+    begin(id, m.a, (m.sub & kSubReset) != 0, m.node > 0 ? static_cast<std::uint32_t>(m.node) : 0U);
   // Posted constraints are stored whatever the check: a stale message of an abandoned check,
   // or a check that already failed here. They stay until their node is retracted or removed,
   // which the poster says after this message on the same (in-order) link.

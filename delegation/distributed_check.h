@@ -42,8 +42,12 @@ class DistributedCheck {
 
   /// Starts check `id` here as its initiator: propagates what was touched (all labels from
   /// scratch when `reset`, and then every platform in `holders` restarts too) and sends the
-  /// raised labels. The check has ended when done().
-  void initiate(std::uint32_t id, bool reset, const std::vector<int>& holders);
+  /// raised labels. `restore` (not with `reset`; 0: none) names the previous check whose
+  /// constraints have all been removed since: every platform that took part in it first lowers
+  /// the labels it raised back to their values at its start (every platform in `holders` is
+  /// told). The check has ended when done().
+  void initiate(std::uint32_t id, bool reset, std::uint32_t restore,
+                const std::vector<int>& holders);
   /// Whether a check message `m` belongs to a newer check than the current one.
   [[nodiscard]] bool newer(const wire::Msg& m) const {
     return static_cast<std::uint32_t>(m.value) > cs_.id;
@@ -80,6 +84,7 @@ class DistributedCheck {
     std::uint32_t id = 0;
     int initiator = -1;
     bool reset = false;
+    std::uint32_t restore = 0;  // the check whose label changes were undone at the start
     bool engaged = false;
     int parent = -1;
     int deficit = 0;
@@ -89,7 +94,7 @@ class DistributedCheck {
     std::map<int, int> pending;  // peer -> my messages of this check it has not acknowledged
   };
 
-  void begin(std::uint32_t id, int initiator, bool reset);
+  void begin(std::uint32_t id, int initiator, bool reset, std::uint32_t restore);
   void reset_labels();
   void apply_touched();
   void push(int v);
@@ -107,6 +112,11 @@ class DistributedCheck {
   std::vector<std::int64_t> lb_;
   std::vector<int> hops_;
   std::vector<std::uint32_t> hop_stamp_;
+  // The labels' values before the current check raised them (one entry per variable, first
+  // raise only; not kept for a check from scratch): what a later restore of it lowers them to.
+  std::vector<std::pair<int, std::int64_t>> journal_;
+  std::uint32_t journal_id_ = 0;  // the check journal_ belongs to (0: none)
+  std::vector<std::uint32_t> journal_stamp_;
   std::vector<int> queue_;
   std::vector<char> in_queue_;
   std::map<int, std::map<int, std::pair<std::int64_t, int>>> out_;  // pid -> var -> (cand, hops)

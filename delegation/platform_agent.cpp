@@ -455,7 +455,7 @@ bool PlatformAgent::run_check() {
       const int p = tok_.owner[i];
       if (p >= 0 && p != pid_) holders.push_back(p);
     }
-  check_.initiate(id, reset, holders);
+  check_.initiate(id, reset, 0, holders);
   rt_.wait_until([this] { return check_.done(); });
   check_.release_watches();
   const bool ok = !check_.failed();

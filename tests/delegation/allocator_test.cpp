@@ -140,6 +140,54 @@ TEST(AllocatorTest, AgreesWithBruteForceOnRandomScenarios) {
   EXPECT_GT(checks_seen, test::scaled_threshold(std::uint64_t{1000}, n, kFull));
 }
 
+// Incremental checks after timeline insertions: with metric travel a replaced timeline
+// constraint is implied by the new path (the check goes on from the labels); with a table that
+// breaks the triangle inequality some may not be (from scratch). Every check, whichever way it
+// started, must give the centralized oracle's verdict and earliest times on the network the
+// platforms hold, and every answer must pass the verifier.
+TEST(AllocatorTest, ChecksAfterTimelineInsertionsAgreeWithTheOracle) {
+  for (const testing::Family family : {testing::Family::kMetric, testing::Family::kNonMetric}) {
+    SCOPED_TRACE(testing::to_string(family));
+    std::uint64_t implied = 0, not_implied = 0, incremental = 0, checks = 0;
+    const std::uint64_t n = test::scaled_count(120);
+    for (std::uint64_t seed = 1; seed <= n; ++seed) {
+      SCOPED_TRACE("seed " + std::to_string(seed));
+      const Scenario sc = testing::rich_scenario(seed, family, 10, 2, seed % 2 == 0);
+      for (Strategy s : {Strategy::kAuction, Strategy::kExhaustive}) {
+        AllocationConfig cfg = config(s, Backtracking::kBackjump, seed);
+        if (s == Strategy::kExhaustive) cfg.max_checks = 3000;
+        cfg.on_check = [&](const CheckObservation& obs) {
+          ++checks;
+          const tst::StnResult o = tst::oracle_check(*obs.network);
+          ASSERT_EQ(o.consistent, obs.consistent) << "distributed check disagrees with oracle";
+          if (!o.consistent) return;
+          for (std::size_t v = 1; v < o.earliest.size(); ++v) {
+            if (o.earliest[v] == -tst::kUnbounded) continue;
+            ASSERT_EQ(o.earliest[v], obs.earliest[v]) << "earliest time of var " << v;
+          }
+        };
+        const AllocationResult r =
+            allocate_mission(sc.tst, sc.team, testing::one_operator(), sc.model(), cfg);
+        if (!r.schedule.empty()) {
+          const verify::Verdict v = testing::verify_answer(sc, r);
+          EXPECT_TRUE(v.ok()) << "verifier: " << v.text;
+        }
+        implied += r.replaced_implied;
+        not_implied += r.replaced_not_implied;
+        incremental += r.consistency_checks - r.full_checks;
+      }
+    }
+    std::printf(
+        "%s: %llu checks (%llu incremental), insertions implied %llu, "
+        "not implied %llu\n",
+        std::string(testing::to_string(family)).c_str(), static_cast<unsigned long long>(checks),
+        static_cast<unsigned long long>(incremental), static_cast<unsigned long long>(implied),
+        static_cast<unsigned long long>(not_implied));
+    EXPECT_GT(implied, 20u);
+    EXPECT_GT(incremental, 100u);
+  }
+}
+
 // The operator's repair (add a deadline, maybe borrow a platform, reject) on random scenarios:
 // the final verdict is brute force's on the final problem (deadline, grown team), whether the
 // search resumed in place or started a new round; exhaustive still finds the optimum.

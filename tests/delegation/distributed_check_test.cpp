@@ -51,21 +51,27 @@ class Team {
   }
   [[nodiscard]] int owner_of(int v) const { return v == kOriginVar ? -1 : owner_[v]; }
 
-  /// Stores `e` directly at its store owner.
-  void store(const Edge& e) {
-    (void)stores_[store_of(e)]->add({e.from, e.to, e.w, -1, -1}, owner_of(e.from), false);
+  /// Stores `e` directly at its store owner (`tag`: the node it depends on, -1 or 0).
+  void store(const Edge& e, int tag = -1) {
+    (void)stores_[store_of(e)]->add({e.from, e.to, e.w, tag, -1}, owner_of(e.from), false);
   }
   /// Platform `poster` posts `e` to its store owner with its next check message.
-  void post(int poster, const Edge& e) {
-    checks_[poster]->post(store_of(e), {e.from, e.to, e.w, -1, -1}, owner_of(e.from));
+  void post(int poster, const Edge& e, int tag = -1) {
+    checks_[poster]->post(store_of(e), {e.from, e.to, e.w, tag, -1}, owner_of(e.from));
+  }
+  /// Removes every constraint tagged with node 0, stored or still waiting to be posted (what
+  /// the agents do when a node's insertion is undone).
+  void retract_tagged() {
+    for (auto& st : stores_) st->drop_tagged(0);
+    for (auto& c : checks_) c->drop_posts(0);
   }
 
   /// Runs check `id` from platform 0 until no message is left; returns whether it was
   /// consistent (and that it ended).
-  bool run(std::uint32_t id, bool reset) {
+  bool run(std::uint32_t id, bool reset, std::uint32_t restore = 0) {
     std::vector<int> holders;
     for (int p = 1; p < static_cast<int>(checks_.size()); ++p) holders.push_back(p);
-    checks_[0]->initiate(id, reset, holders);
+    checks_[0]->initiate(id, reset, restore, holders);
     int steps = 0;
     while (!queue_.empty()) {
       auto [from, to, m] = std::move(queue_.front());
@@ -100,7 +106,7 @@ class Team {
 
  private:
   std::vector<int> owner_;
-  std::vector<char> no_nodes_;  // constraints here depend on no TST node
+  std::vector<char> no_nodes_ = std::vector<char>(1, 0);  // node 0, never disconnected
   std::vector<std::unique_ptr<ConstraintStore>> stores_;
   std::vector<std::unique_ptr<DistributedCheck>> checks_;
   std::deque<std::tuple<int, int, wire::Msg>> queue_;
@@ -198,6 +204,82 @@ TEST(DistributedCheck, RandomNetworksAgreeWithTheOracle) {
   // Both verdicts occur often enough for the comparison to mean something.
   EXPECT_GT(consistent, 50);
   EXPECT_GT(inconsistent, 50);
+}
+
+/// A random constraint over `nv` variables (from == to possible: the caller skips those).
+Edge random_edge(des::RandomStream& rng, int nv) {
+  return {static_cast<int>(rng.uniform_int(-1, nv - 1)),
+          static_cast<int>(rng.uniform_int(-1, nv - 1)), rng.uniform_int(-20, 30)};
+}
+
+/// Adds `e` as platform 0 would for a node it inserts (stored or posted by it).
+void add_from_initiator(Team& team, const Edge& e, int tag) {
+  if (team.store_of(e) == 0)
+    team.store(e, tag);
+  else
+    team.post(0, e, tag);
+}
+
+// An insertion (its constraints tagged with node 0) is checked incrementally, then removed
+// again; the next check undoes the removed check's labels (restore) instead of starting from
+// scratch and adds other constraints. Verdict and labels must be the oracle's for the network
+// without the removed constraints, whether the removed check was consistent or not.
+TEST(DistributedCheck, RestoreAfterAnUndoneInsertionAgreesWithTheOracle) {
+  des::RandomStream rng(20261217);
+  int undone_consistent = 0, undone_inconsistent = 0, mismatched_without_restore = 0;
+  for (int trial = 0; trial < 400; ++trial) {
+    const int platforms = static_cast<int>(rng.uniform_int(1, 4));
+    const int nv = static_cast<int>(rng.uniform_int(2, 7));
+    std::vector<int> owner(nv);
+    for (int& o : owner) o = static_cast<int>(rng.uniform_int(0, platforms - 1));
+    Team team(platforms, owner);
+    std::vector<Edge> base;
+    const int ne = static_cast<int>(rng.uniform_int(1, 2 * nv));
+    for (int i = 0; i < ne; ++i) {
+      const Edge e = random_edge(rng, nv);
+      if (e.from == e.to) continue;
+      base.push_back(e);
+      team.store(e);
+    }
+    if (!team.run(1, true)) continue;
+    expect_agrees(team, nv, base, true, "base");
+    // The insertion: constraints that raise labels (and often close a negative cycle).
+    std::vector<Edge> inserted = base;
+    const int more = static_cast<int>(rng.uniform_int(1, 3));
+    for (int i = 0; i < more; ++i) {
+      Edge e = random_edge(rng, nv);
+      if (e.from == e.to) continue;
+      e.w -= 25;  // tight: raises labels
+      inserted.push_back(e);
+      add_from_initiator(team, e, 0);
+    }
+    const bool ok2 = team.run(2, false);
+    expect_agrees(team, nv, inserted, ok2, "insertion");
+    ok2 ? ++undone_consistent : ++undone_inconsistent;
+    // Would the raised labels be wrong for the network without the insertion?
+    const tst::StnResult before = oracle(nv, base);
+    for (int v = 0; v < nv; ++v)
+      if (team.label(v) != before.earliest[v + 1]) {
+        ++mismatched_without_restore;
+        break;
+      }
+    team.retract_tagged();
+    SCOPED_TRACE("trial " + std::to_string(trial) +
+                 (ok2 ? ": the insertion was consistent" : ": the insertion was inconsistent"));
+    std::vector<Edge> next = base;
+    const int later = static_cast<int>(rng.uniform_int(0, 2));
+    for (int i = 0; i < later; ++i) {
+      const Edge e = random_edge(rng, nv);
+      if (e.from == e.to) continue;
+      next.push_back(e);
+      add_from_initiator(team, e, -1);
+    }
+    expect_agrees(team, nv, next, team.run(3, false, 2), "after the restore");
+  }
+  EXPECT_GT(undone_consistent, 30);
+  EXPECT_GT(undone_inconsistent, 30);
+  // The undone check raised labels often enough for the restore to matter.
+  EXPECT_GT(mismatched_without_restore, 50);
 }
 
 }  // namespace
