@@ -110,10 +110,7 @@ bool PlatformAgent::cfp_primitive(int c, int k, bool trial) {
   Msg q = with_token(Perf::kCfp, trial ? kSubTrial : kSubFresh, k);
   q.blob = rt_.pb.blob[k];
   Msg r = call(c, std::move(q));
-  if (r.has_token)
-    adopt(r.token);
-  else
-    token_reply_lost();
+  take_token_back(r);
   return r.perf == Perf::kPropose;
 }
 
@@ -271,10 +268,7 @@ void PlatformAgent::retry(int k, bool leaf, int failed) {
   } else {
     Msg q = with_token(Perf::kRejectProposal, kSubRetry, k);
     Msg r = call(current, std::move(q));
-    if (r.has_token)
-      adopt(r.token);
-    else
-      token_reply_lost();
+    take_token_back(r);
     ok = r.perf == Perf::kPropose;
   }
   if (stop_if_lost()) return;

@@ -96,10 +96,7 @@ bool PlatformAgent::activation(int F) {
   if (a == pid_) return activation_trial(F);
   Msg q = with_token(Perf::kActivation, 0, F);
   Msg r = call(a, std::move(q));
-  if (r.has_token)
-    adopt(r.token);
-  else
-    token_reply_lost();
+  take_token_back(r);
   return r.perf == Perf::kAllocationSucceeded;
 }
 

@@ -57,10 +57,7 @@ std::optional<std::int64_t> PlatformAgent::network_price(int c, int k) {
   Msg q = with_token(Perf::kCfp, kSubPrice, k);
   q.blob = rt_.pb.blob[k];
   Msg r = call(c, std::move(q));
-  if (r.has_token)
-    adopt(r.token);
-  else
-    token_reply_lost();
+  take_token_back(r);
   if (r.perf != Perf::kPropose) return std::nullopt;
   return r.value;
 }

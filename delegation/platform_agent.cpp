@@ -76,6 +76,13 @@ void PlatformAgent::token_reply_lost() {
   sync_unreachable();
 }
 
+void PlatformAgent::take_token_back(const Msg& reply) {
+  if (reply.has_token)
+    adopt(reply.token);
+  else
+    token_reply_lost();
+}
+
 bool PlatformAgent::stale() const { return tok_.round < alive_from_; }
 
 bool PlatformAgent::lost() {

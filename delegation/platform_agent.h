@@ -78,6 +78,9 @@ class PlatformAgent final : public RpcAgent {
   void sync_unreachable();
   /// A reply carried no token (its sender is unreachable): the token here may be stale.
   void token_reply_lost();
+  /// Takes the token back from the reply to a call: adopts it, or (no token: the peer is
+  /// unreachable) marks the token here as possibly stale.
+  void take_token_back(const wire::Msg& reply);
   /// Whether a platform taking part in this round (team member or node holder) is
   /// unreachable: the round cannot go on.
   [[nodiscard]] bool lost();

@@ -7,6 +7,7 @@
 
 #include <cstdio>
 #include <cstdlib>
+#include <functional>
 #include <set>
 
 #include "delegation/protocol.h"
@@ -23,6 +24,22 @@ using testing::Scenario;
 
 AllocationConfig config(Strategy s, Backtracking b, std::uint64_t seed = 7) {
   return testing::test_config(s, b, seed);
+}
+
+// Checks every distributed consistency check against the centralized oracle on the network the
+// platforms hold: same verdict, and when consistent the same earliest time of every bounded
+// variable. Counts the checks seen in `count`.
+std::function<void(const CheckObservation&)> oracle_observer(std::uint64_t& count) {
+  return [&count](const CheckObservation& obs) {
+    ++count;
+    const tst::StnResult o = tst::oracle_check(*obs.network);
+    ASSERT_EQ(o.consistent, obs.consistent) << "distributed check disagrees with oracle";
+    if (!o.consistent) return;
+    for (std::size_t v = 1; v < o.earliest.size(); ++v) {
+      if (o.earliest[v] == -tst::kUnbounded) continue;
+      ASSERT_EQ(o.earliest[v], obs.earliest[v]) << "earliest time of var " << v;
+    }
+  };
 }
 
 // OP1's script of the case study: add a deadline, borrow `platform` from OP2 (none: skip),
@@ -105,16 +122,7 @@ TEST(AllocatorTest, AgreesWithBruteForceOnRandomScenarios) {
         if (s == Strategy::kExhaustive && b == Backtracking::kChronological && seed % 3 != 0)
           continue;
         AllocationConfig cfg = config(s, b, seed);
-        cfg.on_check = [&](const CheckObservation& obs) {
-          ++checks_seen;
-          const tst::StnResult o = tst::oracle_check(*obs.network);
-          ASSERT_EQ(o.consistent, obs.consistent) << "distributed check disagrees with oracle";
-          if (!o.consistent) return;
-          for (std::size_t v = 1; v < o.earliest.size(); ++v) {
-            if (o.earliest[v] == -tst::kUnbounded) continue;
-            ASSERT_EQ(o.earliest[v], obs.earliest[v]) << "earliest time of var " << v;
-          }
-        };
+        cfg.on_check = oracle_observer(checks_seen);
         const AllocationResult r =
             allocate_mission(sc.tst, sc.team, testing::one_operator(), sc.cost, cfg);
         SCOPED_TRACE(std::string(to_string(s)) + "/" + std::string(to_string(b)));
@@ -140,11 +148,13 @@ TEST(AllocatorTest, AgreesWithBruteForceOnRandomScenarios) {
   EXPECT_GT(checks_seen, test::scaled_threshold(std::uint64_t{1000}, n, kFull));
 }
 
-// Incremental checks after timeline insertions: with metric travel a replaced timeline
-// constraint is implied by the new path (the check goes on from the labels); with a table that
-// breaks the triangle inequality some may not be (from scratch). Every check, whichever way it
-// started, must give the centralized oracle's verdict and earliest times on the network the
-// platforms hold, and every answer must pass the verifier.
+// Checks after timeline insertions: a check after additions only goes on from the labels
+// (incremental), one after a removal restarts from scratch (DistributedCheck's label restore is
+// not wired into the agents yet, docs/delegation.md). Counts whether each replaced timeline
+// constraint is implied by the new path; the non-metric table family was meant to give
+// non-implied ones but in session 6 gave none. Every check, whichever way it started, must
+// give the centralized oracle's verdict and earliest times on the network the platforms hold,
+// and every answer must pass the verifier.
 TEST(AllocatorTest, ChecksAfterTimelineInsertionsAgreeWithTheOracle) {
   for (const testing::Family family : {testing::Family::kMetric, testing::Family::kNonMetric}) {
     SCOPED_TRACE(testing::to_string(family));
@@ -156,16 +166,7 @@ TEST(AllocatorTest, ChecksAfterTimelineInsertionsAgreeWithTheOracle) {
       for (Strategy s : {Strategy::kAuction, Strategy::kExhaustive}) {
         AllocationConfig cfg = config(s, Backtracking::kBackjump, seed);
         if (s == Strategy::kExhaustive) cfg.max_checks = 3000;
-        cfg.on_check = [&](const CheckObservation& obs) {
-          ++checks;
-          const tst::StnResult o = tst::oracle_check(*obs.network);
-          ASSERT_EQ(o.consistent, obs.consistent) << "distributed check disagrees with oracle";
-          if (!o.consistent) return;
-          for (std::size_t v = 1; v < o.earliest.size(); ++v) {
-            if (o.earliest[v] == -tst::kUnbounded) continue;
-            ASSERT_EQ(o.earliest[v], obs.earliest[v]) << "earliest time of var " << v;
-          }
-        };
+        cfg.on_check = oracle_observer(checks);
         const AllocationResult r =
             allocate_mission(sc.tst, sc.team, testing::one_operator(), sc.model(), cfg);
         if (!r.schedule.empty()) {
