@@ -11,7 +11,7 @@ if(TSTSIM_FUZZ)
   # The scenario loader reads the bid rule and improve budget (delegation) and the log level
   # (report): those libraries, not the whole scenarios library (no physics in the fuzz build).
   set(fuzz_scenario_sources ${_src}/scenarios/scenario.cpp ${_src}/scenarios/scenario_rules.cpp
-      ${_src}/scenarios/world_limits.cpp)
+      ${_src}/scenarios/world_limits.cpp ${_src}/scenarios/fault_kind.cpp)
   set(fuzz_scenario_libs tstsim::tst tstsim::world tstsim::vehicles_cost tstsim::des
       tstsim::delegation tstsim::report)
   set(fuzz_tst_libs tstsim::tst)
