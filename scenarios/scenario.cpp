@@ -50,15 +50,6 @@ namespace {
 
 // The scenario's own kinds of value, on the shared located accessors (common/json_fields.h).
 struct Reader {
-  // The fault parser's accessors (scenarios/execution owns it); the rest of this file calls
-  // common/json_fields.h directly.
-  static void expect_object(const json& j, const std::string& where) { (void)object_at(j, where); }
-  static std::string string(const json& j, const std::string& where) { return string_at(j, where); }
-  static void only_keys(const json& j, const std::string& where,
-                        std::initializer_list<std::string_view> keys) {
-    tstsim::only_keys(j, where, keys);
-  }
-
   static double probability(const json& j, const std::string& where) {
     return number_in_range(j, where, 0, 1, "(probability)");
   }
@@ -183,20 +174,20 @@ des::LinkModel parse_link(const json& j, const std::string& where) {
 }
 
 FaultSpec parse_fault(const json& j, const std::string& where) {
-  Reader::expect_object(j, where);
-  Reader::only_keys(j, where, {"time", "kind", "target", "duration", "factor", "text"});
+  (void)object_at(j, where);
+  only_keys(j, where, {"time", "kind", "target", "duration", "factor", "text"});
   FaultSpec f;
-  if (!j.contains("time")) throw InputError(where, "missing key \"time\"");
-  if (!j.contains("kind")) throw InputError(where, "missing key \"kind\"");
-  f.time_ns = Reader::duration(j["time"], where + "/time");
+  const json& time = require_key(j, "time", where);
+  const json& kind_text = require_key(j, "kind", where);
+  f.time_ns = Reader::duration(time, where + "/time");
   // The kinds and the fields each takes: the one table (fault_kind.h).
-  const std::string name = Reader::string(j["kind"], where + "/kind");
+  const std::string name = string_at(kind_text, where + "/kind");
   const auto kind = fault_kind_from_string(name);
   if (!kind)
     throw InputError(where + "/kind",
                      "unknown fault kind '" + name + "' (expected " + fault_kind_names() + ")");
   f.kind = *kind;
-  f.target = j.contains("target") ? Reader::string(j["target"], where + "/target") : "*";
+  f.target = j.contains("target") ? string_at(j["target"], where + "/target") : "*";
   if (j.contains("duration")) f.duration_ns = Reader::duration(j["duration"], where + "/duration");
   const std::string fw = where + "/factor";
   const FaultFactor factor = info(f.kind).factor;
