@@ -169,6 +169,9 @@ AllocationResult run(des::Simulator& sim, des::Network& net, const tst::Tst& tst
   r.backtracking = config.backtracking;
   r.bid = config.bid;
   r.improve = config.improve;
+  r.lookahead = config.lookahead;
+  r.lookahead_groups = rt.stats.lookahead_groups;
+  r.lookahead_taken = rt.stats.lookahead_taken;
   r.backtracks = rt.stats.backtracks;
   r.backjumps = rt.stats.backjumps;
   r.nodes_skipped = rt.stats.skipped;
@@ -300,6 +303,7 @@ nlohmann::json to_json(const AllocationResult& r, const tst::Tst& tst) {
   if (r.deadline_ns) j["deadline_s"] = static_cast<double>(*r.deadline_ns) / 1e9;
   if (r.bid != BidRule::kMarginal) j["bid"] = std::string(to_string(r.bid));
   if (r.improve.active()) j["improve"] = to_string(r.improve);
+  if (r.lookahead) j["lookahead"] = {{"groups", r.lookahead_groups}, {"taken", r.lookahead_taken}};
   if (r.improve.active() || r.strategy == Strategy::kExhaustive) j["exhausted"] = r.exhausted;
   json unreachable = json::array();
   for (const auto& p : r.unreachable) unreachable.push_back(p);

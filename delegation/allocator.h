@@ -112,6 +112,10 @@ struct AllocationConfig {
   BidRule bid = BidRule::kMarginal;
   /// After the first allocation: the branch and bound's budget (improve.h; kNone: stop there).
   ImproveBudget improve;
+  /// Look-ahead bids for sub-TSTs (docs/delegation.md "Look-ahead bids"): a composite node's
+  /// whole sub-TST is priced on every platform that can take all of it and compared with its
+  /// node-by-node allocation; the auction and exhaustive strategies only.
+  bool lookahead = false;
   std::uint64_t seed = 1;
   /// Link model of the team's network. On a link that loses, duplicates or reorders messages,
   /// the transport (des::ReliableTransport) numbers them, re-sends until acknowledged and
@@ -220,6 +224,10 @@ struct AllocationResult {
   Backtracking backtracking = Backtracking::kBackjump;
   BidRule bid = BidRule::kMarginal;
   ImproveBudget improve;
+  bool lookahead = false;
+  /// With lookahead: sub-TSTs whose whole-group bids were compared with their node-by-node
+  /// allocation, and of those where the group bid won (its platform went first).
+  std::uint64_t lookahead_groups = 0, lookahead_taken = 0;
   /// The branch and bound (exhaustive strategy or --improve) finished within its limits: no
   /// allocation with a smaller makespan exists among those the search covers (optimal when the
   /// search is complete: delegation/guarantee.h).

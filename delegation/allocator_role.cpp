@@ -91,6 +91,7 @@ std::vector<int> PlatformAgent::candidates(int k, const std::vector<std::int16_t
     }
     for (auto& b : bids) out.push_back(team[b.second]);
   }
+  apply_pick(k, out);  // look-ahead (lookahead.cpp): a won group bid's platform first
   // Replay hint (re-allocation after a reject): the previous choice first.
   const int h = tok_.hint_pid[k];
   if (h >= 0) {
@@ -141,6 +142,15 @@ void PlatformAgent::forward(int k) {
   while (true) {
     TSTSIM_DEMAND(k < pb.n && allocator_of(k) == pid_);
     if (stop_if_lost()) return;
+    if (rt_.cfg.lookahead && k > 0 && k == pb.parent[k] + 1) {  // the first child of T
+      const int T = pb.parent[k];
+      const bool kept = lookahead(T);  // lookahead.cpp
+      if (stop_if_lost()) return;
+      if (kept) {  // node by node won: T's sub-TST is allocated
+        if (!advance(pb.end[T], T, &k)) return;
+        continue;
+      }
+    }
     if (pb.primitive[k]) {
       std::vector<int> cands = candidates(k);  // may wait for bids
       Decision& d = decisions_[k];

@@ -353,6 +353,13 @@ void PlatformAgent::handle_request(int from, Msg&& m) {
         reply(from, m, r);
         return;
       }
+      if (m.sub == kSubGroup) {  // rpc: a look-ahead's whole-group trial (lookahead.cpp)
+        const std::optional<std::int64_t> price = lost() ? std::nullopt : group_trial(k);
+        Msg r = with_token(price ? Perf::kPropose : Perf::kRefuse, 0, k);
+        if (price) r.value = *price;
+        reply(from, m, r);
+        return;
+      }
       // Primitive: rpc.
       PrimState s;
       const bool trial = m.sub == kSubTrial;

@@ -190,6 +190,26 @@ class PlatformAgent final : public RpcAgent {
   [[nodiscard]] std::optional<std::int64_t> mission_makespan();
   [[nodiscard]] std::vector<int> connected_timeline() const;
 
+  // --- look-ahead bids for sub-TSTs (lookahead.cpp)
+  /// At the first child of composite T (this platform in charge): when T's sub-TST qualifies,
+  /// prices the whole group on every capable platform, allocates it node by node as a trial,
+  /// and keeps the better. Returns true when the node-by-node allocation won and is kept (the
+  /// sub-TST is allocated); false to go on into T's children, with the group's platform first
+  /// in every primitive's candidates when the group won.
+  [[nodiscard]] bool lookahead(int T);
+  /// Contractor side: inserts every node of T's sub-TST (T excluded) into this platform's
+  /// timeline, the primitives at their first consistent positions in pre-order, reads the
+  /// mission makespan and undoes it all; nullopt when some node does not fit.
+  [[nodiscard]] std::optional<std::int64_t> group_trial(int T);
+  /// The whole-group price of candidate c (this platform or a cfp with kSubGroup to c).
+  [[nodiscard]] std::optional<std::int64_t> group_price(int c, int T);
+  /// Allocates T's sub-TST as the forward search does (auction order, first consistent
+  /// candidate, no backtracking) and returns the mission makespan; on a node with no candidate
+  /// left, releases what it allocated and returns nullopt.
+  [[nodiscard]] std::optional<std::int64_t> node_by_node_trial(int T);
+  /// Moves the platform of a won group bid to the front of primitive k's candidates.
+  void apply_pick(int k, std::vector<int>& cands) const;
+
   // --- constraint store and distributed check (the check itself: DistributedCheck)
   [[nodiscard]] int owner_of_var(int v) const;
   /// Compacts the store and renumbers the ids kept here.
@@ -227,6 +247,8 @@ class PlatformAgent final : public RpcAgent {
   std::map<int, Decision> decisions_;
   std::map<int, PrimState> prim_;
   std::uint32_t alive_from_ = 0;  // rounds below this one were abandoned
+  // Look-ahead: primitive -> (platform of the won group bid, the group's composite).
+  std::map<int, std::pair<int, int>> picks_;
 };
 
 }  // namespace tstsim::delegation::detail

@@ -27,6 +27,7 @@ namespace tstsim::delegation::detail {
 struct Stats {
   std::uint64_t backtracks = 0, backjumps = 0, skipped = 0, checks = 0, full_checks = 0,
                 replaced_implied = 0, replaced_not_implied = 0;
+  std::uint64_t lookahead_groups = 0, lookahead_taken = 0;  ///< sub-TSTs priced / group taken
 };
 
 /// Check ids skipped when a search step's token may be stale (a contractor that did not answer

@@ -47,6 +47,7 @@ delegation::AllocationConfig make_config(const Scenario& s, const AllocateOverri
   if (!improve.empty() && improve != "none")
     c.improve = delegation::improve_budget_from_string(
         improve, o.improve ? "--improve" : s.path + "#/allocation/improve");
+  c.lookahead = o.lookahead.value_or(s.allocation.lookahead);
   c.seed = o.seed.value_or(s.seed);
   c.link = s.link;
   c.mission_operator = s.mission_operator;
@@ -163,6 +164,7 @@ std::string allocation_summary(const Scenario& s, const delegation::AllocationRe
     << delegation::to_string(r.backtracking) << ", seed " << r.seed;
   if (r.bid != delegation::BidRule::kMarginal) o << ", bid " << delegation::to_string(r.bid);
   if (r.improve.active()) o << ", improve " << delegation::to_string(r.improve);
+  if (r.lookahead) o << ", lookahead";
   o << "\n";
   o << "status     " << delegation::to_string(r.status) << "\n";
   if (reason) o << "reason     " << reason->text << "\n";

@@ -23,6 +23,7 @@ struct AllocateOverrides {
   std::optional<std::string> backtracking;
   std::optional<std::string> bid;      ///< --bid
   std::optional<std::string> improve;  ///< --improve
+  std::optional<bool> lookahead;       ///< --lookahead
   std::optional<std::uint64_t> seed;
 };
 

@@ -577,7 +577,7 @@ std::unique_ptr<Scenario> scenario_from_json(const json& j, const std::string& w
     const json& a = j["allocation"];
     const std::string aw = where + "/allocation";
     (void)object_at(a, aw);
-    only_keys(a, aw, {"strategy", "backtracking", "bid", "improve"});
+    only_keys(a, aw, {"strategy", "backtracking", "bid", "improve", "lookahead"});
     if (a.contains("strategy")) {
       const std::string strategy = string_at(a["strategy"], aw + "/strategy");
       if (strategy != "auction" && strategy != "random" && strategy != "exhaustive")
@@ -597,6 +597,8 @@ std::unique_ptr<Scenario> scenario_from_json(const json& j, const std::string& w
       s.allocation.improve = string_at(a["improve"], aw + "/improve");
       (void)delegation::improve_budget_from_string(s.allocation.improve, aw + "/improve");
     }
+    if (a.contains("lookahead"))
+      s.allocation.lookahead = bool_at(a["lookahead"], aw + "/lookahead");
   }
   if (j.contains("execution")) {
     const json& e = j["execution"];

@@ -62,6 +62,7 @@ struct AllocationSettings {
   std::string backtracking = "backjump";  ///< backjump | chronological
   std::string bid = "marginal";           ///< marginal | makespan | scarce | network (bid_rules.h)
   std::string improve;                    ///< --improve budget text (empty: none; improve.h)
+  bool lookahead = false;                 ///< look-ahead bids for sub-TSTs (--lookahead)
 };
 
 /// How a repair re-allocates what is left (`execution.repair`).

@@ -35,7 +35,8 @@ struct QualityRun {
   /// Improve budget (`--improve messages=N`) as a multiple of the messages the same auction
   /// spent on this instance without improving (0 = no improvement phase).
   double improve_budget_x_auction_messages = 0.0;
-  bool available = true;  ///< false: a run whose figures are null
+  bool available = true;   ///< false: a run whose figures are null
+  bool lookahead = false;  ///< look-ahead bids for sub-TSTs (`--lookahead`)
 };
 
 const std::vector<QualityRun>& runs() {
@@ -49,6 +50,7 @@ const std::vector<QualityRun>& runs() {
       {"bid_scarce", Strategy::kAuction, "scarce", 0.0, true},
       {"network", Strategy::kAuction, "network", 0.0, true},
       {"improve", Strategy::kAuction, "", 10.0, true},
+      {"lookahead", Strategy::kAuction, "", 0.0, true, true},
   };
   return kRuns;
 }
@@ -82,6 +84,7 @@ delegation::AllocationConfig configure(const Instance& in, const QualityRun& run
   c.mission_operator = in.scenario->mission_operator;
   c.record_trace = false;
   c.max_checks = max_checks;
+  c.lookahead = run.lookahead;
   if (!run.bid.empty()) c.bid = delegation::bid_rule_from_string(run.bid, "bench quality");
   if (run.improve_budget_x_auction_messages > 0) {
     c.improve.kind = delegation::ImproveBudget::Kind::kMessages;

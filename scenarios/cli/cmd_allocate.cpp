@@ -1,6 +1,6 @@
 // `tstsim allocate SCENARIO [--strategy auction|random|exhaustive] [--seed N]
 //  [--backtracking backjump|chronological] [--bid marginal|makespan|scarce|network] [--improve
-//  BUDGET]
+//  BUDGET] [--lookahead]
 //  [--out DIR] [--json] [--no-verify]`
 // Every allocation is checked by the independent verifier (exit 3 naming the violated
 // constraint if it fails); "no allocation" comes with the reason.
@@ -22,6 +22,7 @@ void add_allocate_command(CLI::App& app) {
     std::optional<std::uint64_t> seed;
     bool json = false;
     bool no_verify = false;
+    bool lookahead = false;
   };
   auto o = std::make_shared<Opts>();
   auto* cmd = app.add_subcommand(
@@ -40,6 +41,9 @@ void add_allocate_command(CLI::App& app) {
   auto* improve = cmd->add_option("--improve", o->improve,
                                   "after the first allocation, branch and bound within "
                                   "messages=N | checks=N | protocol_s=X | cpu_s=X | unlimited");
+  cmd->add_flag("--lookahead", o->lookahead,
+                "look-ahead bids: price whole sub-TSTs a platform can do alone against their "
+                "node-by-node allocation (docs/delegation.md, Look-ahead bids)");
   cmd->add_option(
       "--out", o->out,
       "write report.json, gantt.svg and trace.log (protocol messages) into this directory");
@@ -59,6 +63,7 @@ void add_allocate_command(CLI::App& app) {
     if (*bt) ov.backtracking = o->backtracking;
     if (*bid) ov.bid = o->bid;
     if (*improve) ov.improve = o->improve;
+    if (o->lookahead) ov.lookahead = true;
     ov.seed = o->seed;
     const auto config = scenarios::make_config(*s, ov);
     const auto result = scenarios::run_allocation(*s, config);

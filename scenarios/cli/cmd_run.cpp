@@ -3,7 +3,8 @@
 // DIR/report.json, DIR/mission.jsonl and DIR/gantt.svg, and print the mission's timeline and
 // summary (`tstsim replay` reprints it). The allocation and every repair's are checked by the
 // independent verifier (exit 3 naming the violated constraint if one fails).
-// `--bid RULE` and `--improve BUDGET`: docs/delegation.md, "Bids" and "Improve".
+// `--bid RULE`, `--improve BUDGET` and `--lookahead`: docs/delegation.md, "Bids", "Improve" and
+// "Look-ahead bids".
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -33,6 +34,7 @@ void add_run_command(CLI::App& app) {
     std::string mcap;
     std::string bid, improve;
     bool no_verify = false;
+    bool lookahead = false;
     std::string log_level;
   };
   auto a = std::make_shared<Args>();
@@ -47,6 +49,8 @@ void add_run_command(CLI::App& app) {
   cmd->add_option("--improve", a->improve,
                   "after the first allocation, branch and bound within messages=N | checks=N | "
                   "protocol_s=X | cpu_s=X | unlimited");
+  cmd->add_flag("--lookahead", a->lookahead,
+                "look-ahead bids for sub-TSTs (docs/delegation.md, Look-ahead bids)");
   cmd->add_option("--out", a->out, "output folder (created if missing)");
   cmd->add_option("--video", a->video,
                   "also render the mission log to this video (1280x720, 30 fps, 60x speed)");
@@ -62,6 +66,7 @@ void add_run_command(CLI::App& app) {
   cmd->callback([a] {
     auto s = scenarios::load_scenario(a->scenario);
     if (!a->bid.empty()) s->allocation.bid = a->bid;
+    if (a->lookahead) s->allocation.lookahead = true;
     if (!a->improve.empty()) {
       (void)delegation::improve_budget_from_string(a->improve, "--improve");
       s->allocation.improve = a->improve;

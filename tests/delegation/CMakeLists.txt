@@ -39,3 +39,8 @@ endforeach()
 tstsim_add_test(delegation_optimality_tests
   SOURCES optimality_test.cpp network_bid_test.cpp
   LIBS tstsim::delegation tstsim::verify tstsim::tst tstsim::vehicles_cost tstsim::des)
+
+# Look-ahead bids for sub-TSTs against the node-by-node auction and the brute force.
+tstsim_add_test(delegation_lookahead_tests
+  SOURCES lookahead_test.cpp
+  LIBS tstsim::delegation tstsim::verify tstsim::tst tstsim::vehicles_cost tstsim::des)

@@ -1,0 +1,211 @@
+// Look-ahead bids for sub-TSTs (delegation/lookahead.cpp, AllocationConfig::lookahead):
+//  - on a hand-built carrier group (load, carry, drop) the paper's node-by-node auction splits
+//    the group across two platforms and pays 30 s more than keeping it on one; the look-ahead
+//    prices the whole group on each platform, finds it shorter than the node-by-node
+//    allocation and keeps it together, at the brute-force optimum;
+//  - on small random instances every answer with the look-ahead passes the independent
+//    verifier, the verdict (allocated or not) equals the brute force's, and the exhaustive
+//    strategy with the look-ahead still reaches the brute-force optimum.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "delegation/allocator.h"
+#include "delegation/guarantee.h"
+#include "tests/delegation/test_scenarios.h"
+#include "tests/test_scale.h"
+
+namespace tstsim::delegation {
+namespace {
+
+using testing::Family;
+using testing::Scenario;
+
+constexpr std::int64_t kS = 1'000'000'000;  // ns per s
+
+// Places D (depot), E (carrier destination), S (survivor): D-E 50 s, E-S 40 s, D-S 10 s
+// (metric). A starts at D with its home at D; B starts at D with its home at E. Root sequence
+// (the carrier group): load at D (100 s), carry D -> E (50 s), drop E -> S (40 s).
+// The paper's auction: load to A (B would have to fly home to E: +50 s); carry to B (50 s,
+// ending at its home, against A's 50 s plus 50 s back home); drop to B (40 s + 40 s home,
+// against A's 50 s to E + 40 s + 10 s home). B ends home at 230 s. The group on A ends at
+// 100 + 50 + 40 + 10 = 200 s, on B at 230 s: the optimum is 200 s.
+Scenario carrier_group_scenario() {
+  Scenario sc;
+  for (const char* name : {"A", "B"}) {
+    TeamMember m;
+    m.model.name = name;
+    m.model.operator_name = "OP1";
+    m.model.capabilities = {"fly", "carry-box"};
+    m.model.start_place = "D";
+    m.model.home_place = std::string(name) == "A" ? "D" : "E";
+    m.start.place = "D";
+    m.start.airborne = true;
+    m.operator_name = "OP1";
+    sc.team.push_back(m);
+    const std::vector<std::pair<std::string, std::string>> legs = {
+        {"D", "E"}, {"E", "S"}, {"D", "S"}};
+    const std::vector<double> secs = {50, 40, 10};
+    for (const char* p : {"D", "E", "S"}) sc.cost.set_travel(name, p, p, 0);
+    for (std::size_t i = 0; i < legs.size(); ++i) {
+      sc.cost.set_travel(name, legs[i].first, legs[i].second, secs[i]);
+      sc.cost.set_travel(name, legs[i].second, legs[i].first, secs[i]);
+    }
+    sc.cost.set_duration(name, "load", 100);
+    sc.cost.set_duration(name, "carry", 50);
+    sc.cost.set_duration(name, "drop", 40);
+  }
+  const tst::NodeId root = sc.tst.add_root(tst::NodeKind::kSequence, {}, "group");
+  auto action = [&](const std::string& name, const std::string& from, const std::string& to) {
+    const tst::NodeId id = sc.tst.add_action(root, name, name);
+    sc.tst.node(id).capabilities = {"fly", "carry-box"};
+    sc.tst.set_param(id, "from", tst::Param::of_text(from));
+    sc.tst.set_param(id, "to", tst::Param::of_text(to));
+    return id;
+  };
+  (void)action("load", "D", "D");
+  (void)action("carry", "D", "E");
+  (void)action("drop", "E", "S");
+  return sc;
+}
+
+AllocationResult allocate(const Scenario& sc, bool lookahead, Strategy strategy,
+                          std::uint64_t seed = 1) {
+  AllocationConfig c = testing::test_config(strategy, Backtracking::kBackjump, seed);
+  c.lookahead = lookahead;
+  return allocate_mission(sc.tst, sc.team, testing::one_operator(), sc.model(), c);
+}
+
+TEST(LookaheadTest, KeepsACarrierGroupTogetherThatTheNodeByNodeAuctionSplits) {
+  const Scenario sc = carrier_group_scenario();
+  const testing::BruteForce bf = testing::brute_force(sc);
+  ASSERT_TRUE(bf.feasible);
+  EXPECT_EQ(bf.best, 200 * kS);
+  const tst::NodeId load = *sc.tst.find("load");
+  const tst::NodeId carry = *sc.tst.find("carry");
+  const tst::NodeId drop = *sc.tst.find("drop");
+
+  // Node by node (the paper's auction): the group is split, 230 s.
+  const AllocationResult plain = allocate(sc, false, Strategy::kAuction);
+  ASSERT_EQ(plain.status, AllocationStatus::kAllocated);
+  EXPECT_TRUE(testing::verify_answer(sc, plain).ok());
+  EXPECT_EQ(plain.allocation.at(load), "A");
+  EXPECT_EQ(plain.allocation.at(carry), "B");
+  EXPECT_EQ(plain.allocation.at(drop), "B");
+  EXPECT_EQ(plain.makespan_ns, 230 * kS);
+  EXPECT_EQ(plain.lookahead_groups, 0u);
+
+  // With the look-ahead: the whole group on A, 200 s (the optimum).
+  const AllocationResult ahead = allocate(sc, true, Strategy::kAuction);
+  ASSERT_EQ(ahead.status, AllocationStatus::kAllocated);
+  const verify::Verdict v = testing::verify_answer(sc, ahead);
+  EXPECT_TRUE(v.ok()) << v.text;
+  for (const tst::NodeId n : {load, carry, drop}) EXPECT_EQ(ahead.allocation.at(n), "A");
+  EXPECT_EQ(ahead.makespan_ns, bf.best);
+  EXPECT_EQ(ahead.lookahead_groups, 1u);
+  EXPECT_EQ(ahead.lookahead_taken, 1u);
+  // The group trials and the node-by-node trial are real protocol work.
+  EXPECT_GT(ahead.consistency_checks, plain.consistency_checks);
+  EXPECT_GT(ahead.delegation.messages, plain.delegation.messages);
+
+  // The exhaustive strategy finds the same optimum with and without it.
+  for (const bool on : {false, true}) {
+    const AllocationResult x = allocate(sc, on, Strategy::kExhaustive);
+    ASSERT_EQ(x.status, AllocationStatus::kAllocated);
+    EXPECT_TRUE(testing::verify_answer(sc, x).ok());
+    EXPECT_EQ(x.makespan_ns, bf.best) << "lookahead " << on;
+    EXPECT_TRUE(x.exhausted);
+  }
+}
+
+TEST(LookaheadTest, KeepsTheNodeByNodeAllocationWhenItIsNotWorse) {
+  // One platform: the group and the node-by-node allocation are the same; the trial is kept
+  // (no second allocation of the group).
+  Scenario sc = carrier_group_scenario();
+  sc.team.pop_back();
+  const AllocationResult plain = allocate(sc, false, Strategy::kAuction);
+  const AllocationResult ahead = allocate(sc, true, Strategy::kAuction);
+  ASSERT_EQ(plain.status, AllocationStatus::kAllocated);
+  ASSERT_EQ(ahead.status, AllocationStatus::kAllocated);
+  EXPECT_TRUE(testing::verify_answer(sc, ahead).ok());
+  EXPECT_EQ(ahead.makespan_ns, plain.makespan_ns);
+  EXPECT_EQ(ahead.allocation, plain.allocation);
+  EXPECT_EQ(ahead.lookahead_groups, 1u);
+  EXPECT_EQ(ahead.lookahead_taken, 0u);
+}
+
+TEST(LookaheadTest, AnswersAreVerifiedTheVerdictIsBruteForcesAndTheExhaustiveOptimumHolds) {
+  int compared = 0, infeasible = 0, exhaustive_compared = 0, groups = 0, taken = 0;
+  int better = 0, worse = 0;
+  const std::uint64_t n = test::scaled_count(25);
+  for (std::uint64_t seed = 1; seed <= n; ++seed) {
+    std::vector<Scenario> scs;
+    scs.push_back(testing::random_scenario(seed));
+    for (Family f : {Family::kMetric, Family::kNonMetric, Family::kLoaded})
+      scs.push_back(testing::rich_scenario(seed, f, 7, 3));
+    for (const Scenario& sc : scs) {
+      const testing::BruteForce bf = testing::brute_force(sc, {}, 50'000);
+      if (bf.budget_hit) continue;
+      AllocationConfig c = testing::test_config(Strategy::kAuction, Backtracking::kBackjump, seed);
+      c.lookahead = true;
+      c.max_checks = 60'000;
+      const AllocationResult r =
+          allocate_mission(sc.tst, sc.team, testing::one_operator(), sc.model(), c);
+      ASSERT_NE(r.status, AllocationStatus::kSearchLimit) << "seed " << seed;
+      groups += static_cast<int>(r.lookahead_groups);
+      taken += static_cast<int>(r.lookahead_taken);
+      // Where the guarantee analysis calls the search sound only, a missed allocation or
+      // optimum is not a failure (as in property_test.cpp); answers must still verify.
+      const bool complete =
+          analyze_guarantee(sc.tst, sc.team, sc.model()).level == Guarantee::Level::kComplete;
+      if (!bf.feasible) {
+        EXPECT_NE(r.status, AllocationStatus::kAllocated) << "seed " << seed;
+        ++infeasible;
+        continue;
+      }
+      if (r.status != AllocationStatus::kAllocated) {
+        EXPECT_FALSE(complete) << "seed " << seed << ": no allocation, brute force " << bf.best;
+        continue;
+      }
+      const verify::Verdict v = testing::verify_answer(sc, r);
+      EXPECT_TRUE(v.ok()) << "seed " << seed << ": " << v.text;
+      if (!sc.brute_force_model) {
+        EXPECT_GE(r.makespan_ns, bf.best) << "seed " << seed;
+      }
+      ++compared;
+      AllocationConfig p = c;
+      p.lookahead = false;
+      const AllocationResult plain =
+          allocate_mission(sc.tst, sc.team, testing::one_operator(), sc.model(), p);
+      if (plain.status == AllocationStatus::kAllocated) {
+        better += r.makespan_ns < plain.makespan_ns ? 1 : 0;
+        worse += r.makespan_ns > plain.makespan_ns ? 1 : 0;
+      }
+      // The branch and bound with the look-ahead: still the optimum.
+      if (sc.brute_force_model) continue;  // non-metric tables: the brute force's own closure
+      AllocationConfig e = c;
+      e.strategy = Strategy::kExhaustive;
+      const AllocationResult x =
+          allocate_mission(sc.tst, sc.team, testing::one_operator(), sc.model(), e);
+      if (x.status == AllocationStatus::kSearchLimit || !complete) continue;
+      ASSERT_EQ(x.status, AllocationStatus::kAllocated) << "seed " << seed;
+      EXPECT_TRUE(testing::verify_answer(sc, x).ok()) << "seed " << seed;
+      EXPECT_EQ(x.makespan_ns, bf.best) << "seed " << seed;
+      EXPECT_TRUE(x.exhausted);
+      ++exhaustive_compared;
+    }
+  }
+  std::printf(
+      "lookahead: %d feasible instances (%d infeasible confirmed), %d sub-TSTs compared, group "
+      "taken on %d; against the plain auction %d better, %d worse; exhaustive compared on %d\n",
+      compared, infeasible, groups, taken, better, worse, exhaustive_compared);
+  EXPECT_GE(compared, test::scaled_threshold(40, n, 25));
+  EXPECT_GT(groups, 0);
+  EXPECT_GE(exhaustive_compared, test::scaled_threshold(20, n, 25));
+}
+
+}  // namespace
+}  // namespace tstsim::delegation
