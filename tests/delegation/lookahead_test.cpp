@@ -3,12 +3,14 @@
 //    the group across two platforms and pays 30 s more than keeping it on one; the look-ahead
 //    prices the whole group on each platform, finds it shorter than the node-by-node
 //    allocation and keeps it together, at the brute-force optimum;
-//  - on small random instances every answer with the look-ahead passes the independent
-//    verifier, the verdict (allocated or not) equals the brute force's, and the exhaustive
-//    strategy with the look-ahead still reaches the brute-force optimum.
+//  - on small random instances every distributed check of a run with the look-ahead agrees
+//    with the centralized STN oracle, every answer passes the independent verifier, the verdict
+//    (allocated or not) equals the brute force's, and the exhaustive strategy with the look-ahead
+//    still reaches the brute-force optimum.
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <functional>
 #include <set>
 #include <string>
 #include <vector>
@@ -17,6 +19,7 @@
 #include "delegation/guarantee.h"
 #include "tests/delegation/test_scenarios.h"
 #include "tests/test_scale.h"
+#include "tst/stn_oracle.h"
 
 namespace tstsim::delegation {
 namespace {
@@ -25,6 +28,22 @@ using testing::Family;
 using testing::Scenario;
 
 constexpr std::int64_t kS = 1'000'000'000;  // ns per s
+
+// Every distributed check (the group trials' and the node-by-node trial's included) against the
+// centralized oracle on the network the platforms hold: same verdict, and when consistent the
+// same earliest time of every bounded variable.
+std::function<void(const CheckObservation&)> oracle_observer(std::uint64_t& count) {
+  return [&count](const CheckObservation& obs) {
+    ++count;
+    const tst::StnResult o = tst::oracle_check(*obs.network);
+    ASSERT_EQ(o.consistent, obs.consistent) << "distributed check disagrees with oracle";
+    if (!o.consistent) return;
+    for (std::size_t v = 1; v < o.earliest.size(); ++v) {
+      if (o.earliest[v] == -tst::kUnbounded) continue;
+      ASSERT_EQ(o.earliest[v], obs.earliest[v]) << "earliest time of var " << v;
+    }
+  };
+}
 
 // Places D (depot), E (carrier destination), S (survivor): D-E 50 s, E-S 40 s, D-S 10 s
 // (metric). A starts at D with its home at D; B starts at D with its home at E. Root sequence
@@ -73,9 +92,10 @@ Scenario carrier_group_scenario() {
 }
 
 AllocationResult allocate(const Scenario& sc, bool lookahead, Strategy strategy,
-                          std::uint64_t seed = 1) {
-  AllocationConfig c = testing::test_config(strategy, Backtracking::kBackjump, seed);
+                          std::uint64_t* checks_seen = nullptr) {
+  AllocationConfig c = testing::test_config(strategy, Backtracking::kBackjump, 1);
   c.lookahead = lookahead;
+  if (checks_seen) c.on_check = oracle_observer(*checks_seen);
   return allocate_mission(sc.tst, sc.team, testing::one_operator(), sc.model(), c);
 }
 
@@ -99,8 +119,10 @@ TEST(LookaheadTest, KeepsACarrierGroupTogetherThatTheNodeByNodeAuctionSplits) {
   EXPECT_EQ(plain.lookahead_groups, 0u);
 
   // With the look-ahead: the whole group on A, 200 s (the optimum).
-  const AllocationResult ahead = allocate(sc, true, Strategy::kAuction);
+  std::uint64_t checks_seen = 0;
+  const AllocationResult ahead = allocate(sc, true, Strategy::kAuction, &checks_seen);
   ASSERT_EQ(ahead.status, AllocationStatus::kAllocated);
+  EXPECT_EQ(checks_seen, ahead.consistency_checks);
   const verify::Verdict v = testing::verify_answer(sc, ahead);
   EXPECT_TRUE(v.ok()) << v.text;
   for (const tst::NodeId n : {load, carry, drop}) EXPECT_EQ(ahead.allocation.at(n), "A");
@@ -140,6 +162,7 @@ TEST(LookaheadTest, KeepsTheNodeByNodeAllocationWhenItIsNotWorse) {
 TEST(LookaheadTest, AnswersAreVerifiedTheVerdictIsBruteForcesAndTheExhaustiveOptimumHolds) {
   int compared = 0, infeasible = 0, exhaustive_compared = 0, groups = 0, taken = 0;
   int better = 0, worse = 0;
+  std::uint64_t checks_seen = 0;
   const std::uint64_t n = test::scaled_count(25);
   for (std::uint64_t seed = 1; seed <= n; ++seed) {
     std::vector<Scenario> scs;
@@ -152,6 +175,7 @@ TEST(LookaheadTest, AnswersAreVerifiedTheVerdictIsBruteForcesAndTheExhaustiveOpt
       AllocationConfig c = testing::test_config(Strategy::kAuction, Backtracking::kBackjump, seed);
       c.lookahead = true;
       c.max_checks = 60'000;
+      c.on_check = oracle_observer(checks_seen);
       const AllocationResult r =
           allocate_mission(sc.tst, sc.team, testing::one_operator(), sc.model(), c);
       ASSERT_NE(r.status, AllocationStatus::kSearchLimit) << "seed " << seed;
@@ -178,6 +202,7 @@ TEST(LookaheadTest, AnswersAreVerifiedTheVerdictIsBruteForcesAndTheExhaustiveOpt
       ++compared;
       AllocationConfig p = c;
       p.lookahead = false;
+      p.on_check = nullptr;
       const AllocationResult plain =
           allocate_mission(sc.tst, sc.team, testing::one_operator(), sc.model(), p);
       if (plain.status == AllocationStatus::kAllocated) {
@@ -188,6 +213,7 @@ TEST(LookaheadTest, AnswersAreVerifiedTheVerdictIsBruteForcesAndTheExhaustiveOpt
       if (sc.brute_force_model) continue;  // non-metric tables: the brute force's own closure
       AllocationConfig e = c;
       e.strategy = Strategy::kExhaustive;
+      e.on_check = nullptr;
       const AllocationResult x =
           allocate_mission(sc.tst, sc.team, testing::one_operator(), sc.model(), e);
       if (x.status == AllocationStatus::kSearchLimit || !complete) continue;
@@ -204,6 +230,8 @@ TEST(LookaheadTest, AnswersAreVerifiedTheVerdictIsBruteForcesAndTheExhaustiveOpt
       compared, infeasible, groups, taken, better, worse, exhaustive_compared);
   EXPECT_GE(compared, test::scaled_threshold(40, n, 25));
   EXPECT_GT(groups, 0);
+  EXPECT_GT(taken, 0);
+  EXPECT_GT(checks_seen, 0u);
   EXPECT_GE(exhaustive_compared, test::scaled_threshold(20, n, 25));
 }
 
