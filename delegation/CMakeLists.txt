@@ -13,6 +13,7 @@ add_library(tstsim_delegation STATIC
   timeline.cpp
   bid_rules.cpp
   network_bid.cpp
+  trial_positions.cpp
   improve.cpp
   constraint_store.cpp
   distributed_check.cpp

@@ -83,7 +83,7 @@ std::vector<int> PlatformAgent::candidates(int k, const std::vector<std::int16_t
         bids.push_back({replies[pos].value, static_cast<int>(t)});
     }
     std::sort(bids.begin(), bids.end());
-    if (rt_.cfg.bid == BidRule::kNetwork) {
+    if (prices_candidates(rt_.cfg.bid)) {
       rank_by_network(k, team, bids);  // trial insertions: waits for the bidders' prices
     } else if (rt_.cfg.on_bid) {
       for (const auto& [value, t] : bids)

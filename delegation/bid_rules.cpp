@@ -19,6 +19,8 @@ std::string_view to_string(BidRule b) {
       return "scarce";
     case BidRule::kNetwork:
       return "network";
+    case BidRule::kTrial:
+      return "trial";
   }
   return "?";
 }
@@ -28,17 +30,17 @@ BidRule bid_rule_from_string(std::string_view text, const std::string& where) {
   if (text == "makespan") return BidRule::kMakespan;
   if (text == "scarce") return BidRule::kScarce;
   if (text == "network") return BidRule::kNetwork;
+  if (text == "trial") return BidRule::kTrial;
   throw InputError(where, "unknown bid rule '" + std::string(text) +
-                              "' (expected marginal, makespan, scarce or network)");
+                              "' (expected marginal, makespan, scarce, network or trial)");
 }
 
 namespace detail {
 
 std::optional<std::int64_t> PlatformAgent::bid(int k) {
-  // kNetwork: the bidder answers its marginal cost (capable, a feasible position, the tie
-  // break); the allocator then prices the bidders by trial insertions (network_bid.cpp).
-  if (rt_.cfg.bid == BidRule::kMarginal || rt_.cfg.bid == BidRule::kNetwork)
-    return marginal_cost(k);
+  // kNetwork, kTrial: the bidder answers its marginal cost (capable, a feasible position, the
+  // tie break); the allocator then prices the bidders by trial insertions (network_bid.cpp).
+  if (rt_.cfg.bid == BidRule::kMarginal || prices_candidates(rt_.cfg.bid)) return marginal_cost(k);
   const std::optional<std::int64_t> best = best_completion(k);
   if (!best) return std::nullopt;
   bool f = false;

@@ -13,7 +13,12 @@
 //    consistent timeline position, propagated through the whole constraint network by a
 //    distributed consistency check that is then rolled back (network_bid.cpp): a synchronized
 //    partner delayed on another platform is seen. The trial's messages (cfp, check, schedule
-//    requests, retractions) count in the protocol's totals; ties break on the marginal bid.
+//    requests, retractions) count in the protocol's totals; ties break on the marginal bid;
+//  - kTrial: kNetwork, and the contractor orders its timeline positions by trial insertions too
+//    (trial_positions.cpp): each position is inserted, checked over the whole network, priced by
+//    the mission makespan (then by the contractor's own completion label, which includes the
+//    waits for other platforms) and undone; the positions are then tried in that order. On a
+//    node with one capable platform (every MRTA node) this is the only thing that differs.
 
 #include <string>
 #include <string_view>
@@ -21,11 +26,19 @@
 namespace tstsim::delegation {
 
 /// The node auction's bid rule (AllocationConfig::bid).
-enum class BidRule { kMarginal, kMakespan, kScarce, kNetwork };
+enum class BidRule { kMarginal, kMakespan, kScarce, kNetwork, kTrial };
 
-/// "marginal" | "makespan" | "scarce" | "network".
+/// The allocator prices the capable bidders by trial insertions (kNetwork, kTrial).
+[[nodiscard]] constexpr bool prices_candidates(BidRule b) {
+  return b == BidRule::kNetwork || b == BidRule::kTrial;
+}
+/// The contractor orders its timeline positions by trial insertions (kTrial).
+[[nodiscard]] constexpr bool prices_positions(BidRule b) { return b == BidRule::kTrial; }
+
+/// "marginal" | "makespan" | "scarce" | "network" | "trial".
 [[nodiscard]] std::string_view to_string(BidRule b);
-/// "marginal" | "makespan" | "scarce" | "network"; throws InputError(where, ...) otherwise.
+/// "marginal" | "makespan" | "scarce" | "network" | "trial"; throws InputError(where, ...)
+/// otherwise.
 [[nodiscard]] BidRule bid_rule_from_string(std::string_view text, const std::string& where);
 
 }  // namespace tstsim::delegation

@@ -20,7 +20,7 @@ std::vector<int> PlatformAgent::connected_timeline() const {
   return out;
 }
 
-std::vector<int> PlatformAgent::order_positions(int k) {
+std::vector<int> PlatformAgent::order_positions(int k, bool priced) {
   const int m = static_cast<int>(connected_timeline().size());
   std::vector<std::pair<std::int64_t, int>> scored;
   if (rt_.cfg.strategy == Strategy::kRandom) {
@@ -36,6 +36,8 @@ std::vector<int> PlatformAgent::order_positions(int k) {
   }
   std::vector<int> out;
   for (auto& s : scored) out.push_back(s.second);
+  if (priced && prices_positions(rt_.cfg.bid) && rt_.cfg.strategy != Strategy::kRandom)
+    out = rank_positions_by_trial(k, out).order;  // trial_positions.cpp
   if (tok_.hint_pid[k] == pid_) {
     auto it = std::find(out.begin(), out.end(), static_cast<int>(tok_.hint_pos[k]));
     if (it != out.end()) std::rotate(out.begin(), it, it + 1);
@@ -49,7 +51,7 @@ bool PlatformAgent::contract_primitive(int k, bool trial, PrimState& s) {
       s.positions = {-1};  // pinned in time (done or running): no timeline entry
     } else {
       if (!capable(k)) return false;
-      s.positions = order_positions(k);
+      s.positions = order_positions(k, !trial);  // a trial (activation) takes any position
     }
   }
   while (s.next < s.positions.size()) {

@@ -64,6 +64,11 @@ std::optional<std::int64_t> PlatformAgent::network_price(int c, int k) {
 
 std::optional<std::int64_t> PlatformAgent::trial_makespan(int k) {
   if (!capable(k)) return std::nullopt;
+  if (prices_positions(rt_.cfg.bid)) {
+    // kTrial: the price of the best position by trial (the one the real cfp tries first).
+    const RankedPositions r = rank_positions_by_trial(k, order_positions(k, false));
+    if (r.best_makespan || r.order.size() != 1) return r.best_makespan;
+  }
   // The positions in the order the real cfp tries them: the price is that of the insertion the
   // allocation would make first.
   for (const int pos : order_positions(k)) {

@@ -145,7 +145,10 @@ class PlatformAgent final : public RpcAgent {
   bool try_insert(int k, int pos);
   void acquire(int k);
   void undo_insert(int k);
-  std::vector<int> order_positions(int k);
+  /// The connected timeline positions of primitive node k in the order they are tried: by the
+  /// completion estimate (random: append first), with kTrial and `priced` by trial insertions
+  /// (rank_positions_by_trial); a replay hint's position first.
+  std::vector<int> order_positions(int k, bool priced = true);
   void post_constraints(int k);
   void post_constraint(int k, const TConstraint& c);
   /// An operator constraint added during an in-place repair: stored here if this platform is
@@ -186,6 +189,18 @@ class PlatformAgent final : public RpcAgent {
   /// Contractor side: inserts k at its positions in order, and at the first consistent one
   /// reads the mission makespan from every holder's labels, then undoes the insertion.
   [[nodiscard]] std::optional<std::int64_t> trial_makespan(int k);
+  /// Positions of primitive node k ranked by trial insertions (BidRule::kTrial).
+  struct RankedPositions {
+    std::vector<int> order;                     ///< every position of `estimate_order`, best first
+    std::optional<std::int64_t> best_makespan;  ///< the first position's price; none: no trial
+  };
+  /// kTrial, contractor side (trial_positions.cpp): inserts k at each position of
+  /// `estimate_order`, checks, reads the mission makespan and undoes the insertion; the
+  /// consistent positions come first by (makespan, this platform's completion label, place in
+  /// `estimate_order`), then the inconsistent ones and those not priced (a search limit or a
+  /// lost round stops the pricing) in `estimate_order`. A single position is not priced.
+  [[nodiscard]] RankedPositions rank_positions_by_trial(int k,
+                                                        const std::vector<int>& estimate_order);
   /// After a consistent check: the latest of every holder's completion and the root's end.
   [[nodiscard]] std::optional<std::int64_t> mission_makespan();
   [[nodiscard]] std::vector<int> connected_timeline() const;

@@ -49,6 +49,8 @@ const std::vector<QualityRun>& runs() {
       {"bid_scarce", Strategy::kAuction, "scarce", 0.0, true},
       {"network", Strategy::kAuction, "network", 0.0, true},
       {"improve", Strategy::kAuction, "", 10.0, true},
+      {"trial", Strategy::kAuction, "trial", 0.0, true},
+      {"improve_trial", Strategy::kAuction, "trial", 10.0, true},
   };
   return kRuns;
 }

@@ -3,9 +3,13 @@
 //    the paper's marginal bid is 0 for the platform whose insertion delays Y and the whole
 //    chain after it, and the allocation pays +20 s of makespan; the network bid prices that
 //    platform at the delayed makespan and the allocation reaches the brute-force optimum;
-//  - on small random instances every network-bid answer passes the independent verifier and is
-//    never below the brute-force optimum, and the exhaustive strategy with the network bid
-//    still finds the optimum.
+//  - the trial rule (BidRule::kTrial, trial_positions.cpp) on a hand-made instance where the
+//    node has one capable platform: the completion estimate puts it before a node that does not
+//    wait, but it has to wait for a predecessor on another platform, and the estimate's order
+//    loses 20 s; the trial insertions see the wait and the allocation reaches the optimum;
+//  - on small random instances every network-bid and trial-rule answer passes the independent
+//    verifier and is never below the brute-force optimum, and the exhaustive strategy with
+//    either rule still finds the optimum.
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -140,7 +144,83 @@ TEST(NetworkBidTest, SeesTheDelayOfASynchronizedPartnerThatTheMarginalBidMisses)
   }
 }
 
-TEST(NetworkBidTest, AnswersAreVerifiedAndTheExhaustiveSearchStaysExact) {
+// Platforms A {a} (starts at L0) and B {b}; places L0 and L1, 10 s apart; no homes. Root
+// concurrent, in pre-order: X (a, 10 s at L1), P (b, 50 s at L0), Y (a, 10 s at L0) with
+// P.te <= Y.ts. When Y is auctioned A holds [X]; A's completion estimate ignores Y's wait for
+// P (on B): Y first (Y [0, 10], X [20, 30]: 30 s) beats X first (X [10, 20], Y [30, 40]: 40 s).
+// In the network Y waits until 50 s: Y first gives Y [50, 60], X [70, 80] (makespan 80 s), X
+// first gives X [10, 20], Y [50, 60] (60 s, the optimum).
+Scenario waiting_node_scenario() {
+  Scenario sc;
+  for (const auto& [name, cap] :
+       std::vector<std::pair<std::string, std::string>>{{"A", "a"}, {"B", "b"}}) {
+    TeamMember m;
+    m.model.name = name;
+    m.model.operator_name = "OP1";
+    m.model.capabilities = {cap};
+    m.model.start_place = "L0";
+    m.start.place = m.model.start_place;
+    m.start.airborne = true;
+    m.operator_name = "OP1";
+    sc.team.push_back(m);
+    for (const char* a : {"L0", "L1"})
+      for (const char* b : {"L0", "L1"})
+        sc.cost.set_travel(name, a, b, std::string(a) == b ? 0 : 10);
+    sc.cost.set_duration(name, "job-x", 10);
+    sc.cost.set_duration(name, "job-p", 50);
+    sc.cost.set_duration(name, "job-y", 10);
+  }
+  const tst::NodeId root = sc.tst.add_root(tst::NodeKind::kConcurrent, {}, "root");
+  auto action = [&](const std::string& name, const std::string& type, const std::string& cap,
+                    const std::string& place) {
+    const tst::NodeId id = sc.tst.add_action(root, type, name);
+    sc.tst.node(id).capabilities = {cap};
+    sc.tst.set_param(id, "place", tst::Param::of_text(place));
+    return id;
+  };
+  (void)action("X", "job-x", "a", "L1");
+  const tst::NodeId p = action("P", "job-p", "b", "L0");
+  const tst::NodeId y = action("Y", "job-y", "a", "L0");
+  sc.tst.add_tree_constraint(
+      tst::TemporalConstraint::precedence(tst::TimeRef::te(p), tst::TimeRef::ts(y)));
+  return sc;
+}
+
+TEST(TrialPositionsTest, SeesTheWaitForAPredecessorOnAnotherPlatform) {
+  const Scenario sc = waiting_node_scenario();
+  const testing::BruteForce bf = testing::brute_force(sc);
+  ASSERT_TRUE(bf.feasible);
+  EXPECT_EQ(bf.best, 60 * kS);
+  const tst::NodeId x = *sc.tst.find("X");
+  const tst::NodeId y = *sc.tst.find("Y");
+  auto run = [&](BidRule rule) {
+    AllocationConfig c = testing::test_config(Strategy::kAuction, Backtracking::kBackjump, 1);
+    c.bid = rule;
+    return allocate_mission(sc.tst, sc.team, testing::one_operator(), sc.model(), c);
+  };
+  // Every node has one capable platform: the bid rules tie, only positions differ.
+  for (BidRule rule : {BidRule::kMarginal, BidRule::kNetwork}) {
+    const AllocationResult r = run(rule);
+    ASSERT_EQ(r.status, AllocationStatus::kAllocated) << to_string(rule);
+    EXPECT_TRUE(testing::verify_answer(sc, r).ok()) << to_string(rule);
+    EXPECT_EQ(r.makespan_ns, 80 * kS) << to_string(rule);
+    EXPECT_EQ(r.timelines.at("A"), (std::vector<tst::NodeId>{y, x})) << to_string(rule);
+  }
+  const AllocationResult marginal = run(BidRule::kMarginal);
+  const AllocationResult trial = run(BidRule::kTrial);
+  ASSERT_EQ(trial.status, AllocationStatus::kAllocated);
+  const verify::Verdict v = testing::verify_answer(sc, trial);
+  EXPECT_TRUE(v.ok()) << v.text;
+  EXPECT_EQ(trial.makespan_ns, bf.best);
+  EXPECT_EQ(trial.timelines.at("A"), (std::vector<tst::NodeId>{x, y}));
+  // The trials are real checks (Y's two positions), counted in the protocol's totals.
+  EXPECT_EQ(trial.consistency_checks, marginal.consistency_checks + 2);
+  EXPECT_GT(trial.constraint.messages, marginal.constraint.messages);
+}
+
+/// Every answer of `rule` on small random instances passes the verifier and is never below the
+/// brute-force optimum; the exhaustive strategy with `rule` reaches the optimum.
+void check_answers_and_exhaustive(BidRule rule) {
   int compared = 0, optimal = 0, exhaustive_compared = 0;
   double gap_sum = 0;
   const std::uint64_t n = test::scaled_count(25);
@@ -153,7 +233,7 @@ TEST(NetworkBidTest, AnswersAreVerifiedAndTheExhaustiveSearchStaysExact) {
       const testing::BruteForce bf = testing::brute_force(sc, {}, 50'000);
       if (bf.budget_hit) continue;
       AllocationConfig c = testing::test_config(Strategy::kAuction, Backtracking::kBackjump, seed);
-      c.bid = BidRule::kNetwork;
+      c.bid = rule;
       c.max_checks = 60'000;
       const AllocationResult r =
           allocate_mission(sc.tst, sc.team, testing::one_operator(), sc.model(), c);
@@ -194,11 +274,20 @@ TEST(NetworkBidTest, AnswersAreVerifiedAndTheExhaustiveSearchStaysExact) {
     }
   }
   std::printf(
-      "network bid: %d feasible instances, %d at the brute-force optimum, mean gap %.2f %%; "
+      "%s bid: %d feasible instances, %d at the brute-force optimum, mean gap %.2f %%; "
       "exhaustive with it compared on %d\n",
-      compared, optimal, compared ? gap_sum / compared : 0.0, exhaustive_compared);
+      std::string(to_string(rule)).c_str(), compared, optimal, compared ? gap_sum / compared : 0.0,
+      exhaustive_compared);
   EXPECT_GE(compared, test::scaled_threshold(40, n, 25));
   EXPECT_GE(exhaustive_compared, test::scaled_threshold(20, n, 25));
+}
+
+TEST(NetworkBidTest, AnswersAreVerifiedAndTheExhaustiveSearchStaysExact) {
+  check_answers_and_exhaustive(BidRule::kNetwork);
+}
+
+TEST(TrialPositionsTest, AnswersAreVerifiedAndTheExhaustiveSearchStaysExact) {
+  check_answers_and_exhaustive(BidRule::kTrial);
 }
 
 }  // namespace

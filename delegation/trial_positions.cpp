@@ -1,0 +1,50 @@
+// Timeline positions ranked by trial insertions (BidRule::kTrial, docs/delegation.md "Bids").
+// The completion estimate that orders a contractor's positions by default reads the
+// contractor's own timeline and labels only: it does not see that the inserted node has to
+// wait for a predecessor on another platform, nor that it delays a successor or a synchronized
+// partner there. A trial does: the node is inserted at the position, the distributed check
+// propagates its constraints through the whole network, every holder's labels give the mission
+// makespan (as the network bid reads it), and the insertion is undone. The positions are then
+// tried in the order of those prices; every position stays in the list, so the search, its
+// completeness and the exhaustive strategy's optimum are unchanged.
+#include <algorithm>
+#include <tuple>
+
+#include "delegation/platform_agent.h"
+#include "delegation/runtime.h"
+
+namespace tstsim::delegation::detail {
+
+PlatformAgent::RankedPositions PlatformAgent::rank_positions_by_trial(
+    int k, const std::vector<int>& estimate_order) {
+  RankedPositions out;
+  if (estimate_order.size() < 2) {  // nothing to rank against: no trial, no messages
+    out.order = estimate_order;
+    return out;
+  }
+  // (makespan, own completion label, place in estimate_order) of each consistent position.
+  std::vector<std::tuple<std::int64_t, std::int64_t, std::size_t>> priced;
+  std::vector<int> rest;  // inconsistent or not priced, in estimate order
+  for (std::size_t i = 0; i < estimate_order.size(); ++i) {
+    const int pos = estimate_order[i];
+    if (lost() || tok_.limit || !try_insert(k, pos)) {
+      rest.push_back(pos);
+      continue;
+    }
+    const std::int64_t own = check_.label(rt_.pb.var_done(pid_));
+    const std::optional<std::int64_t> makespan = mission_makespan();
+    undo_insert(k);
+    if (!makespan) {
+      rest.push_back(pos);
+      continue;
+    }
+    priced.push_back({*makespan, own, i});
+  }
+  std::sort(priced.begin(), priced.end());
+  for (const auto& [makespan, own, i] : priced) out.order.push_back(estimate_order[i]);
+  out.order.insert(out.order.end(), rest.begin(), rest.end());
+  if (!priced.empty()) out.best_makespan = std::get<0>(priced.front());
+  return out;
+}
+
+}  // namespace tstsim::delegation::detail
