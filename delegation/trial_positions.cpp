@@ -8,6 +8,7 @@
 // tried in the order of those prices; every position stays in the list, so the search, its
 // completeness and the exhaustive strategy's optimum are unchanged.
 #include <algorithm>
+#include <optional>
 #include <tuple>
 
 #include "delegation/platform_agent.h"
@@ -22,12 +23,25 @@ PlatformAgent::RankedPositions PlatformAgent::rank_positions_by_trial(
     out.order = estimate_order;
     return out;
   }
+  // The completion estimates before any trial (a trial's check raises this platform's labels,
+  // and the undo leaves them raised). An estimate is a lower bound on this platform's completion
+  // after the insertion (the labels are lower bounds, the steps the cost model's), hence on the
+  // mission makespan: a position whose estimate reaches the best makespan found cannot beat it
+  // and is not priced (branch and bound over the positions, in estimate order).
+  std::vector<std::optional<std::int64_t>> estimate;
+  for (const int pos : estimate_order) {
+    bool feasible = false;
+    const std::int64_t c = completion_estimate(k, pos, &feasible);
+    estimate.push_back(feasible ? std::optional<std::int64_t>(c) : std::nullopt);
+  }
   // (makespan, own completion label, place in estimate_order) of each consistent position.
   std::vector<std::tuple<std::int64_t, std::int64_t, std::size_t>> priced;
   std::vector<int> rest;  // inconsistent or not priced, in estimate order
+  std::optional<std::int64_t> best;
   for (std::size_t i = 0; i < estimate_order.size(); ++i) {
     const int pos = estimate_order[i];
-    if (lost() || tok_.limit || !try_insert(k, pos)) {
+    const bool cannot_win = best && (!estimate[i] || *estimate[i] >= *best);
+    if (cannot_win || lost() || tok_.limit || !try_insert(k, pos)) {
       rest.push_back(pos);
       continue;
     }
@@ -39,6 +53,7 @@ PlatformAgent::RankedPositions PlatformAgent::rank_positions_by_trial(
       continue;
     }
     priced.push_back({*makespan, own, i});
+    best = best ? std::min(*best, *makespan) : *makespan;
   }
   std::sort(priced.begin(), priced.end());
   for (const auto& [makespan, own, i] : priced) out.order.push_back(estimate_order[i]);
