@@ -38,9 +38,8 @@ std::vector<int> PlatformAgent::order_positions(int k, bool priced) {
   for (auto& s : scored) out.push_back(s.second);
   // With an improve budget, only the first allocation prices its positions: the branch and
   // bound after it keeps the estimate order (a trial per position would spend its budget).
-  const bool improving = rt_.cfg.improve.active() && rt_.improve.started;
   if (priced && prices_positions(rt_.cfg.bid) && rt_.cfg.strategy != Strategy::kRandom &&
-      !improving)
+      !improving())
     out = rank_positions_by_trial(k, out).order;  // trial_positions.cpp
   if (tok_.hint_pid[k] == pid_) {
     auto it = std::find(out.begin(), out.end(), static_cast<int>(tok_.hint_pos[k]));

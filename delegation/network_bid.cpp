@@ -32,7 +32,8 @@ void PlatformAgent::rank_by_network(int k, const std::vector<std::int16_t>& team
   // (network makespan, bid, team position), in the auction's bid order first.
   std::vector<std::tuple<std::int64_t, std::int64_t, int>> ranked;
   // A single bidder has nothing to be ranked against: no trial (no messages) for it.
-  const bool trials = bids.size() > 1;
+  // With kTrial and an improve budget, only the first allocation prices (as its positions).
+  const bool trials = bids.size() > 1 && !(prices_positions(rt_.cfg.bid) && improving());
   for (const auto& [bid, t] : bids) {
     const int c = team[t];
     std::optional<std::int64_t> price;

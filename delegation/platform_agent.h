@@ -189,6 +189,9 @@ class PlatformAgent final : public RpcAgent {
   /// Contractor side: inserts k at its positions in order, and at the first consistent one
   /// reads the mission makespan from every holder's labels, then undoes the insertion.
   [[nodiscard]] std::optional<std::int64_t> trial_makespan(int k);
+  /// An improve budget's branch and bound is under way (the first proposal has reached the
+  /// operator): kTrial prices positions and candidates only before it.
+  [[nodiscard]] bool improving() const;
   /// Positions of primitive node k ranked by trial insertions (BidRule::kTrial).
   struct RankedPositions {
     std::vector<int> order;                     ///< every position of `estimate_order`, best first

@@ -16,6 +16,8 @@
 
 namespace tstsim::delegation::detail {
 
+bool PlatformAgent::improving() const { return rt_.cfg.improve.active() && rt_.improve.started; }
+
 PlatformAgent::RankedPositions PlatformAgent::rank_positions_by_trial(
     int k, const std::vector<int>& estimate_order) {
   RankedPositions out;
