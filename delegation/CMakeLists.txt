@@ -14,6 +14,7 @@ add_library(tstsim_delegation STATIC
   bid_rules.cpp
   network_bid.cpp
   lookahead.cpp
+  trial_positions.cpp
   improve.cpp
   constraint_store.cpp
   distributed_check.cpp

@@ -32,7 +32,8 @@ void PlatformAgent::rank_by_network(int k, const std::vector<std::int16_t>& team
   // (network makespan, bid, team position), in the auction's bid order first.
   std::vector<std::tuple<std::int64_t, std::int64_t, int>> ranked;
   // A single bidder has nothing to be ranked against: no trial (no messages) for it.
-  const bool trials = bids.size() > 1;
+  // With kTrial and an improve budget, only the first allocation prices (as its positions).
+  const bool trials = bids.size() > 1 && !(prices_positions(rt_.cfg.bid) && improving());
   for (const auto& [bid, t] : bids) {
     const int c = team[t];
     std::optional<std::int64_t> price;
@@ -64,6 +65,11 @@ std::optional<std::int64_t> PlatformAgent::network_price(int c, int k) {
 
 std::optional<std::int64_t> PlatformAgent::trial_makespan(int k) {
   if (!capable(k)) return std::nullopt;
+  if (prices_positions(rt_.cfg.bid)) {
+    // kTrial: the price of the best position by trial (the one the real cfp tries first).
+    const RankedPositions r = rank_positions_by_trial(k, order_positions(k, false));
+    if (r.best_makespan || r.order.size() != 1) return r.best_makespan;
+  }
   // The positions in the order the real cfp tries them: the price is that of the insertion the
   // allocation would make first.
   for (const int pos : order_positions(k)) {

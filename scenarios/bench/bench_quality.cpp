@@ -51,6 +51,8 @@ const std::vector<QualityRun>& runs() {
       {"network", Strategy::kAuction, "network", 0.0, true},
       {"improve", Strategy::kAuction, "", 10.0, true},
       {"lookahead", Strategy::kAuction, "", 0.0, true, true},
+      {"trial", Strategy::kAuction, "trial", 0.0, true},
+      {"improve_trial", Strategy::kAuction, "trial", 10.0, true},
   };
   return kRuns;
 }
