@@ -133,8 +133,9 @@ struct Gap {
 
 TEST(BidQualityTest, EveryRuleIsVerifiedAndMeasuredAgainstTheOptimum) {
   const BidRule rules[] = {BidRule::kMarginal, BidRule::kMakespan, BidRule::kScarce,
-                           BidRule::kNetwork};
-  Gap gaps[4];
+                           BidRule::kNetwork, BidRule::kTrial};
+  constexpr int kRules = 5;
+  Gap gaps[kRules];
   int instances_compared = 0;
   std::uint64_t seed = 0;
   const std::uint64_t n = test::scaled_count(40);
@@ -143,7 +144,7 @@ TEST(BidQualityTest, EveryRuleIsVerifiedAndMeasuredAgainstTheOptimum) {
     const testing::BruteForce bf = testing::brute_force(sc, {}, kMaxBruteForceSteps);
     if (bf.budget_hit || !bf.feasible || bf.best == 0) continue;
     ++instances_compared;
-    for (int k = 0; k < 4; ++k) {
+    for (int k = 0; k < kRules; ++k) {
       const AllocationResult r = allocate_mission(sc.tst, sc.team, testing::one_operator(),
                                                   sc.model(), config(rules[k], seed));
       Gap& g = gaps[k];
@@ -165,7 +166,7 @@ TEST(BidQualityTest, EveryRuleIsVerifiedAndMeasuredAgainstTheOptimum) {
       g.messages += r.auction.messages + r.delegation.messages + r.constraint.messages;
     }
   }
-  for (int k = 0; k < 4; ++k) {
+  for (int k = 0; k < kRules; ++k) {
     const Gap& g = gaps[k];
     std::printf(
         "bid %-8s: %d instances, %d allocated (%d verified, %d without allocation), mean "
@@ -179,7 +180,10 @@ TEST(BidQualityTest, EveryRuleIsVerifiedAndMeasuredAgainstTheOptimum) {
   EXPECT_GT(instances_compared, test::scaled_threshold(20, n, 40));
 }
 
-TEST(ImproveTest, UnlimitedBudgetReachesTheOptimumAndSaysSo) {
+/// With an unlimited budget the branch and bound after `rule`'s first allocation reaches the
+/// brute-force optimum and says it finished (kTrial: a first allocation priced by trials, then
+/// the branch and bound without them).
+void check_unlimited_improve(BidRule rule) {
   int compared = 0, exhausted = 0;
   std::uint64_t seed = 0;
   const std::uint64_t n = test::scaled_count(25);
@@ -190,7 +194,7 @@ TEST(ImproveTest, UnlimitedBudgetReachesTheOptimumAndSaysSo) {
     if (bf.budget_hit || !bf.feasible) continue;
     if (analyze_guarantee(sc.tst, sc.team, sc.model()).level != Guarantee::Level::kComplete)
       continue;
-    AllocationConfig c = config(BidRule::kMarginal, seed);
+    AllocationConfig c = config(rule, seed);
     c.max_checks = 0;
     c.improve.kind = ImproveBudget::Kind::kUnlimited;
     const AllocationResult r =
@@ -203,9 +207,17 @@ TEST(ImproveTest, UnlimitedBudgetReachesTheOptimumAndSaysSo) {
     exhausted += r.exhausted ? 1 : 0;
     EXPECT_EQ(r.strategy, Strategy::kAuction);
   }
-  std::printf("improve unlimited: %d instances, %d exhausted at the brute-force optimum\n",
-              compared, exhausted);
+  std::printf("improve unlimited, bid %s: %d instances, %d exhausted at the brute-force optimum\n",
+              std::string(to_string(rule)).c_str(), compared, exhausted);
   EXPECT_GT(compared, test::scaled_threshold(10, n, 25));
+}
+
+TEST(ImproveTest, UnlimitedBudgetReachesTheOptimumAndSaysSo) {
+  check_unlimited_improve(BidRule::kMarginal);
+}
+
+TEST(ImproveTest, UnlimitedBudgetAfterTrialBidsReachesTheOptimum) {
+  check_unlimited_improve(BidRule::kTrial);
 }
 
 TEST(ImproveTest, TinyBudgetReturnsTheFirstAllocationVerified) {
@@ -259,6 +271,8 @@ TEST(ImproveTest, BudgetTextIsReadOrRejected) {
     EXPECT_THROW((void)improve_budget_from_string(bad, "--improve"), InputError) << bad;
   EXPECT_EQ(bid_rule_from_string("scarce", "--bid"), BidRule::kScarce);
   EXPECT_EQ(bid_rule_from_string("network", "--bid"), BidRule::kNetwork);
+  EXPECT_EQ(bid_rule_from_string("trial", "--bid"), BidRule::kTrial);
+  EXPECT_EQ(to_string(BidRule::kTrial), "trial");
   EXPECT_THROW((void)bid_rule_from_string("regret", "--bid"), InputError);
 }
 
