@@ -218,6 +218,71 @@ TEST(TrialPositionsTest, SeesTheWaitForAPredecessorOnAnotherPlatform) {
   EXPECT_GT(trial.constraint.messages, marginal.constraint.messages);
 }
 
+// Platforms A {a} (starts at L1) and B {b} (at L0); places L0 and L1, 10 s apart; no homes.
+// In pre-order: X (a, 10 s at L0), Z (b, 50 s at L0) with X.te <= Z.ts, Y (a, 10 s at L1).
+// For Y, A's own completion favours Y first (Y [0, 10], X [20, 30]: 30 s against X [10, 20],
+// Y [30, 40]: 40 s), and so does its completion label after the trial (no waits), but Y first
+// delays X and so Z on B: makespan 80 s against 70 s (the optimum) with X first. Only the
+// mission makespan ranks the positions right.
+Scenario delayed_successor_scenario() {
+  Scenario sc;
+  for (const auto& [name, cap] :
+       std::vector<std::pair<std::string, std::string>>{{"A", "a"}, {"B", "b"}}) {
+    TeamMember m;
+    m.model.name = name;
+    m.model.operator_name = "OP1";
+    m.model.capabilities = {cap};
+    m.model.start_place = name == "A" ? "L1" : "L0";
+    m.start.place = m.model.start_place;
+    m.start.airborne = true;
+    m.operator_name = "OP1";
+    sc.team.push_back(m);
+    for (const char* a : {"L0", "L1"})
+      for (const char* b : {"L0", "L1"})
+        sc.cost.set_travel(name, a, b, std::string(a) == b ? 0 : 10);
+    sc.cost.set_duration(name, "job-x", 10);
+    sc.cost.set_duration(name, "job-z", 50);
+    sc.cost.set_duration(name, "job-y", 10);
+  }
+  const tst::NodeId root = sc.tst.add_root(tst::NodeKind::kConcurrent, {}, "root");
+  auto action = [&](const std::string& name, const std::string& type, const std::string& cap,
+                    const std::string& place) {
+    const tst::NodeId id = sc.tst.add_action(root, type, name);
+    sc.tst.node(id).capabilities = {cap};
+    sc.tst.set_param(id, "place", tst::Param::of_text(place));
+    return id;
+  };
+  const tst::NodeId x = action("X", "job-x", "a", "L0");
+  const tst::NodeId z = action("Z", "job-z", "b", "L0");
+  (void)action("Y", "job-y", "a", "L1");
+  sc.tst.add_tree_constraint(
+      tst::TemporalConstraint::precedence(tst::TimeRef::te(x), tst::TimeRef::ts(z)));
+  return sc;
+}
+
+TEST(TrialPositionsTest, RanksByTheMissionMakespanNotTheContractorsOwnCompletion) {
+  const Scenario sc = delayed_successor_scenario();
+  const testing::BruteForce bf = testing::brute_force(sc);
+  ASSERT_TRUE(bf.feasible);
+  EXPECT_EQ(bf.best, 70 * kS);
+  const tst::NodeId x = *sc.tst.find("X");
+  const tst::NodeId y = *sc.tst.find("Y");
+  for (BidRule rule : {BidRule::kMarginal, BidRule::kTrial}) {
+    AllocationConfig c = testing::test_config(Strategy::kAuction, Backtracking::kBackjump, 1);
+    c.bid = rule;
+    const AllocationResult r =
+        allocate_mission(sc.tst, sc.team, testing::one_operator(), sc.model(), c);
+    ASSERT_EQ(r.status, AllocationStatus::kAllocated) << to_string(rule);
+    const verify::Verdict v = testing::verify_answer(sc, r);
+    EXPECT_TRUE(v.ok()) << to_string(rule) << ": " << v.text;
+    const bool trial = rule == BidRule::kTrial;
+    EXPECT_EQ(r.makespan_ns, (trial ? 70 : 80) * kS) << to_string(rule);
+    EXPECT_EQ(r.timelines.at("A"),
+              trial ? (std::vector<tst::NodeId>{x, y}) : (std::vector<tst::NodeId>{y, x}))
+        << to_string(rule);
+  }
+}
+
 /// Every answer of `rule` on small random instances passes the verifier and is never below the
 /// brute-force optimum; the exhaustive strategy with `rule` reaches the optimum.
 void check_answers_and_exhaustive(BidRule rule) {
