@@ -2,7 +2,8 @@
 // Log5/Log17 x 2P/4P x auction/random rows beside the paper's Table 1. A thin wrapper over the
 // shipped study scenarios/studies/table1.json (its repeat, seeds and cost model set from the
 // options), run with `tstsim study`'s runner.
-// `--bid RULE`: docs/delegation.md, "Bids" (a one-value factor /allocation/bid).
+// `--bid RULE`: docs/delegation.md, "Bids" (a one-value factor /allocation/bid); `--lookahead`:
+// "Look-ahead bids" (a one-value factor /allocation/lookahead).
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
@@ -44,6 +45,7 @@ void add_table1_command(CLI::App& app) {
     std::string out;
     int jobs = 0;
     std::string bid;
+    bool lookahead = false;
   };
   auto o = std::make_shared<Opts>();
   auto* cmd = app.add_subcommand(
@@ -60,6 +62,8 @@ void add_table1_command(CLI::App& app) {
   cmd->add_option("--bid", o->bid,
                   "node auction bid: marginal (the paper's) | makespan | scarce | network")
       ->check(CLI::IsMember({"marginal", "makespan", "scarce", "network"}));
+  cmd->add_flag("--lookahead", o->lookahead,
+                "look-ahead bids for sub-TSTs (docs/delegation.md, Look-ahead bids)");
   cmd->callback([o] {
     const std::string path = TSTSIM_STUDIES_DIR "/table1.json";
     std::ifstream in(path);
@@ -72,6 +76,7 @@ void add_table1_command(CLI::App& app) {
     doc["base"]["seed"] = o->seed.value_or(1);
     doc["base"]["cost"] = o->cost;
     if (!o->bid.empty()) doc["factors"]["/allocation/bid"] = {o->bid};  // one value: same grid
+    if (o->lookahead) doc["factors"]["/allocation/lookahead"] = {true};
     if (o->cost == "physics") doc["base"]["heightmap"] = TSTSIM_DATA_DIR "/case-study-terrain.png";
     auto spec = study::study_from_json(doc, path + "#", TSTSIM_STUDIES_DIR);
     spec.path = path;
