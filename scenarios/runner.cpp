@@ -205,6 +205,9 @@ std::string allocation_summary(const Scenario& s, const delegation::AllocationRe
                 static_cast<unsigned long long>(r.backjumps),
                 static_cast<unsigned long long>(r.backtracks), r.protocol_time.to_seconds());
   o << buf;
+  if (r.lookahead)
+    o << "lookahead  " << r.lookahead_groups
+      << " sub-TSTs compared with node by node, group bid taken " << r.lookahead_taken << "\n";
   const delegation::Guarantee g = given ? *given : answer_guarantee(s, r);
   o << "guarantee  "
     << (g.level == delegation::Guarantee::Level::kComplete ? std::string("complete")

@@ -143,6 +143,31 @@ TEST(LookaheadTest, KeepsACarrierGroupTogetherThatTheNodeByNodeAuctionSplits) {
   }
 }
 
+TEST(LookaheadTest, TheGroupBidsGoOverLossyReorderingLinks) {
+  // The whole-group cfp and its trial's checks, label reads and retractions go through the
+  // reliable transport like every other message: the answer is the loss-free one.
+  const Scenario sc = carrier_group_scenario();
+  const AllocationResult clean = allocate(sc, true, Strategy::kAuction);
+  ASSERT_EQ(clean.status, AllocationStatus::kAllocated);
+  for (std::uint64_t seed = 1; seed <= 5; ++seed) {
+    AllocationConfig c = testing::test_config(Strategy::kAuction, Backtracking::kBackjump, seed);
+    c.lookahead = true;
+    c.link.jitter = des::Time::ms(3);
+    c.link.loss = 0.4;
+    c.link.duplication = 0.2;
+    c.link.reorder = 0.3;
+    c.link.reorder_delay = des::Time::ms(15);
+    const AllocationResult r =
+        allocate_mission(sc.tst, sc.team, testing::one_operator(), sc.model(), c);
+    ASSERT_EQ(r.status, AllocationStatus::kAllocated) << "seed " << seed;
+    EXPECT_TRUE(testing::verify_answer(sc, r).ok()) << "seed " << seed;
+    EXPECT_EQ(r.allocation, clean.allocation) << "seed " << seed;
+    EXPECT_EQ(r.makespan_ns, clean.makespan_ns) << "seed " << seed;
+    EXPECT_EQ(r.lookahead_taken, 1u) << "seed " << seed;
+    EXPECT_GT(r.transport.retransmissions, 0u) << "seed " << seed;
+  }
+}
+
 TEST(LookaheadTest, KeepsTheNodeByNodeAllocationWhenItIsNotWorse) {
   // One platform: the group and the node-by-node allocation are the same; the trial is kept
   // (no second allocation of the group).

@@ -22,6 +22,13 @@ add_test(NAME scenarios_cli_allocate_case_study
 set_tests_properties(scenarios_cli_allocate_case_study PROPERTIES
   PASS_REGULAR_EXPRESSION
   "proposal 0 found, makespan (3[1-9]|[4-9][0-9])\\.[0-9] min -> rejected[^\n]*\nproposal 1 found, makespan (1[0-9]|2[0-9])\\.[0-9] min -> approved.*N13 +action +deliver-box +P3 .*search +[0-9]+ consistency checks, [1-9][0-9]* backjumps")
+# The same with look-ahead bids (docs/delegation.md, "Look-ahead bids"): the same story, the
+# comparisons counted, the answer verified.
+add_test(NAME scenarios_cli_allocate_case_study_lookahead
+  COMMAND tstsim allocate ${PROJECT_SOURCE_DIR}/scenarios/data/case-study.json --lookahead)
+set_tests_properties(scenarios_cli_allocate_case_study_lookahead PROPERTIES
+  PASS_REGULAR_EXPRESSION
+  "seed 1, lookahead\nstatus +allocated\nproposal 0 found[^\n]*-> rejected[^\n]*\nproposal 1 found, makespan (1[0-9]|2[0-9])\\.[0-9] min -> approved.*\nlookahead  [1-9][0-9]* sub-TSTs compared with node by node, group bid taken [0-9]+\n.*verified +yes")
 # P1 and P2 alone cannot make 30 minutes (the borrowed P3 is needed): exhaustive optimum.
 # The exhaustive strategy first optimizes for P1 and P2 (above 30 min), then for the team
 # with P3 (within it).
