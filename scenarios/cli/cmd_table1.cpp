@@ -57,13 +57,13 @@ void add_table1_command(CLI::App& app) {
   add_seed_option(cmd, o->seed, "seed of the generated instances and of the first run (default 1)");
   cmd->add_option("--cost", o->cost, "table | physics")->check(CLI::IsMember({"table", "physics"}));
   cmd->add_option("--out", o->out, "keep the study folder here (default: a temporary folder)");
+  cmd->add_flag("--lookahead", o->lookahead,
+                "look-ahead bids for sub-TSTs (docs/delegation.md, Look-ahead bids)");
   cmd->add_option("--jobs,-j", o->jobs, "runs at once (default: the number of cores)")
       ->check(CLI::Range(1, 1024));
   cmd->add_option("--bid", o->bid,
                   "node auction bid: marginal (the paper's) | makespan | scarce | network")
       ->check(CLI::IsMember({"marginal", "makespan", "scarce", "network"}));
-  cmd->add_flag("--lookahead", o->lookahead,
-                "look-ahead bids for sub-TSTs (docs/delegation.md, Look-ahead bids)");
   cmd->callback([o] {
     const std::string path = TSTSIM_STUDIES_DIR "/table1.json";
     std::ifstream in(path);
