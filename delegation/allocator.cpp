@@ -174,6 +174,7 @@ AllocationResult run(des::Simulator& sim, des::Network& net, const tst::Tst& tst
   r.nodes_skipped = rt.stats.skipped;
   r.consistency_checks = rt.stats.checks;
   r.full_checks = rt.stats.full_checks;
+  r.restored_checks = rt.stats.restored_checks;
   r.replaced_implied = rt.stats.replaced_implied;
   r.replaced_not_implied = rt.stats.replaced_not_implied;
   r.trace = std::move(rt.trace);
@@ -289,6 +290,7 @@ nlohmann::json to_json(const AllocationResult& r, const tst::Tst& tst) {
       {"nodes_skipped", r.nodes_skipped},
       {"consistency_checks", r.consistency_checks},
       {"full_checks", r.full_checks},
+      {"restored_checks", r.restored_checks},
       {"protocol_time_s", r.protocol_time.to_seconds()},
       {"cpu_time_s", r.cpu_time_s},
       {"seed", r.seed},

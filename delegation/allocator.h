@@ -210,6 +210,8 @@ struct AllocationResult {
   std::uint64_t nodes_skipped = 0;       ///< allocated nodes discarded by backjumps
   std::uint64_t consistency_checks = 0;  ///< distributed checks run
   std::uint64_t full_checks = 0;         ///< of which from scratch (after removals)
+  /// Of which undoing the previous check's labels (its insertion was removed again).
+  std::uint64_t restored_checks = 0;
   /// Insertions into a non-empty timeline whose replaced timeline constraints the new path
   /// implies (the check went on from the labels) and those it does not (from scratch).
   std::uint64_t replaced_implied = 0, replaced_not_implied = 0;

@@ -114,7 +114,11 @@ bool PlatformAgent::try_insert(int k, int pos) {
   }
   post_constraints(k);
   if (loose) tok_.dirty = true;
-  if (run_check()) return true;
+  // The check about to run starts from the labels check `base` started from.
+  const std::uint32_t base = !tok_.dirty && tok_.restore != 0 ? tok_.restore : tok_.next_check;
+  last_insert_ = {k, tok_.next_check, base, tok_.dirty, false};
+  last_insert_.ok = run_check();
+  if (last_insert_.ok) return true;
   undo_insert(k);
   return false;
 }
@@ -127,7 +131,16 @@ void PlatformAgent::undo_insert(int k) {
     (void)rebuild_chain(nullptr);
   }
   tok_.owner[k] = -1;
-  tok_.dirty = true;
+  // Nothing but k's insertion changed the network since its check began (no other check ran,
+  // the token is as that check left it): the network is again the one that check began with,
+  // whose labels were then exact (it did not start from scratch), so the next check goes
+  // back to them instead of starting from scratch (docs/delegation.md, consistency check).
+  const LastInsert li = last_insert_;
+  const bool undone =
+      li.node == k && !li.from_scratch && tok_.next_check == li.check + 1 && tok_.dirty == !li.ok;
+  last_insert_ = LastInsert{};
+  tok_.dirty = !undone;
+  tok_.restore = undone ? li.base : 0;
 }
 
 bool PlatformAgent::take_composite(int k, bool trial) {

@@ -175,13 +175,16 @@ void DistributedCheck::begin(std::uint32_t id, int initiator, bool reset, std::u
   release_watches();
   // Undoing check `restore` here: its constraints are gone, so the labels go back to what
   // they were at its start (a consistent state of the network as it is again now). A platform
-  // that did not take part in it has not raised a label since.
+  // whose journal belongs to another check took part neither in `restore` nor in a restore of
+  // it since: its labels are still those of that start, and its older journal must not be
+  // replayed later (it would lower labels below the earliest times: found by the allocator's
+  // oracle test, seed 5).
   if (!reset && restore != 0 && journal_id_ == restore)
     for (const auto& [v, old] : journal_) lb_[v] = old;
-  // A restoring check starts from the same labels as the one it restores: it keeps its id as
-  // the journal's, so a platform that missed it (its messages overtaken by a later restore of
-  // the same state) still finds its journal matching.
-  if (reset || restore == 0 || journal_id_ == restore) journal_.clear();
+  journal_.clear();
+  // A restoring check starts from the same labels as the one it restores: it keeps that id as
+  // the journal's, so a later restore of the same state finds it (also on a platform whose
+  // messages of this check were overtaken by that later restore's).
   journal_id_ = reset ? 0 : (restore != 0 ? restore : id);
   cs_ = CheckState{};
   cs_.id = id;

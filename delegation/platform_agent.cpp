@@ -460,16 +460,19 @@ bool PlatformAgent::run_check() {
   ++rt_.stats.checks;
   compact();
   const bool reset = tok_.dirty;
+  const std::uint32_t restore = reset ? 0 : tok_.restore;
+  tok_.restore = 0;
   if (reset) ++rt_.stats.full_checks;
+  if (restore != 0) ++rt_.stats.restored_checks;
   sync_unreachable();
   const std::uint32_t id = tok_.next_check++;
-  std::vector<int> holders;  // from scratch: every holder restarts too
-  if (reset)
+  std::vector<int> holders;  // from scratch or restoring: every holder takes part
+  if (reset || restore != 0)
     for (int i = 0; i < rt_.pb.n; ++i) {
       const int p = tok_.owner[i];
       if (p >= 0 && p != pid_) holders.push_back(p);
     }
-  check_.initiate(id, reset, 0, holders);
+  check_.initiate(id, reset, restore, holders);
   rt_.wait_until([this] { return check_.done(); });
   check_.release_watches();
   const bool ok = !check_.failed();

@@ -65,6 +65,14 @@ class PlatformAgent final : public RpcAgent {
     int var;
     std::int64_t w;  // lower bound from the previous step
   };
+  /// The last insertion of a primitive node and its check (what undo_insert may undo).
+  struct LastInsert {
+    int node = -1;
+    std::uint32_t check = 0;   ///< its check's id
+    std::uint32_t base = 0;    ///< the check whose starting labels it started from
+    bool from_scratch = true;  ///< that check started from scratch
+    bool ok = false;           ///< that check was consistent
+  };
   struct ChainPath {
     std::vector<PathStep> steps;
     std::vector<std::pair<int, std::int64_t>> max_edges;  // (index, max duration)
@@ -221,6 +229,7 @@ class PlatformAgent final : public RpcAgent {
   std::vector<int> tl_;  // node indices in execution order (connected or not)
   std::vector<int> chain_sids_;
   std::vector<ChainInfo> chain_info_;  // per connected entry
+  LastInsert last_insert_;
   std::optional<vehicles::PlatformState> chain_end_state_;
   std::int64_t chain_home_ = 0;
   // Search.

@@ -175,8 +175,10 @@ std::vector<std::uint8_t> encode(const Msg& m) {
     const Token& t = m.token;
     w.u(t.next_check);
     w.u((t.dirty ? 1U : 0U) | (t.pruned ? 2U : 0U) | (t.limit ? 4U : 0U) |
-        (t.unreachable.empty() ? 0U : 8U) | (t.round == 0 ? 0U : 16U));
+        (t.unreachable.empty() ? 0U : 8U) | (t.round == 0 ? 0U : 16U) |
+        (t.restore == 0 ? 0U : 32U));
     if (t.round != 0) w.u(t.round);
+    if (t.restore != 0) w.u(t.restore);
     w.u(t.owner.size());
     // Sparse: only allocated indices (index delta, owner, disconnected).
     std::size_t count = 0;
@@ -229,11 +231,13 @@ Msg decode(const std::vector<std::uint8_t>& bytes) {
   if (m.has_token) {
     Token& t = m.token;
     t.next_check = static_cast<std::uint32_t>(r.at_most(0xffffffffu, "next check id"));
-    const auto flags = r.at_most(31, "token flags");
+    const auto flags = r.at_most(63, "token flags");
     t.dirty = (flags & 1U) != 0;
     t.pruned = (flags & 2U) != 0;
     t.limit = (flags & 4U) != 0;
     if ((flags & 16U) != 0) t.round = static_cast<std::uint32_t>(r.at_most(0xffffffffu, "round"));
+    if ((flags & 32U) != 0)
+      t.restore = static_cast<std::uint32_t>(r.at_most(0xffffffffu, "restored check id"));
     const auto n = r.at_most(kMaxTokenIndices, "token size");
     t.owner.assign(n, -1);
     t.disc.assign(n, 0);

@@ -84,6 +84,9 @@ struct Token {
   /// step of a round that was abandoned is stale: agents ignore it. Encoded only when not 0.
   std::uint32_t round = 0;
   bool dirty = false;  ///< labels may be stale: next check from scratch
+  /// Not 0: the constraints check `restore` began with are again the network's, and its label
+  /// changes are to be undone by the next check (unless dirty). Encoded only when not 0.
+  std::uint32_t restore = 0;
   /// A dead end was met since the round began: some sub-trees were proven empty for the team of
   /// the time (an in-place repair after a team change would not revisit them).
   bool pruned = false;

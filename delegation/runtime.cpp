@@ -86,10 +86,12 @@ std::optional<std::int64_t> Runtime::send(int from, int to, const Msg& m) {
     char head[48];
     std::snprintf(head, sizeof head, "[%12.6fs] ", sim.now().to_seconds());
     std::string line = head;
+    // A check message's node field is the check it restores (not a node): shown as "-".
+    const bool check = m.perf == wire::Perf::kValues || m.perf == wire::Perf::kCheckReset;
     line += agent_name(from) + " -> " + agent_name(to) + " " +
             std::string(wire::perf_name(m.perf)) + " " + msg.category + " " +
             std::to_string(msg.payload.size()) + "B " +
-            (m.node >= 0 && m.node < pb.n ? pb.name[m.node] : std::string("-"));
+            (!check && m.node >= 0 && m.node < pb.n ? pb.name[m.node] : std::string("-"));
     trace.push_back(std::move(line));
   }
   // On links that may lose, duplicate or reorder, the transport numbers the message, re-sends

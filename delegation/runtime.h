@@ -26,7 +26,7 @@ namespace tstsim::delegation::detail {
 /// Counted by the runtime for the report; no agent reads them.
 struct Stats {
   std::uint64_t backtracks = 0, backjumps = 0, skipped = 0, checks = 0, full_checks = 0,
-                replaced_implied = 0, replaced_not_implied = 0;
+                restored_checks = 0, replaced_implied = 0, replaced_not_implied = 0;
 };
 
 /// Check ids skipped when a search step's token may be stale (a contractor that did not answer

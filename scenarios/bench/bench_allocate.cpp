@@ -128,7 +128,7 @@ nlohmann::json bench_allocate(std::ostream& out) {
   // Growth at study scale: 20 platforms, 50 to about 1000 nodes (333 boxes: 998 nodes).
   out << "\ngrowth (auction, backjumping, 20 platforms)\n";
   out << "boxes  nodes  platforms  cpu_s    A        D        C        messages  msg/node  kB      "
-         "  checks  scratch\n";
+         "  checks  scratch  restored\n";
   nlohmann::json growth = nlohmann::json::array();
   for (const int boxes : {17, 33, 69, 133, 201, 333}) {
     constexpr int kPlatforms = 20;
@@ -139,13 +139,14 @@ nlohmann::json bench_allocate(std::ostream& out) {
     const double per_node = static_cast<double>(msgs) / nodes;
     std::snprintf(
         line, sizeof line,
-        "%5d  %5d  %9d  %7.3f  %7llu  %7llu  %7llu  %8llu  %8.1f  %8.1f  %6llu  %7llu%s\n", boxes,
-        nodes, kPlatforms, r.cpu_time_s, static_cast<unsigned long long>(r.auction.messages),
+        "%5d  %5d  %9d  %7.3f  %7llu  %7llu  %7llu  %8llu  %8.1f  %8.1f  %6llu  %7llu  %8llu%s\n",
+        boxes, nodes, kPlatforms, r.cpu_time_s, static_cast<unsigned long long>(r.auction.messages),
         static_cast<unsigned long long>(r.delegation.messages),
         static_cast<unsigned long long>(r.constraint.messages),
         static_cast<unsigned long long>(msgs), per_node, static_cast<double>(r.total_bytes) / 1e3,
         static_cast<unsigned long long>(r.consistency_checks),
         static_cast<unsigned long long>(r.full_checks),
+        static_cast<unsigned long long>(r.restored_checks),
         r.status == delegation::AllocationStatus::kAllocated ? "" : "  (not allocated)");
     out << line;
     growth.push_back({{"boxes", boxes},
@@ -160,6 +161,7 @@ nlohmann::json bench_allocate(std::ostream& out) {
                       {"kB", static_cast<double>(r.total_bytes) / 1e3},
                       {"checks", r.consistency_checks},
                       {"checks_from_scratch", r.full_checks},
+                      {"checks_restored", r.restored_checks},
                       {"allocated", r.status == delegation::AllocationStatus::kAllocated}});
     if (boxes == 333) {  // the "about 1000 nodes on 20 platforms"
       TSTSIM_DEMAND(nodes >= 990 && nodes <= 1010);

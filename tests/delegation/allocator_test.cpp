@@ -149,18 +149,21 @@ TEST(AllocatorTest, AgreesWithBruteForceOnRandomScenarios) {
 }
 
 // Checks after timeline insertions: a check after additions only goes on from the labels
-// (incremental), one after a removal restarts from scratch (DistributedCheck's label restore is
-// not wired into the agents yet, docs/delegation.md). Counts whether each replaced timeline
-// constraint is implied by the new path; the non-metric table family was meant to give
-// non-implied ones but in session 6 gave none. Every check, whichever way it started, must
-// give the centralized oracle's verdict and earliest times on the network the platforms hold,
-// and every answer must pass the verifier.
+// (incremental); one after an insertion undone right after its own check restores the labels
+// that check began with (restored); other removals restart from scratch (docs/delegation.md,
+// consistency check). Counts whether each replaced timeline constraint is implied by the new
+// path; the non-metric table family was meant to give non-implied ones but gives none. Every
+// check, whichever way it started, must give the centralized oracle's verdict and earliest
+// times on the network the platforms hold, and every answer must pass the verifier.
+// TSTSIM_TEST_SEED runs one seed (both families). 600 seeds passed once (session 7).
 TEST(AllocatorTest, ChecksAfterTimelineInsertionsAgreeWithTheOracle) {
   for (const testing::Family family : {testing::Family::kMetric, testing::Family::kNonMetric}) {
     SCOPED_TRACE(testing::to_string(family));
-    std::uint64_t implied = 0, not_implied = 0, incremental = 0, checks = 0;
-    const std::uint64_t n = test::scaled_count(120);
+    std::uint64_t implied = 0, not_implied = 0, restored = 0, incremental = 0, checks = 0;
+    const char* only = std::getenv("TSTSIM_TEST_SEED");
+    const std::uint64_t n = test::scaled_count(240);
     for (std::uint64_t seed = 1; seed <= n; ++seed) {
+      if (only && std::to_string(seed) != only) continue;
       SCOPED_TRACE("seed " + std::to_string(seed));
       const Scenario sc = testing::rich_scenario(seed, family, 10, 2, seed % 2 == 0);
       for (Strategy s : {Strategy::kAuction, Strategy::kExhaustive}) {
@@ -175,16 +178,18 @@ TEST(AllocatorTest, ChecksAfterTimelineInsertionsAgreeWithTheOracle) {
         }
         implied += r.replaced_implied;
         not_implied += r.replaced_not_implied;
-        incremental += r.consistency_checks - r.full_checks;
+        restored += r.restored_checks;
+        incremental += r.consistency_checks - r.full_checks - r.restored_checks;
       }
     }
     std::printf(
-        "%s: %llu checks (%llu incremental), insertions implied %llu, "
+        "%s: %llu checks (%llu incremental, %llu restored), insertions implied %llu, "
         "not implied %llu\n",
         std::string(testing::to_string(family)).c_str(), static_cast<unsigned long long>(checks),
-        static_cast<unsigned long long>(incremental), static_cast<unsigned long long>(implied),
-        static_cast<unsigned long long>(not_implied));
+        static_cast<unsigned long long>(incremental), static_cast<unsigned long long>(restored),
+        static_cast<unsigned long long>(implied), static_cast<unsigned long long>(not_implied));
     EXPECT_GT(implied, 20u);
+    EXPECT_GT(restored, 20u);
     EXPECT_GT(incremental, 100u);
   }
 }

@@ -282,5 +282,30 @@ TEST(DistributedCheck, RestoreAfterAnUndoneInsertionAgreesWithTheOracle) {
   EXPECT_GT(mismatched_without_restore, 50);
 }
 
+// A platform that takes no part in the check being undone keeps its labels, and its journal
+// of an older check must not be replayed by a later restore: P1 raises v1 in check 2; checks
+// 3 and 4 are insertions at P0 undone in turn (4 and 5 restore 3); the second restore must
+// leave v1 where check 2 put it. Replaying check 2's journal lowered v1 to 0 (the mismatch the
+// allocator's oracle test found on seed 5).
+TEST(DistributedCheck, RestoreKeepsTheLabelsOfAPlatformOutsideTheUndoneCheck) {
+  Team team(2, {0, 1});
+  std::vector<Edge> net{{0, kOriginVar, 0}};
+  team.store(net[0]);
+  ASSERT_TRUE(team.run(1, true));
+  net.push_back({1, kOriginVar, -10});  // v1 >= 10, posted by P0: P1 takes part in check 2
+  team.post(0, net.back());
+  ASSERT_TRUE(team.run(2, false));
+  expect_agrees(team, 2, net, true, "check 2");
+  team.store({0, kOriginVar, -5}, 0);  // an insertion at P0 alone: P1 takes no part in check 3
+  ASSERT_TRUE(team.run(3, false));
+  team.retract_tagged();
+  team.store({0, kOriginVar, -7}, 0);  // undone, then the next insertion restores check 3
+  ASSERT_TRUE(team.run(4, false, 3));
+  team.retract_tagged();
+  ASSERT_TRUE(team.run(5, false, 3));  // and undone again
+  expect_agrees(team, 2, net, true, "after the second restore");
+  EXPECT_EQ(team.label(1), 10);
+}
+
 }  // namespace
 }  // namespace tstsim::delegation::detail
