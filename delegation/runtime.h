@@ -26,7 +26,7 @@ namespace tstsim::delegation::detail {
 /// Counted by the runtime for the report; no agent reads them.
 struct Stats {
   std::uint64_t backtracks = 0, backjumps = 0, skipped = 0, checks = 0, full_checks = 0,
-                replaced_implied = 0, replaced_not_implied = 0;
+                restored_checks = 0, replaced_implied = 0, replaced_not_implied = 0;
   std::uint64_t lookahead_groups = 0, lookahead_taken = 0;  ///< sub-TSTs priced / group taken
 };
 
