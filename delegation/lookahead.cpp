@@ -103,18 +103,18 @@ std::optional<std::int64_t> PlatformAgent::group_trial(int T) {
   const Problem& pb = rt_.pb;
   std::vector<int> taken;  // pre-order
   bool ok = true;
-  bool unchecked = false;  // a composite's constraints posted after the last check
   for (int i = T + 1; i < pb.end[T] && ok; ++i) {
     if (lost() || limit_reached()) {
       ok = false;
       break;
     }
     if (!pb.primitive[i]) {
-      // Costs no time: its constraints go with the next primitive's check.
+      // Checked at once, as take_composite does: undoing a later insertion restores the labels
+      // its own check began with (undo_insert), which must already hold these constraints.
       acquire(i);
       post_constraints(i);
       taken.push_back(i);
-      unchecked = true;
+      ok = run_check();
       continue;
     }
     ok = false;
@@ -126,12 +126,8 @@ std::optional<std::int64_t> PlatformAgent::group_trial(int T) {
       }
       if (tok_.limit || lost()) break;
     }
-    if (ok) {
-      taken.push_back(i);
-      unchecked = false;
-    }
+    if (ok) taken.push_back(i);
   }
-  if (ok && unchecked) ok = run_check();
   std::optional<std::int64_t> price;
   if (ok) price = mission_makespan();
   for (auto it = taken.rbegin(); it != taken.rend(); ++it) {
