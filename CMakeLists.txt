@@ -16,8 +16,10 @@ option(TSTSIM_FUZZ "Build the libFuzzer targets (clang; ASan + UBSan; tests/fuzz
 option(TSTSIM_BUILD_TESTS "Build the GoogleTest suites" ON)
 
 include(cmake/Sanitizers.cmake)
+include(cmake/Linker.cmake)
 include(cmake/Dependencies.cmake)
 include(cmake/PrecompiledHeaders.cmake)
+include(cmake/UnityBuild.cmake)
 include(cmake/TestBuild.cmake)
 
 # Warnings for project code only (third-party headers are included as SYSTEM).
@@ -39,6 +41,8 @@ if(TSTSIM_BUILD_TESTS)
   add_subdirectory(tests)
 endif()
 
-# Precompiled nlohmann/json, gtest and CLI11 for the files of every target above that include
-# them (cmake/PrecompiledHeaders.cmake).
+# Unity sources for every library and the command (cmake/UnityBuild.cmake), then precompiled
+# nlohmann/json, gtest and CLI11 for the files of every target above that include them
+# (cmake/PrecompiledHeaders.cmake; it reads the unity settings).
+tstsim_apply_unity()
 tstsim_apply_pch()

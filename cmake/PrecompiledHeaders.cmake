@@ -145,9 +145,22 @@ function(tstsim_apply_pch)
         list(APPEND sets ${reach})
       endif()
     endforeach()
-    # The set reached by most sources (the first such set in source order on a tie).
+    # The set reached by most sources (the first such set in source order on a tie). The
+    # libraries' unity sources (cmake/UnityBuild.cmake) parse whatever any of their files
+    # includes: they get the union of the sets.
     set(set "")
     set(best 0)
+    get_target_property(unity ${t} UNITY_BUILD)
+    get_target_property(unity_mode ${t} UNITY_BUILD_MODE)
+    if(unity AND NOT unity_mode STREQUAL "GROUP")
+      string(JOIN "" all_sets ${sets})
+      foreach(f J G C)
+        if(all_sets MATCHES "${f}")
+          string(APPEND set ${f})
+        endif()
+      endforeach()
+      set(sets "")
+    endif()
     foreach(candidate ${sets})
       set(n 0)
       foreach(other ${sets})

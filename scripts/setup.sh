@@ -10,7 +10,7 @@ build_dir=${1:-build}
 shift || true
 
 packages=(
-  build-essential cmake pkg-config git
+  build-essential cmake pkg-config git mold
   libode-dev libeigen3-dev
   libompl-dev libboost-serialization-dev libboost-filesystem-dev libboost-system-dev
   liboctomap-dev libassimp-dev libosmesa6-dev
