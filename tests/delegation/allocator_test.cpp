@@ -13,6 +13,7 @@
 #include "delegation/protocol.h"
 #include "delegation/verify/verifier.h"
 #include "des/random.h"
+#include "tests/delegation/check_oracle.h"
 #include "tests/delegation/test_scenarios.h"
 #include "tests/test_scale.h"
 #include "tst/stn_oracle.h"
@@ -24,22 +25,6 @@ using testing::Scenario;
 
 AllocationConfig config(Strategy s, Backtracking b, std::uint64_t seed = 7) {
   return testing::test_config(s, b, seed);
-}
-
-// Checks every distributed consistency check against the centralized oracle on the network the
-// platforms hold: same verdict, and when consistent the same earliest time of every bounded
-// variable. Counts the checks seen in `count`.
-std::function<void(const CheckObservation&)> oracle_observer(std::uint64_t& count) {
-  return [&count](const CheckObservation& obs) {
-    ++count;
-    const tst::StnResult o = tst::oracle_check(*obs.network);
-    ASSERT_EQ(o.consistent, obs.consistent) << "distributed check disagrees with oracle";
-    if (!o.consistent) return;
-    for (std::size_t v = 1; v < o.earliest.size(); ++v) {
-      if (o.earliest[v] == -tst::kUnbounded) continue;
-      ASSERT_EQ(o.earliest[v], obs.earliest[v]) << "earliest time of var " << v;
-    }
-  };
 }
 
 // OP1's script of the case study: add a deadline, borrow `platform` from OP2 (none: skip),
@@ -122,7 +107,7 @@ TEST(AllocatorTest, AgreesWithBruteForceOnRandomScenarios) {
         if (s == Strategy::kExhaustive && b == Backtracking::kChronological && seed % 3 != 0)
           continue;
         AllocationConfig cfg = config(s, b, seed);
-        cfg.on_check = oracle_observer(checks_seen);
+        cfg.on_check = testing::oracle_observer(checks_seen);
         const AllocationResult r =
             allocate_mission(sc.tst, sc.team, testing::one_operator(), sc.cost, cfg);
         SCOPED_TRACE(std::string(to_string(s)) + "/" + std::string(to_string(b)));
@@ -169,7 +154,7 @@ TEST(AllocatorTest, ChecksAfterTimelineInsertionsAgreeWithTheOracle) {
       for (Strategy s : {Strategy::kAuction, Strategy::kExhaustive}) {
         AllocationConfig cfg = config(s, Backtracking::kBackjump, seed);
         if (s == Strategy::kExhaustive) cfg.max_checks = 3000;
-        cfg.on_check = oracle_observer(checks);
+        cfg.on_check = testing::oracle_observer(checks);
         const AllocationResult r =
             allocate_mission(sc.tst, sc.team, testing::one_operator(), sc.model(), cfg);
         if (!r.schedule.empty()) {

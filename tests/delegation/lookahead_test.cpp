@@ -17,6 +17,7 @@
 
 #include "delegation/allocator.h"
 #include "delegation/guarantee.h"
+#include "tests/delegation/check_oracle.h"
 #include "tests/delegation/test_scenarios.h"
 #include "tests/test_scale.h"
 #include "tst/stn_oracle.h"
@@ -28,22 +29,6 @@ using testing::Family;
 using testing::Scenario;
 
 constexpr std::int64_t kS = 1'000'000'000;  // ns per s
-
-// Every distributed check (the group trials' and the node-by-node trial's included) against the
-// centralized oracle on the network the platforms hold: same verdict, and when consistent the
-// same earliest time of every bounded variable.
-std::function<void(const CheckObservation&)> oracle_observer(std::uint64_t& count) {
-  return [&count](const CheckObservation& obs) {
-    ++count;
-    const tst::StnResult o = tst::oracle_check(*obs.network);
-    ASSERT_EQ(o.consistent, obs.consistent) << "distributed check disagrees with oracle";
-    if (!o.consistent) return;
-    for (std::size_t v = 1; v < o.earliest.size(); ++v) {
-      if (o.earliest[v] == -tst::kUnbounded) continue;
-      ASSERT_EQ(o.earliest[v], obs.earliest[v]) << "earliest time of var " << v;
-    }
-  };
-}
 
 // Places D (depot), E (carrier destination), S (survivor): D-E 50 s, E-S 40 s, D-S 10 s
 // (metric). A starts at D with its home at D; B starts at D with its home at E. Root sequence
@@ -95,7 +80,7 @@ AllocationResult allocate(const Scenario& sc, bool lookahead, Strategy strategy,
                           std::uint64_t* checks_seen = nullptr) {
   AllocationConfig c = testing::test_config(strategy, Backtracking::kBackjump, 1);
   c.lookahead = lookahead;
-  if (checks_seen) c.on_check = oracle_observer(*checks_seen);
+  if (checks_seen) c.on_check = testing::oracle_observer(*checks_seen);
   return allocate_mission(sc.tst, sc.team, testing::one_operator(), sc.model(), c);
 }
 
@@ -200,7 +185,7 @@ TEST(LookaheadTest, AnswersAreVerifiedTheVerdictIsBruteForcesAndTheExhaustiveOpt
       AllocationConfig c = testing::test_config(Strategy::kAuction, Backtracking::kBackjump, seed);
       c.lookahead = true;
       c.max_checks = 60'000;
-      c.on_check = oracle_observer(checks_seen);
+      c.on_check = testing::oracle_observer(checks_seen);
       const AllocationResult r =
           allocate_mission(sc.tst, sc.team, testing::one_operator(), sc.model(), c);
       ASSERT_NE(r.status, AllocationStatus::kSearchLimit) << "seed " << seed;
