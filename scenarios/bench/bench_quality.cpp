@@ -20,6 +20,7 @@
 #include "scenarios/logistics.h"
 #include "scenarios/mrta/mrta_instance.h"
 #include "scenarios/mrta/mrta_scenario.h"
+#include "scenarios/optimality.h"
 #include "scenarios/runner.h"
 #include "scenarios/scenario.h"
 
@@ -137,6 +138,9 @@ struct FamilyStats {
   double auction_messages_sum = 0;
   double improve_messages_sum = 0;       ///< the improve run's messages, first allocation included
   std::map<std::string, GapStats> gaps;  ///< by run key
+  /// How far the search-free lower bound (delegation/verify/lower_bound.h) sits below the
+  /// proven optimum, 100 (optimum - bound) / optimum, per proven instance.
+  GapStats lower_bound_gaps;
   /// Messages of every category a run sent, summed over the proven instances, by run key.
   std::map<std::string, double> messages_sum;
 };
@@ -162,6 +166,10 @@ void put(nlohmann::json& j, const std::string& prefix, const FamilyStats& f) {
         f.optimum_proven > 0 && m != f.messages_sum.end() ? m->second / f.optimum_proven : 0.0;
   }
   j[prefix + "auction_within_5pct_share"] = f.gaps.at("auction").within(5.0);
+  // null where no optimum was proven (nothing to compare the bound with)
+  j[prefix + "lower_bound_gap_mean_pct"] = f.lower_bound_gaps.gaps_pct.empty()
+                                               ? nlohmann::json(nullptr)
+                                               : nlohmann::json(f.lower_bound_gaps.mean());
   j[prefix + "improve_messages_ratio"] =
       f.auction_messages_sum > 0 ? f.improve_messages_sum / f.auction_messages_sum : 0.0;
 }
@@ -231,6 +239,10 @@ nlohmann::json bench_quality(std::ostream& out, int mrta_instances) {
       if (e.status != delegation::AllocationStatus::kAllocated) continue;  // not proven
       ++f.optimum_proven;
       const double opt = static_cast<double>(e.makespan_ns);
+      const scenarios::Optimality o = scenarios::optimality_of(*in.scenario, e, {});
+      if (o.relaxation_bound_ns && opt > 0)
+        f.lower_bound_gaps.gaps_pct.push_back(
+            100.0 * (opt - static_cast<double>(*o.relaxation_bound_ns)) / opt);
       std::uint64_t auction_messages = 0;
       for (const QualityRun& run : runs()) {
         if (!run.available) continue;
@@ -261,6 +273,9 @@ nlohmann::json bench_quality(std::ostream& out, int mrta_instances) {
     all.auction_messages_sum += f.auction_messages_sum;
     all.improve_messages_sum += f.improve_messages_sum;
     for (const auto& [key, m] : f.messages_sum) all.messages_sum[key] += m;
+    all.lower_bound_gaps.gaps_pct.insert(all.lower_bound_gaps.gaps_pct.end(),
+                                         f.lower_bound_gaps.gaps_pct.begin(),
+                                         f.lower_bound_gaps.gaps_pct.end());
     for (auto& [key, g] : f.gaps)
       all.gaps[key].gaps_pct.insert(all.gaps[key].gaps_pct.end(), g.gaps_pct.begin(),
                                     g.gaps_pct.end());

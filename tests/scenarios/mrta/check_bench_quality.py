@@ -15,13 +15,15 @@ keys = ["auction_gap_mean_pct", "auction_within_5pct_share", "random_gap_mean_pc
         "improve_messages_ratio", "auction_gap_min_pct", "random_gap_min_pct", "instances",
         "optimum_proven", "network_gap_mean_pct", "network_messages_mean",
         "marginal_messages_mean", "trial_gap_mean_pct", "trial_messages_mean",
-        "improve_trial_gap_mean_pct", "improve_trial_messages_mean"]
+        "improve_trial_gap_mean_pct", "improve_trial_messages_mean",
+        "lower_bound_gap_mean_pct"]
 families = ["mrta", "log5_2p", "log5_4p", "log17_2p", "log17_4p"]
 for f in families:
     keys += [f + "_" + k for k in ["instances", "optimum_proven", "auction_gap_mean_pct",
                                    "auction_gap_min_pct", "random_gap_mean_pct",
                                    "auction_within_5pct_share", "exhaustive_cpu_s_max",
-                                   "network_gap_mean_pct", "trial_gap_mean_pct"]]
+                                   "network_gap_mean_pct", "trial_gap_mean_pct",
+                                   "lower_bound_gap_mean_pct"]]
 missing = [k for k in keys if k not in j]
 if missing:
     sys.exit("missing keys: " + ", ".join(missing))
