@@ -40,15 +40,8 @@ constexpr std::int64_t kS = 1'000'000'000;  // ns per s
 Scenario carrier_group_scenario() {
   Scenario sc;
   for (const char* name : {"A", "B"}) {
-    TeamMember m;
-    m.model.name = name;
-    m.model.operator_name = "OP1";
-    m.model.capabilities = {"fly", "carry-box"};
-    m.model.start_place = "D";
+    TeamMember m = testing::airborne_member(name, {"fly", "carry-box"}, "D");
     m.model.home_place = std::string(name) == "A" ? "D" : "E";
-    m.start.place = "D";
-    m.start.airborne = true;
-    m.operator_name = "OP1";
     sc.team.push_back(m);
     const std::vector<std::pair<std::string, std::string>> legs = {
         {"D", "E"}, {"E", "S"}, {"D", "S"}};
@@ -175,11 +168,7 @@ TEST(LookaheadTest, AnswersAreVerifiedTheVerdictIsBruteForcesAndTheExhaustiveOpt
   std::uint64_t checks_seen = 0;
   const std::uint64_t n = test::scaled_count(25);
   for (std::uint64_t seed = 1; seed <= n; ++seed) {
-    std::vector<Scenario> scs;
-    scs.push_back(testing::random_scenario(seed));
-    for (Family f : {Family::kMetric, Family::kNonMetric, Family::kLoaded})
-      scs.push_back(testing::rich_scenario(seed, f, 7, 3));
-    for (const Scenario& sc : scs) {
+    for (const Scenario& sc : testing::seed_scenarios(seed)) {
       const testing::BruteForce bf = testing::brute_force(sc, {}, 50'000);
       if (bf.budget_hit) continue;
       AllocationConfig c = testing::test_config(Strategy::kAuction, Backtracking::kBackjump, seed);

@@ -43,18 +43,9 @@ Scenario sync_pair_scenario() {
   const std::vector<std::pair<std::string, std::set<std::string>>> team = {
       {"A", {"a", "n"}}, {"B", {"b"}}, {"C", {"n", "c"}}};
   for (const auto& [name, caps] : team) {
-    TeamMember m;
-    m.model.name = name;
-    m.model.operator_name = "OP1";
-    m.model.capabilities = {caps.begin(), caps.end()};
-    m.model.start_place = name == "C" ? "L1" : "L0";
-    m.start.place = m.model.start_place;
-    m.start.airborne = true;
-    m.operator_name = "OP1";
-    sc.team.push_back(m);
-    for (const char* a : {"L0", "L1"})
-      for (const char* b : {"L0", "L1"})
-        sc.cost.set_travel(name, a, b, std::string(a) == b ? 0 : 10);
+    sc.team.push_back(
+        testing::airborne_member(name, {caps.begin(), caps.end()}, name == "C" ? "L1" : "L0"));
+    testing::two_place_travel(sc, name);
     sc.cost.set_duration(name, "job-y", 100);
     sc.cost.set_duration(name, "job-g", 10);
     sc.cost.set_duration(name, "job-h", 100);
@@ -154,18 +145,8 @@ Scenario waiting_node_scenario() {
   Scenario sc;
   for (const auto& [name, cap] :
        std::vector<std::pair<std::string, std::string>>{{"A", "a"}, {"B", "b"}}) {
-    TeamMember m;
-    m.model.name = name;
-    m.model.operator_name = "OP1";
-    m.model.capabilities = {cap};
-    m.model.start_place = "L0";
-    m.start.place = m.model.start_place;
-    m.start.airborne = true;
-    m.operator_name = "OP1";
-    sc.team.push_back(m);
-    for (const char* a : {"L0", "L1"})
-      for (const char* b : {"L0", "L1"})
-        sc.cost.set_travel(name, a, b, std::string(a) == b ? 0 : 10);
+    sc.team.push_back(testing::airborne_member(name, {cap}, "L0"));
+    testing::two_place_travel(sc, name);
     sc.cost.set_duration(name, "job-x", 10);
     sc.cost.set_duration(name, "job-p", 50);
     sc.cost.set_duration(name, "job-y", 10);
@@ -228,18 +209,8 @@ Scenario delayed_successor_scenario() {
   Scenario sc;
   for (const auto& [name, cap] :
        std::vector<std::pair<std::string, std::string>>{{"A", "a"}, {"B", "b"}}) {
-    TeamMember m;
-    m.model.name = name;
-    m.model.operator_name = "OP1";
-    m.model.capabilities = {cap};
-    m.model.start_place = name == "A" ? "L1" : "L0";
-    m.start.place = m.model.start_place;
-    m.start.airborne = true;
-    m.operator_name = "OP1";
-    sc.team.push_back(m);
-    for (const char* a : {"L0", "L1"})
-      for (const char* b : {"L0", "L1"})
-        sc.cost.set_travel(name, a, b, std::string(a) == b ? 0 : 10);
+    sc.team.push_back(testing::airborne_member(name, {cap}, name == "A" ? "L1" : "L0"));
+    testing::two_place_travel(sc, name);
     sc.cost.set_duration(name, "job-x", 10);
     sc.cost.set_duration(name, "job-z", 50);
     sc.cost.set_duration(name, "job-y", 10);
@@ -290,11 +261,7 @@ void check_answers_and_exhaustive(BidRule rule) {
   double gap_sum = 0;
   const std::uint64_t n = test::scaled_count(25);
   for (std::uint64_t seed = 1; seed <= n; ++seed) {
-    std::vector<Scenario> scs;
-    scs.push_back(testing::random_scenario(seed));
-    for (Family f : {Family::kMetric, Family::kNonMetric, Family::kLoaded})
-      scs.push_back(testing::rich_scenario(seed, f, 7, 3));
-    for (const Scenario& sc : scs) {
+    for (const Scenario& sc : testing::seed_scenarios(seed)) {
       const testing::BruteForce bf = testing::brute_force(sc, {}, 50'000);
       if (bf.budget_hit) continue;
       AllocationConfig c = testing::test_config(Strategy::kAuction, Backtracking::kBackjump, seed);

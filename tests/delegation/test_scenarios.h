@@ -470,4 +470,36 @@ inline Scenario rich_scenario(std::uint64_t seed, Family family, int max_actions
 
 inline std::vector<OperatorSpec> one_operator() { return {OperatorSpec{"OP1", {}}}; }
 
+/// The small instances of one seed the protocol tests compare with brute force: a
+/// random_scenario and a 7-action, 3-platform rich_scenario of each travel family.
+inline std::vector<Scenario> seed_scenarios(std::uint64_t seed) {
+  std::vector<Scenario> scs;
+  scs.push_back(random_scenario(seed));
+  for (Family f : {Family::kMetric, Family::kNonMetric, Family::kLoaded})
+    scs.push_back(rich_scenario(seed, f, 7, 3));
+  return scs;
+}
+
+/// A platform of operator OP1 with `capabilities`, starting airborne at `place` (also its
+/// model's start place), for the hand-built scenarios.
+inline TeamMember airborne_member(const std::string& name,
+                                  const std::vector<std::string>& capabilities,
+                                  const std::string& place) {
+  TeamMember m;
+  m.model.name = name;
+  m.model.operator_name = "OP1";
+  m.model.capabilities = {capabilities.begin(), capabilities.end()};
+  m.model.start_place = place;
+  m.start.place = place;
+  m.start.airborne = true;
+  m.operator_name = "OP1";
+  return m;
+}
+
+/// `name`'s travel between the places L0 and L1 of the hand-built scenarios: 10 s each way.
+inline void two_place_travel(Scenario& sc, const std::string& name) {
+  for (const char* a : {"L0", "L1"})
+    for (const char* b : {"L0", "L1"}) sc.cost.set_travel(name, a, b, std::string(a) == b ? 0 : 10);
+}
+
 }  // namespace tstsim::delegation::testing
