@@ -91,12 +91,7 @@ bool PlatformAgent::lookahead(int T) {
 
 std::optional<std::int64_t> PlatformAgent::group_price(int c, int T) {
   if (c == pid_) return group_trial(T);
-  Msg q = with_token(Perf::kCfp, kSubGroup, T);
-  q.blob = rt_.pb.blob[T];
-  Msg r = call(c, std::move(q));
-  take_token_back(r);
-  if (r.perf != Perf::kPropose) return std::nullopt;
-  return r.value;
+  return priced_cfp(c, kSubGroup, T);
 }
 
 std::optional<std::int64_t> PlatformAgent::group_trial(int T) {

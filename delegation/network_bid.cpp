@@ -55,7 +55,11 @@ void PlatformAgent::rank_by_network(int k, const std::vector<std::int16_t>& team
 
 std::optional<std::int64_t> PlatformAgent::network_price(int c, int k) {
   if (c == pid_) return trial_makespan(k);
-  Msg q = with_token(Perf::kCfp, kSubPrice, k);
+  return priced_cfp(c, kSubPrice, k);
+}
+
+std::optional<std::int64_t> PlatformAgent::priced_cfp(int c, std::uint8_t qualifier, int k) {
+  Msg q = with_token(Perf::kCfp, qualifier, k);
   q.blob = rt_.pb.blob[k];
   Msg r = call(c, std::move(q));
   take_token_back(r);

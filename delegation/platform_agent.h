@@ -194,6 +194,9 @@ class PlatformAgent final : public RpcAgent {
                        std::vector<std::pair<std::int64_t, int>>& bids);
   /// The trial price of candidate c (this platform or a cfp with kSubPrice to c).
   [[nodiscard]] std::optional<std::int64_t> network_price(int c, int k);
+  /// A priced trial on another platform c: a cfp with `qualifier` (kSubPrice, kSubGroup) for
+  /// node k and the search token; c's propose carries the price, a refuse gives nullopt.
+  [[nodiscard]] std::optional<std::int64_t> priced_cfp(int c, std::uint8_t qualifier, int k);
   /// Contractor side: inserts k at its positions in order, and at the first consistent one
   /// reads the mission makespan from every holder's labels, then undoes the insertion.
   [[nodiscard]] std::optional<std::int64_t> trial_makespan(int k);
