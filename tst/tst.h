@@ -98,6 +98,14 @@ struct TemporalConstraint {
 [[nodiscard]] TemporalConstraint normalized(TemporalConstraint c);
 
 /// One node of the tree.
+/// SCRATCH (c13a): the agreed coalition requirement, replaced by c13m's at the merge.
+struct Coalition {
+  std::vector<std::string> covers;
+  int min_size = 1;
+  int max_size = 0; /* 0: no maximum */
+  bool operator==(const Coalition&) const = default;
+};
+
 struct Node {
   NodeId id = kNoNode;
   std::string name;  // unique, [A-Za-z_][A-Za-z0-9_]*, "N3" by default
@@ -113,6 +121,7 @@ struct Node {
   std::vector<std::string> capabilities;
   /// Node constraints; they may reference only this node's ts/te and the origin.
   std::vector<TemporalConstraint> constraints;
+  std::optional<Coalition> coalition;
 
   [[nodiscard]] bool is_leaf() const { return children.empty(); }
   [[nodiscard]] bool is_composite() const {
