@@ -21,6 +21,8 @@ add_library(tstsim_delegation STATIC
   operator_agent.cpp
   allocator.cpp
   guarantee.cpp
+  coalition_covers.cpp
+  coalition.cpp
 )
 add_library(tstsim::delegation ALIAS tstsim_delegation)
 target_include_directories(tstsim_delegation PUBLIC ${PROJECT_SOURCE_DIR})

@@ -1,5 +1,6 @@
 #include "delegation/allocator.h"
 
+#include <algorithm>
 #include <ctime>
 #include <set>
 
@@ -206,6 +207,12 @@ AllocationResult run(des::Simulator& sim, des::Network& net, const tst::Tst& tst
       s.primitive = pb.primitive[i] != 0;
       s.start_ns = f.ts[i];
       s.end_ns = f.te[i];
+      if (pb.coalition(i)) {
+        for (const auto& [p, line] : f.timelines)  // by platform id: fleet order
+          if (std::find(line.begin(), line.end(), i) != line.end())
+            s.members.push_back(team[p].model.name);
+        r.members[id] = s.members;
+      }
       r.schedule.push_back(s);
     }
     for (const auto& [p, line] : f.timelines) {
@@ -243,7 +250,7 @@ nlohmann::json to_json(const AllocationResult& r, const tst::Tst& tst) {
   json alloc = json::object();
   for (const auto& [id, p] : r.allocation) alloc[node_name(id)] = p;
   json sched = json::array();
-  for (const auto& s : r.schedule)
+  for (const auto& s : r.schedule) {
     sched.push_back({{"node", s.name.empty() ? node_name(s.node) : s.name},
                      {"platform", s.platform},
                      {"primitive", s.primitive},
@@ -251,6 +258,8 @@ nlohmann::json to_json(const AllocationResult& r, const tst::Tst& tst) {
                      {"end_s", static_cast<double>(s.end_ns) / 1e9},
                      {"start_ns", s.start_ns},
                      {"end_ns", s.end_ns}});
+    if (!s.members.empty()) sched.back()["members"] = s.members;  // coalition nodes only
+  }
   json tl = json::object();
   for (const auto& [p, line] : r.timelines) {
     json a = json::array();
@@ -269,6 +278,8 @@ nlohmann::json to_json(const AllocationResult& r, const tst::Tst& tst) {
                      {"received_s", p.received.to_seconds()}});
   json team = json::array();
   for (const auto& t : r.team) team.push_back(t);
+  json members = json::object();
+  for (const auto& [id, m] : r.members) members[node_name(id)] = m;
   json j = {
       {"status", std::string(to_string(r.status))},
       {"allocation", alloc},
@@ -302,6 +313,7 @@ nlohmann::json to_json(const AllocationResult& r, const tst::Tst& tst) {
       {"team", team},
       {"proposals", props},
   };
+  if (!members.empty()) j["members"] = members;  // coalition node -> members, fleet order
   if (r.deadline_ns) j["deadline_s"] = static_cast<double>(*r.deadline_ns) / 1e9;
   if (r.bid != BidRule::kMarginal) j["bid"] = std::string(to_string(r.bid));
   if (r.improve.active()) j["improve"] = to_string(r.improve);

@@ -165,6 +165,9 @@ struct ScheduledNode {
   bool primitive = false;
   std::int64_t start_ns = 0;
   std::int64_t end_ns = 0;
+  /// A coalition node's members in fleet order (the leader, `platform`, first); empty for
+  /// every other node.
+  std::vector<std::string> members;
 };
 
 /// Counts of one message category.
@@ -196,7 +199,11 @@ struct AllocationResult {
   AllocationStatus status = AllocationStatus::kNoAllocation;
   /// Node -> platform (all nodes when allocated; composite nodes: the platform in charge).
   std::map<tst::NodeId, std::string> allocation;
-  /// Platform -> its primitive actions in execution order.
+  /// Coalition node -> its members in fleet order (the leader, allocation[node], first); only
+  /// coalition nodes are keys.
+  std::map<tst::NodeId, std::vector<std::string>> members;
+  /// Platform -> its primitive actions in execution order (a coalition node is in every
+  /// member's timeline).
   std::map<std::string, std::vector<tst::NodeId>> timelines;
   /// Earliest consistent times of every node, in TST pre-order.
   std::vector<ScheduledNode> schedule;

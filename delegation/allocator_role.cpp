@@ -142,7 +142,9 @@ void PlatformAgent::forward(int k) {
   while (true) {
     TSTSIM_DEMAND(k < pb.n && allocator_of(k) == pid_);
     if (stop_if_lost()) return;
-    if (rt_.cfg.lookahead && k > 0 && k == pb.parent[k] + 1) {  // the first child of T
+    // Look-ahead trials put a whole sub-TST on one platform: not with coalition nodes.
+    if (rt_.cfg.lookahead && !pb.has_coalitions() && k > 0 &&
+        k == pb.parent[k] + 1) {  // the first child of T
       const int T = pb.parent[k];
       const bool kept = lookahead(T);  // lookahead.cpp
       if (stop_if_lost()) return;
@@ -150,6 +152,16 @@ void PlatformAgent::forward(int k) {
         if (!advance(pb.end[T], T, &k)) return;
         continue;
       }
+    }
+    if (pb.primitive[k] && pb.coalition(k)) {  // coalition.cpp: one decision per tuple
+      if (!coalition_forward(k)) {
+        coalitions_.erase(k);
+        if (stop_if_lost()) return;
+        dead_end(k);
+        return;
+      }
+      if (!advance(k + 1, pb.parent[k], &k)) return;
+      continue;
     }
     if (pb.primitive[k]) {
       std::vector<int> cands = candidates(k);  // may wait for bids
@@ -265,6 +277,10 @@ void PlatformAgent::on_repair_request(const Msg& m) {
 void PlatformAgent::retry(int k, bool leaf, int failed) {
   const Problem& pb = rt_.pb;
   TSTSIM_DEMAND(pb.decision(k));
+  if (pb.coalition(k)) {
+    coalition_retry(k, leaf, failed);
+    return;
+  }
   auto it = decisions_.find(k);
   TSTSIM_DEMAND(it != decisions_.end());
   const int current = it->second.current;
@@ -305,6 +321,9 @@ void PlatformAgent::finish() {
   std::set<int> holders;
   for (int i = 0; i < pb.n; ++i)
     if (tok_.owner[i] >= 0) holders.insert(tok_.owner[i]);
+  if (pb.has_coalitions())  // a coalition's members hold the node in their timelines
+    for (int p : tok_.team)
+      if (!unreachable(p)) holders.insert(p);
   std::vector<std::uint32_t> convs;
   std::vector<int> asked;
   for (int p : holders) {
@@ -325,6 +344,7 @@ void PlatformAgent::finish() {
   f.ts.assign(pb.n, 0);
   f.te.assign(pb.n, 0);
   auto absorb = [&](int p, const ScheduleReport& r) {
+    if (pb.has_coalitions() && r.times.empty() && r.timeline.empty()) return;  // asked, holds none
     for (const NodeTimes& t : r.times) {
       f.ts[t.node] = t.ts;
       f.te[t.node] = t.te;

@@ -67,6 +67,7 @@ void PlatformAgent::apply_change(Perf perf, const std::vector<int>& nodes) {
       tok_.owner[i] = -1;
       decisions_.erase(i);
       prim_.erase(i);
+      coalitions_.erase(i);
       posted_to_.erase(i);
       if (mine) {
         tl_.erase(std::find(tl_.begin(), tl_.end(), i));
@@ -102,6 +103,7 @@ bool PlatformAgent::activation(int F) {
 
 bool PlatformAgent::activation_trial(int F) {
   if (!rt_.pb.primitive[F]) return take_composite(F, true);
+  if (rt_.pb.coalition(F)) return coalition_trial(F);  // coalition.cpp
   for (int c : candidates(F)) {
     if (lost()) return false;  // the search abandons the round
     if (cfp_primitive(c, F, true)) return true;

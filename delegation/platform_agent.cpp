@@ -162,7 +162,7 @@ int PlatformAgent::owner_of_var(int v) const {
   if (v == kOriginVar) return -1;
   const int node = rt_.pb.node_of_var(v);
   if (node >= 0) return tok_.owner[node];
-  return v - 2 * rt_.pb.n;
+  return rt_.pb.platform_of_var(v);
 }
 
 void PlatformAgent::collect_active(const wire::Token& view, std::vector<Stored>& out) const {
@@ -206,6 +206,7 @@ void PlatformAgent::handle_now(int from, Msg&& m) {
         const std::optional<std::int64_t> bid = this->bid(k);
         r.perf = bid ? Perf::kBid : Perf::kRefuseBid;
         if (bid) r.value = *bid;
+        if (bid && pb.coalition(k)) r.ints = {coalition_skills(k)};  // the covers it holds
       }
       reply(from, m, r);
       return;
@@ -221,6 +222,13 @@ void PlatformAgent::handle_now(int from, Msg&& m) {
     case Perf::kDisconnect:
     case Perf::kReconnect:
     case Perf::kRemove: {
+      if (m.perf == Perf::kRetract && m.sub == kSubMember) {  // a coalition member left
+        kill_member_links(m.node, m.a);
+        Msg r;
+        r.perf = Perf::kChangeAck;
+        reply(from, m, r);
+        return;
+      }
       // A remove of an abandoned round ends with the b platforms found unreachable.
       const NodeChange change = read_node_change(m);
       for (int p : change.unreachable) peer_unreachable(p);
@@ -313,10 +321,10 @@ void PlatformAgent::handle_request(int from, Msg&& m) {
   const int k = m.node;
   // Requests answered to the sender (remote procedure calls): when the round cannot go on,
   // they are refused at once with the token, which says who is unreachable.
-  const bool rpc =
-      (m.perf == Perf::kCfp && m.sub != kSubComposite) ||
-      (m.perf == Perf::kRejectProposal && (m.sub == kSubRetry || m.sub == kSubFinal)) ||
-      m.perf == Perf::kActivation;
+  const bool rpc = (m.perf == Perf::kCfp && m.sub != kSubComposite) ||
+                   (m.perf == Perf::kRejectProposal &&
+                    (m.sub == kSubRetry || m.sub == kSubFinal || m.sub == kSubUndo)) ||
+                   m.perf == Perf::kActivation;
   if (m.has_token && m.token.round < alive_from_) {
     // A step of an abandoned round: a call gets a refusal without token (its sender stops),
     // anything else is dropped.
@@ -360,10 +368,11 @@ void PlatformAgent::handle_request(int from, Msg&& m) {
         reply(from, m, r);
         return;
       }
-      // Primitive: rpc.
+      // Primitive: rpc (a coalition node: this platform joins it, coalition.cpp).
       PrimState s;
       const bool trial = m.sub == kSubTrial;
-      const bool ok = !lost() && contract_primitive(k, trial, s);
+      const bool ok = !lost() && (rt_.pb.coalition(k) ? contract_member(k, s)
+                                                      : contract_primitive(k, trial, s));
       if (ok && !trial) prim_[k] = std::move(s);
       reply(from, m, with_token(ok ? Perf::kPropose : Perf::kRefuse, 0, k));
       return;
@@ -372,10 +381,21 @@ void PlatformAgent::handle_request(int from, Msg&& m) {
       if (m.sub == kSubRetry) {  // rpc: next position for primitive k
         auto it = prim_.find(k);
         TSTSIM_DEMAND(it != prim_.end());
-        undo_insert(k);
-        const bool ok = !lost() && contract_primitive(k, false, it->second);
+        if (rt_.pb.coalition(k)) {
+          undo_member(k);
+        } else {
+          undo_insert(k);
+        }
+        const bool ok = !lost() && (rt_.pb.coalition(k) ? contract_member(k, it->second)
+                                                        : contract_primitive(k, false, it->second));
         if (!ok) prim_.erase(k);
         reply(from, m, with_token(ok ? Perf::kPropose : Perf::kRefuse, 0, k));
+        return;
+      }
+      if (m.sub == kSubUndo) {  // rpc: leave coalition node k (coalition.cpp)
+        undo_member(k);
+        prim_.erase(k);
+        reply(from, m, with_token(Perf::kRefuse, 0, k));
         return;
       }
       if (m.sub == kSubResume) {
@@ -466,6 +486,9 @@ void PlatformAgent::compact() {
 bool PlatformAgent::run_check() {
   ++rt_.stats.checks;
   compact();
+  // A coalition's members own no node of it, so a check's participants are not known from the
+  // owners: with coalition nodes every check is from scratch, with every team member.
+  if (rt_.pb.has_coalitions()) tok_.dirty = true;
   const bool reset = tok_.dirty;
   const std::uint32_t restore = reset ? 0 : tok_.restore;
   tok_.restore = 0;
@@ -479,6 +502,9 @@ bool PlatformAgent::run_check() {
       const int p = tok_.owner[i];
       if (p >= 0 && p != pid_) holders.push_back(p);
     }
+  if (reset && rt_.pb.has_coalitions())
+    for (int p : tok_.team)
+      if (p != pid_ && !unreachable(p)) holders.push_back(p);
   check_.initiate(id, reset, restore, holders);
   rt_.wait_until([this] { return check_.done(); });
   check_.release_watches();

@@ -73,6 +73,13 @@ class PlatformAgent final : public RpcAgent {
     bool from_scratch = true;  ///< that check started from scratch
     bool ok = false;           ///< that check was consistent
   };
+  /// A coalition node's decision at its allocator: the covers in the order they are tried, the
+  /// current one, and how many of its members (in fleet order) hold the node now.
+  struct CoalitionState {
+    std::vector<std::vector<int>> covers;
+    std::size_t cover = 0;
+    std::size_t joined = 0;
+  };
   struct ChainPath {
     std::vector<PathStep> steps;
     std::vector<std::pair<int, std::int64_t>> max_edges;  // (index, max duration)
@@ -239,6 +246,40 @@ class PlatformAgent final : public RpcAgent {
   /// Moves the platform of a won group bid to the front of primitive k's candidates.
   void apply_pick(int k, std::vector<int>& cands) const;
 
+  // --- coalition nodes (coalition.cpp)
+  /// The variables of timeline entry i here: the node's ts/te, or this member's copies of a
+  /// coalition node's.
+  [[nodiscard]] int tl_ts(int i) const;
+  [[nodiscard]] int tl_te(int i) const;
+  /// Bit i set when this platform holds covers[i] of coalition node k.
+  [[nodiscard]] std::int64_t coalition_skills(int k) const;
+  /// Allocator side: asks the team for bids on coalition node k (the bid and the covers each
+  /// holds) and returns the minimal covers in the order they are tried.
+  std::vector<std::vector<int>> coalition_covers(int k);
+  /// Allocator side: the first consistent (cover, member positions) tuple of coalition node k
+  /// from its state in coalitions_ (`step`: after the current tuple); false when none is left.
+  bool coalition_fill(int k, bool step);
+  /// Forward search at coalition node k: the auction, then its first consistent tuple.
+  bool coalition_forward(int k);
+  /// The next alternative of coalition decision k (see retry()).
+  void coalition_retry(int k, bool leaf, int failed);
+  /// An activation's trial of coalition node k: some tuple fits; everything is undone.
+  bool coalition_trial(int k);
+  /// Member c joins coalition node k (`next`: moves to its next position); a local call when
+  /// c is this platform.
+  bool member_call(int c, int k, bool next);
+  /// Member c leaves coalition node k (an activation's trial is over).
+  void member_undo_call(int c, int k);
+  /// Member side: tries this platform's positions for coalition node k from `s`.
+  bool contract_member(int k, PrimState& s);
+  /// Member side: inserts coalition node k at connected position pos (the first member also
+  /// takes the node and posts its TST constraints), links its copies and checks.
+  bool try_join(int k, int pos);
+  /// Member side: leaves coalition node k (its links, its timeline entry; the leader its node).
+  void undo_member(int k);
+  /// Kills the stored links of `member`'s copies of coalition node k.
+  void kill_member_links(int k, int member);
+
   // --- constraint store and distributed check (the check itself: DistributedCheck)
   [[nodiscard]] int owner_of_var(int v) const;
   /// Compacts the store and renumbers the ids kept here.
@@ -276,7 +317,8 @@ class PlatformAgent final : public RpcAgent {
   // Search.
   std::map<int, Decision> decisions_;
   std::map<int, PrimState> prim_;
-  std::uint32_t alive_from_ = 0;  // rounds below this one were abandoned
+  std::map<int, CoalitionState> coalitions_;  // coalition decisions I allocate
+  std::uint32_t alive_from_ = 0;              // rounds below this one were abandoned
   // Look-ahead: primitive -> (platform of the won group bid, the group's composite).
   std::map<int, std::pair<int, int>> picks_;
 };

@@ -38,6 +38,7 @@ Problem make_problem(const tst::Tst& tst, const std::vector<TeamMember>& team,
   pb.fixed_pid.assign(pb.n, -1);
   pb.fixed_times.assign(pb.n, 0);
   pb.tcs_of.assign(pb.n, {});
+  pb.coal_slot.assign(pb.n, -1);
   for (int i = 0; i < pb.n; ++i) {
     const tst::Node& node = tst.node(pb.order[i]);
     if (node.kind == tst::NodeKind::kGoal)
@@ -48,6 +49,10 @@ Problem make_problem(const tst::Tst& tst, const std::vector<TeamMember>& team,
     pb.primitive[i] = node.kind == tst::NodeKind::kAction ? 1 : 0;
     pb.caps[i] = tst.required_capabilities(node.id);
     if (pb.primitive[i]) pb.request[i] = action_request(node);
+    if (pb.primitive[i] && node.coalition) {
+      pb.coal_slot[i] = static_cast<int>(pb.coal.size());
+      pb.coal.push_back(*node.coalition);
+    }
   }
   for (int i = pb.n - 1; i >= 0; --i) {
     pb.end[i] = i + 1;
@@ -112,6 +117,14 @@ Problem make_problem(const tst::Tst& tst, const std::vector<TeamMember>& team,
     for (int i = 0; i < pb.n; ++i)
       if (pb.decision(i)) add({pb.var_ts(i), kOriginVar, -t0, i, -1});
   return pb;
+}
+
+int Problem::coalition_node_of_var(int v) const {
+  if (v < 2 * n + num_platforms) return -1;
+  const int slot = (v - 2 * n - num_platforms) / 2 / num_platforms;
+  for (int i = 0; i < n; ++i)
+    if (coal_slot[i] == slot) return i;
+  return -1;
 }
 
 }  // namespace tstsim::delegation::detail

@@ -51,12 +51,35 @@ struct Problem {
   std::vector<int> fixed_pid;
   std::vector<char> fixed_times;  ///< pinned node whose times are pinned too (done / running)
   std::int64_t t0 = 0;
+  // Coalition nodes (docs/delegation.md "Coalition nodes"): a slot per coalition node (-1: an
+  // ordinary node) and its requirement. Every member p holds its own copy of the node's ts/te
+  // (var_cts / var_cte), which its timeline constrains and which links equal the node's.
+  std::vector<int> coal_slot;
+  std::vector<tst::Coalition> coal;  ///< per slot
 
   [[nodiscard]] int var_ts(int i) const { return 2 * i; }
   [[nodiscard]] int var_te(int i) const { return 2 * i + 1; }
   [[nodiscard]] int var_done(int pid) const { return 2 * n + pid; }
-  [[nodiscard]] int num_vars() const { return 2 * n + num_platforms; }
+  [[nodiscard]] int num_vars() const {
+    return 2 * n + num_platforms + 2 * static_cast<int>(coal.size()) * num_platforms;
+  }
   [[nodiscard]] int node_of_var(int v) const { return v >= 0 && v < 2 * n ? v / 2 : -1; }
+  [[nodiscard]] bool coalition(int i) const { return coal_slot[i] >= 0; }
+  [[nodiscard]] bool has_coalitions() const { return !coal.empty(); }
+  /// Member p's copies of coalition node i's ts and te.
+  [[nodiscard]] int var_cts(int i, int pid) const {
+    return 2 * n + num_platforms + 2 * (coal_slot[i] * num_platforms + pid);
+  }
+  [[nodiscard]] int var_cte(int i, int pid) const { return var_cts(i, pid) + 1; }
+  /// The platform owning a variable that belongs to no node's owner (a completion `done`, a
+  /// member's copy); -1 for node variables and the origin.
+  [[nodiscard]] int platform_of_var(int v) const {
+    if (v < 2 * n) return -1;
+    if (v < 2 * n + num_platforms) return v - 2 * n;
+    return ((v - 2 * n - num_platforms) / 2) % num_platforms;
+  }
+  /// The coalition node of a member's copy variable (-1 for any other variable).
+  [[nodiscard]] int coalition_node_of_var(int v) const;
   /// A node whose allocation is a real choice: a free primitive action, or one pinned to a
   /// platform but not in time (its timeline position is the choice).
   [[nodiscard]] bool decision(int i) const {

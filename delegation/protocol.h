@@ -69,6 +69,8 @@ inline constexpr std::uint8_t kSubRepairAt = 10;  ///< reject-proposal: re-alloc
 inline constexpr std::uint8_t kSubAbandon = 11;   ///< refuse to the operator: round abandoned
 inline constexpr std::uint8_t kSubPrice = 12;     ///< cfp: trial insertion priced (network bid)
 inline constexpr std::uint8_t kSubGroup = 13;     ///< cfp: a whole sub-TST priced (look-ahead)
+inline constexpr std::uint8_t kSubUndo = 14;      ///< reject-proposal: leave a coalition (rpc)
+inline constexpr std::uint8_t kSubMember = 15;    ///< retract: one member's coalition links
 inline constexpr std::uint8_t kSubFailedAck = 1;  ///< check-ack: the sender's part failed
 inline constexpr std::uint8_t kSubReset = 1;      ///< values / check-reset: check from scratch
 }  // namespace qualifier

@@ -155,7 +155,7 @@ void Runtime::observe_check(const wire::Token& view, bool consistent) {
       owner = view.owner[node];
       if (owner < 0 || view.disc[node]) owner = -1;
     } else {
-      owner = v - 2 * pb.n;
+      owner = pb.platform_of_var(v);
     }
     obs.earliest[v + 1] = owner >= 0 ? platforms[owner]->label(v) : 0;
   }

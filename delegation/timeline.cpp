@@ -35,16 +35,16 @@ bool PlatformAgent::rebuild_chain(ChainPath* path) {
     const std::int64_t travel = est.travel.duration_ns;
     const std::int64_t dur = est.duration_ns;
     if (prev < 0) {
-      edges.push_back({pb.var_ts(i), kOriginVar, -(pb.t0 + travel), i, -1});
-      if (path) path->steps.push_back({pb.var_ts(i), pb.t0 + travel});
+      edges.push_back({tl_ts(i), kOriginVar, -(pb.t0 + travel), i, -1});
+      if (path) path->steps.push_back({tl_ts(i), pb.t0 + travel});
     } else {
-      edges.push_back({pb.var_ts(i), pb.var_te(prev), -travel, i, prev});
-      if (path) path->steps.push_back({pb.var_ts(i), travel});
+      edges.push_back({tl_ts(i), tl_te(prev), -travel, i, prev});
+      if (path) path->steps.push_back({tl_ts(i), travel});
     }
-    edges.push_back({pb.var_te(i), pb.var_ts(i), -dur, i, -1});
-    if (path) path->steps.push_back({pb.var_te(i), dur});
+    edges.push_back({tl_te(i), tl_ts(i), -dur, i, -1});
+    if (path) path->steps.push_back({tl_te(i), dur});
     if (est.max_duration_ns) {
-      edges.push_back({pb.var_ts(i), pb.var_te(i), *est.max_duration_ns, i, -1});
+      edges.push_back({tl_ts(i), tl_te(i), *est.max_duration_ns, i, -1});
       if (path) path->max_edges.push_back({i, *est.max_duration_ns});
     }
     chain_info_.push_back({travel, dur, est.after});
@@ -55,7 +55,7 @@ bool PlatformAgent::rebuild_chain(ChainPath* path) {
     const vehicles::TravelEstimate tr = rt_.cost.return_home(member_.model, s);
     if (tr.status != vehicles::EstimateStatus::kOk) ok = false;
     const std::int64_t home = tr.duration_ns;
-    edges.push_back({pb.var_done(pid_), pb.var_te(prev), -home, prev, -1});
+    edges.push_back({pb.var_done(pid_), tl_te(prev), -home, prev, -1});
     if (path) path->steps.push_back({pb.var_done(pid_), home});
     chain_end_state_ = s;
     chain_home_ = home;
@@ -107,8 +107,8 @@ std::int64_t PlatformAgent::completion_estimate(int k, int pos, bool* feasible) 
   const std::size_t m = line.size();
   std::int64_t t = pb.t0;
   auto step = [&](std::size_t i, std::int64_t travel, std::int64_t dur) {
-    t = std::max(t + travel, check_.label(pb.var_ts(line[i])));
-    t = std::max(t + dur, check_.label(pb.var_te(line[i])));
+    t = std::max(t + travel, check_.label(tl_ts(line[i])));
+    t = std::max(t + dur, check_.label(tl_te(line[i])));
   };
   for (std::size_t i = 0; i <= m; ++i) {
     if (k >= 0 && static_cast<int>(i) == pos) {

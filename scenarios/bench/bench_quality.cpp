@@ -174,6 +174,91 @@ void put(nlohmann::json& j, const std::string& prefix, const FamilyStats& f) {
       f.auction_messages_sum > 0 ? f.improve_messages_sum / f.auction_messages_sum : 0.0;
 }
 
+/// The coalition TST of an MRTA instance: the split mapping's tree (mrta_scenario.h) with each
+/// multi-skill task one coalition action "T<i>" covering its skills instead of a concurrent
+/// node over one action per skill (exact for every instance: a robot may cover several skills).
+tst::Tst coalition_tst(const mrta::MrtaInstance& in) {
+  tst::Tst t;
+  const tst::NodeId root = t.add_root(tst::NodeKind::kConcurrent, {}, "mission");
+  std::vector<tst::NodeId> action(static_cast<std::size_t>(in.tasks) + 2, tst::kNoNode);
+  for (int i = 1; i <= in.tasks; ++i) {
+    const std::string place = "T" + std::to_string(i);
+    const tst::NodeId a = t.add_action(root, "mrta-task", place);
+    t.set_param(a, "from", tst::Param::of_text(place));
+    t.set_param(a, "to", tst::Param::of_text(place));
+    const std::vector<int> need = in.skills_of_task(i);
+    if (need.size() == 1) {
+      t.node(a).capabilities = {mrta::skill_capability(need[0])};
+    } else {
+      tst::Coalition c;
+      for (int s : need) c.covers.push_back(mrta::skill_capability(s));
+      t.node(a).coalition = c;
+    }
+    action[static_cast<std::size_t>(i)] = a;
+  }
+  for (auto [a, b] : in.precedence)
+    t.add_tree_constraint(
+        tst::TemporalConstraint::precedence(tst::TimeRef::te(action[static_cast<std::size_t>(a)]),
+                                            tst::TimeRef::ts(action[static_cast<std::size_t>(b)])));
+  return t;
+}
+
+/// The coalition family (issue 13): generated instances with multi-skill tasks and robots with
+/// up to 3 skills, each allocated with coalition nodes (exhaustive: the optimum; auction: its
+/// gap) and with the split mapping (exhaustive), whose optimum is worse where a robot would
+/// cover two skills of one task alone.
+void bench_coalitions(std::ostream& out, int instances, nlohmann::json& j) {
+  const QualityRun auction{"auction", delegation::Strategy::kAuction, "", 0.0, true};
+  const QualityRun exhaustive{"exhaustive", delegation::Strategy::kExhaustive, "", 0.0, true};
+  double cpu_max = 0, gap_sum = 0;
+  int proven = 0, gaps = 0, split_worse = 0, auction_none = 0;
+  for (int k = 0; k < instances; ++k) {
+    mrta::MrtaGeneratorSpec spec;
+    spec.tasks = 8;
+    spec.robots = 3;
+    spec.skills = 3;
+    spec.precedence = 3;
+    spec.multi_skill = 0.5;
+    spec.seed = static_cast<std::uint64_t>(k + 1);
+    const mrta::MrtaInstance inst = mrta::generate_mrta(spec);
+    Instance split = load("coalition", spec.seed,
+                          mrta::mrta_scenario(inst, "coalition-split", "bench").scenario);
+    const tst::Tst coalition = coalition_tst(inst);
+    auto run = [&](const QualityRun& r) {
+      return delegation::allocate_mission(coalition, split.team, split.ops,
+                                          *split.scenario->cost_model, configure(split, r, 0, 0));
+    };
+    const auto e = run(exhaustive);
+    cpu_max = std::max(cpu_max, e.cpu_time_s);
+    if (e.status != delegation::AllocationStatus::kAllocated) continue;
+    ++proven;
+    const double opt = static_cast<double>(e.makespan_ns);
+    const auto a = run(auction);
+    if (a.status == delegation::AllocationStatus::kAllocated) {
+      gap_sum += opt > 0 ? 100.0 * (static_cast<double>(a.makespan_ns) - opt) / opt : 0.0;
+      ++gaps;
+    } else {
+      ++auction_none;
+    }
+    const auto s = allocate(split, exhaustive);
+    if (s.status != delegation::AllocationStatus::kAllocated || s.makespan_ns > e.makespan_ns)
+      ++split_worse;
+  }
+  j["coalition_instances"] = instances;
+  j["coalition_optimum_proven"] = proven;
+  j["coalition_exhaustive_cpu_s_max"] = cpu_max;
+  j["coalition_auction_gap_mean_pct"] = gaps > 0 ? nlohmann::json(gap_sum / gaps) : nullptr;
+  j["coalition_auction_not_allocated"] = auction_none;
+  j["coalition_split_worse_share"] =
+      proven > 0 ? nlohmann::json(static_cast<double>(split_worse) / proven) : nullptr;
+  char line[256];
+  std::snprintf(line, sizeof line,
+                "coalition  %9d  %6d  %12.2f  split worse %.2f  exh_cpu_max_s %.3f\n", instances,
+                proven, gaps > 0 ? gap_sum / gaps : 0.0,
+                proven > 0 ? static_cast<double>(split_worse) / proven : 0.0, cpu_max);
+  out << line;
+}
+
 }  // namespace
 
 nlohmann::json bench_quality(std::ostream& out, int mrta_instances) {
@@ -286,6 +371,7 @@ nlohmann::json bench_quality(std::ostream& out, int mrta_instances) {
                 all.exhaustive_cpu_s_max);
   out << line;
   put(j, "", all);
+  bench_coalitions(out, mrta_instances, j);
   out << "mean gap % over all proven instances by run:";
   for (const QualityRun& run : runs()) {
     std::snprintf(line, sizeof line, " %s %.2f", run.key.c_str(), all.gaps[run.key].mean());

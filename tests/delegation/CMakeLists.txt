@@ -44,3 +44,8 @@ tstsim_add_test(delegation_optimality_tests
 tstsim_add_test(delegation_lookahead_tests
   SOURCES lookahead_test.cpp
   LIBS tstsim::delegation tstsim::verify tstsim::tst tstsim::vehicles_cost tstsim::des)
+
+# Coalition nodes: the covers, hand-built instances and the property test against brute force.
+tstsim_add_test(delegation_coalition_tests
+  SOURCES coalition_test.cpp
+  LIBS tstsim::delegation tstsim::verify tstsim::tst tstsim::vehicles_cost tstsim::des)

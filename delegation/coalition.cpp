@@ -1,0 +1,266 @@
+// PlatformAgent's coalition roles (docs/delegation.md "Coalition nodes"): the allocator's
+// auction of a coalition node, its enumeration of (cover, member positions) tuples as one
+// decision, and a member's join, next position and undo.
+#include "delegation/coalition.h"
+
+#include <algorithm>
+#include <utility>
+
+#include "common/error.h"
+#include "delegation/platform_agent.h"
+#include "delegation/runtime.h"
+
+namespace tstsim::delegation::detail {
+
+using wire::Msg;
+using wire::Perf;
+using namespace wire::qualifier;  // NOLINT(google-build-using-namespace): Msg::sub codes
+
+int PlatformAgent::tl_ts(int i) const {
+  return rt_.pb.coalition(i) ? rt_.pb.var_cts(i, pid_) : rt_.pb.var_ts(i);
+}
+
+int PlatformAgent::tl_te(int i) const {
+  return rt_.pb.coalition(i) ? rt_.pb.var_cte(i, pid_) : rt_.pb.var_te(i);
+}
+
+std::int64_t PlatformAgent::coalition_skills(int k) const {
+  return static_cast<std::int64_t>(cover_skills(rt_.pb.coal[rt_.pb.coal_slot[k]], member_.model));
+}
+
+std::vector<std::vector<int>> PlatformAgent::coalition_covers(int k) {
+  const Problem& pb = rt_.pb;
+  std::vector<int> asked;
+  auto replies = ask_team(Perf::kCfpBid, k, tok_.team, true, asked);
+  std::vector<CoalitionBid> bids;
+  for (int p : tok_.team) {
+    if (p == pid_) {
+      if (!capable(k)) continue;
+      const std::optional<std::int64_t> b = bid(k);
+      if (b) bids.push_back({p, *b, static_cast<std::uint64_t>(coalition_skills(k))});
+      continue;
+    }
+    const auto pos = std::find(asked.begin(), asked.end(), p) - asked.begin();
+    if (pos < static_cast<std::ptrdiff_t>(asked.size()) && replies[pos].perf == Perf::kBid &&
+        !replies[pos].ints.empty())
+      bids.push_back(
+          {p, replies[pos].value, static_cast<std::uint64_t>(replies[pos].ints.front())});
+  }
+  if (rt_.cfg.on_bid)
+    for (const CoalitionBid& b : bids)
+      rt_.cfg.on_bid({pb.order[k], pb.platform_name[b.pid], b.bid, std::nullopt});
+  const tst::Coalition& c = pb.coal[pb.coal_slot[k]];
+  std::vector<std::vector<int>> covers =
+      minimal_covers(bids, static_cast<int>(c.covers.size()), c.min_size, c.max_size);
+  if (rt_.cfg.strategy == Strategy::kRandom) {
+    for (std::size_t i = covers.size(); i > 1; --i) {
+      const auto j =
+          static_cast<std::size_t>(rng_.uniform_int(0, static_cast<std::int64_t>(i) - 1));
+      std::swap(covers[i - 1], covers[j]);
+    }
+  }
+  return covers;
+}
+
+bool PlatformAgent::member_call(int c, int k, bool next) {
+  if (c == pid_) {
+    if (!next) {
+      PrimState s;
+      const bool ok = contract_member(k, s);
+      if (ok) prim_[k] = std::move(s);
+      return ok;
+    }
+    auto ps = prim_.find(k);
+    TSTSIM_DEMAND(ps != prim_.end());
+    undo_member(k);
+    const bool ok = contract_member(k, ps->second);
+    if (!ok) prim_.erase(k);
+    return ok;
+  }
+  Msg q =
+      next ? with_token(Perf::kRejectProposal, kSubRetry, k) : with_token(Perf::kCfp, kSubFresh, k);
+  if (!next) q.blob = rt_.pb.blob[k];
+  Msg r = call(c, std::move(q));
+  take_token_back(r);
+  return r.perf == Perf::kPropose;
+}
+
+void PlatformAgent::member_undo_call(int c, int k) {
+  if (c == pid_) {
+    undo_member(k);
+    prim_.erase(k);
+    return;
+  }
+  Msg r = call(c, with_token(Perf::kRejectProposal, kSubUndo, k));
+  take_token_back(r);
+}
+
+bool PlatformAgent::coalition_fill(int k, bool step) {
+  // An odometer over (cover, position of each member): the last member that joined moves to its
+  // next position; a member out of positions has undone its join, and the one before it moves;
+  // the leader out of positions ends the cover. Calls wait for replies, and messages delivered
+  // meanwhile may remove the node: the state is looked up again after every call.
+  while (true) {
+    auto it = coalitions_.find(k);
+    if (it == coalitions_.end()) return false;
+    CoalitionState& s = it->second;
+    if (s.cover >= s.covers.size()) return false;
+    const std::vector<int> cover = s.covers[s.cover];
+    if (step) {
+      if (s.joined == 0) {
+        ++s.cover;
+        step = false;
+        continue;
+      }
+      if (lost()) return false;
+      const bool ok = member_call(cover[s.joined - 1], k, true);
+      it = coalitions_.find(k);
+      if (it == coalitions_.end()) return false;
+      if (!ok)
+        --it->second.joined;
+      else
+        step = false;
+      continue;
+    }
+    if (s.joined == cover.size()) return true;
+    if (lost()) return false;
+    const bool ok = member_call(cover[s.joined], k, false);
+    it = coalitions_.find(k);
+    if (it == coalitions_.end()) return false;
+    if (ok)
+      ++it->second.joined;
+    else
+      step = true;
+  }
+}
+
+bool PlatformAgent::coalition_forward(int k) {
+  std::vector<std::vector<int>> covers = coalition_covers(k);  // waits for bids
+  CoalitionState& s = coalitions_[k];
+  s = CoalitionState{};
+  s.covers = std::move(covers);
+  return coalition_fill(k, false);
+}
+
+bool PlatformAgent::coalition_trial(int k) {
+  if (!coalition_forward(k)) {
+    coalitions_.erase(k);
+    return false;
+  }
+  const auto it = coalitions_.find(k);
+  TSTSIM_DEMAND(it != coalitions_.end());
+  const std::vector<int> cover = it->second.covers[it->second.cover];
+  coalitions_.erase(k);
+  for (auto m = cover.rbegin(); m != cover.rend(); ++m) member_undo_call(*m, k);
+  return true;
+}
+
+bool PlatformAgent::contract_member(int k, PrimState& s) {
+  if (s.positions.empty() && s.next == 0) {
+    if (!capable(k)) return false;
+    s.positions = order_positions(k, false);
+  }
+  while (s.next < s.positions.size()) {
+    if (lost()) return false;
+    if (try_join(k, s.positions[s.next++])) return true;
+  }
+  return false;
+}
+
+bool PlatformAgent::try_join(int k, int pos) {
+  const Problem& pb = rt_.pb;
+  if (limit_reached()) return false;
+  const bool lead = tok_.owner[k] < 0;  // members join in fleet order: the first leads
+  if (lead) acquire(k);
+  check_.clear_label(pb.var_cts(k, pid_));
+  check_.clear_label(pb.var_cte(k, pid_));
+  int seen = 0;
+  auto it = tl_.begin();
+  for (; it != tl_.end(); ++it) {
+    if (disc_[*it]) continue;
+    if (seen == pos) break;
+    ++seen;
+  }
+  tl_.insert(it, k);
+  if (!rebuild_chain(nullptr)) {
+    tl_.erase(std::find(tl_.begin(), tl_.end(), k));
+    (void)rebuild_chain(nullptr);
+    if (lead) tok_.owner[k] = -1;
+    return false;
+  }
+  if (lead) post_constraints(k);
+  // The member's copy of ts/te equals the node's (the leader's variables).
+  const int leader = tok_.owner[k];
+  for (const auto& [main, copy] : {std::pair{pb.var_ts(k), pb.var_cts(k, pid_)},
+                                   std::pair{pb.var_te(k), pb.var_cte(k, pid_)}}) {
+    const TConstraint to_main{copy, main, 0, k, -1};  // main <= copy, stored by the leader
+    const TConstraint to_copy{main, copy, 0, k, -1};  // copy <= main, stored here
+    if (leader == pid_)
+      (void)store_.add(to_main, pid_, false);
+    else
+      check_.post(leader, to_main, pid_);
+    (void)store_.add(to_copy, leader, false);
+  }
+  last_insert_ = LastInsert{};
+  tok_.dirty = true;  // run_check: every check of a mission with coalitions is from scratch
+  if (run_check()) return true;
+  undo_member(k);
+  return false;
+}
+
+void PlatformAgent::undo_member(int k) {
+  const int leader = tok_.owner[k];
+  if (leader == pid_) {
+    retract(k);  // its TST constraints and every link still stored (the others left first)
+  } else {
+    kill_member_links(k, pid_);
+    drop_pending(k);
+    if (leader >= 0 && !unreachable(leader)) {
+      Msg m;
+      m.perf = Perf::kRetract;
+      m.sub = kSubMember;
+      m.node = k;
+      m.a = pid_;
+      put_node_change(m, {{k}, {}});
+      (void)wait_replies({send_request(leader, m)});
+    }
+  }
+  auto it = std::find(tl_.begin(), tl_.end(), k);
+  if (it != tl_.end()) {
+    tl_.erase(it);
+    (void)rebuild_chain(nullptr);
+  }
+  if (leader == pid_) tok_.owner[k] = -1;
+  last_insert_ = LastInsert{};
+  tok_.dirty = true;
+  tok_.restore = 0;
+}
+
+void PlatformAgent::kill_member_links(int k, int member) {
+  const Problem& pb = rt_.pb;
+  const int cts = pb.var_cts(k, member), cte = pb.var_cte(k, member);
+  const std::vector<Stored>& all = store_.all();
+  for (std::size_t sid = 0; sid < all.size(); ++sid) {
+    const Stored& c = all[sid];
+    if (c.dead || c.chain || (c.tag0 != k && c.tag1 != k)) continue;
+    if (c.from == cts || c.from == cte || c.to == cts || c.to == cte)
+      store_.kill(static_cast<int>(sid));
+  }
+}
+
+void PlatformAgent::coalition_retry(int k, bool leaf, int failed) {
+  const bool ok = coalition_fill(k, true);
+  if (stop_if_lost()) return;
+  if (!ok) {
+    coalitions_.erase(k);
+    if (leaf)
+      dead_end(k);
+    else
+      backtrack_from(k, failed);
+    return;
+  }
+  int next = 0;
+  if (advance(k + 1, rt_.pb.parent[k], &next)) forward(next);
+}
+
+}  // namespace tstsim::delegation::detail

@@ -1,0 +1,35 @@
+#pragma once
+// Coalition nodes (docs/delegation.md "Coalition nodes"): the covering sets a coalition node's
+// allocator tries, in the order it tries them. The agents' part (bids, joins, the tuple
+// enumeration, undo) is in coalition.cpp, as member functions of PlatformAgent.
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "tst/tst.h"
+#include "vehicles/cost/platform_model.h"
+
+namespace tstsim::delegation {
+
+/// One capable platform's answer to a coalition node's auction.
+struct CoalitionBid {
+  int pid = -1;              ///< platform id (fleet order)
+  std::int64_t bid = 0;      ///< its marginal cost of joining (ns)
+  std::uint64_t skills = 0;  ///< bit i: it holds covers[i]
+};
+
+/// Bit i set when `model` holds `coalition.covers[i]` (at most 64 covers).
+[[nodiscard]] std::uint64_t cover_skills(const tst::Coalition& coalition,
+                                         const vehicles::PlatformModel& model);
+
+/// Every minimal cover among `bids`: a non-empty set of bidders that together hold every one
+/// of `num_covers` capabilities, none of which can be dropped with them still held, of size
+/// within [min_size, max_size] (max_size 0: no maximum). Each cover lists platform ids in fleet
+/// order (its first is the leader). Order: smallest largest bid first (the makespan increase
+/// the members' bids foresee), then smallest sum of bids, fewer members, then fleet order.
+[[nodiscard]] std::vector<std::vector<int>> minimal_covers(const std::vector<CoalitionBid>& bids,
+                                                           int num_covers, int min_size,
+                                                           int max_size);
+
+}  // namespace tstsim::delegation

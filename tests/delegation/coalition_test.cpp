@@ -1,0 +1,269 @@
+// Coalition nodes (docs/delegation.md "Coalition nodes"): the minimal covers against an
+// enumeration of every subset, hand-built instances with their optimum worked out by hand.
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "delegation/allocator.h"
+#include "delegation/coalition.h"
+#include "des/random.h"
+#include "test_scenarios.h"
+
+namespace tstsim::delegation {
+namespace {
+
+using testing::airborne_member;
+using testing::one_operator;
+using testing::Scenario;
+using testing::test_config;
+
+constexpr std::int64_t kS = 1'000'000'000;
+
+// ---------------------------------------------------------------------------------------------
+// minimal_covers
+
+/// Every subset of `bids` (bit masks over their indices) that covers, is minimal and within the
+/// size bounds, as sorted platform-id lists: an enumeration sharing no code with minimal_covers.
+std::vector<std::vector<int>> covers_by_subsets(const std::vector<CoalitionBid>& bids,
+                                                int num_covers, int min_size, int max_size) {
+  const std::uint64_t all = (std::uint64_t{1} << num_covers) - 1;
+  const int m = static_cast<int>(bids.size());
+  auto held = [&](std::uint32_t set) {
+    std::uint64_t h = 0;
+    for (int i = 0; i < m; ++i)
+      if (set >> i & 1U) h |= bids[i].skills;
+    return h & all;
+  };
+  std::vector<std::vector<int>> out;
+  for (std::uint32_t set = 1; set < (1U << m); ++set) {
+    const int size = __builtin_popcount(set);
+    if (size < min_size || (max_size > 0 && size > max_size) || held(set) != all) continue;
+    bool minimal = true;
+    for (int i = 0; i < m; ++i)
+      if ((set >> i & 1U) && size > 1 && held(set & ~(1U << i)) == all) minimal = false;
+    if (!minimal) continue;
+    std::vector<int> pids;
+    for (int i = 0; i < m; ++i)
+      if (set >> i & 1U) pids.push_back(bids[i].pid);
+    std::sort(pids.begin(), pids.end());
+    out.push_back(pids);
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+TEST(CoalitionCoversTest, EqualEveryMinimalSubsetWithinTheBoundsInBidOrder) {
+  des::RandomStream rng(7);
+  int with_covers = 0;
+  for (int trial = 0; trial < 2000; ++trial) {
+    const int num_covers = static_cast<int>(rng.uniform_int(0, 4));
+    const int m = static_cast<int>(rng.uniform_int(0, 6));
+    std::vector<CoalitionBid> bids;
+    for (int i = 0; i < m; ++i)
+      bids.push_back({static_cast<int>(rng.uniform_int(0, 9)) * 10 + i, rng.uniform_int(0, 5),
+                      static_cast<std::uint64_t>(rng.uniform_int(0, (1 << num_covers) - 1))});
+    const int min_size = static_cast<int>(rng.uniform_int(1, 3));
+    const int max_size = static_cast<int>(rng.uniform_int(0, 3));
+    const auto got = minimal_covers(bids, num_covers, min_size, max_size);
+    auto sorted = got;
+    std::sort(sorted.begin(), sorted.end());
+    ASSERT_EQ(sorted, covers_by_subsets(bids, num_covers, min_size, max_size)) << "trial " << trial;
+    with_covers += got.empty() ? 0 : 1;
+    // Order: largest bid, then the sum of the bids, of consecutive covers never decreases.
+    auto key = [&](const std::vector<int>& c) {
+      std::int64_t worst = 0, sum = 0;
+      for (int p : c)
+        for (const auto& b : bids)
+          if (b.pid == p) worst = std::max(worst, b.bid), sum += b.bid;
+      return std::pair{worst, sum};
+    };
+    for (std::size_t i = 1; i < got.size(); ++i)
+      ASSERT_LE(key(got[i - 1]), key(got[i])) << "trial " << trial;
+    for (const auto& c : got) ASSERT_TRUE(std::is_sorted(c.begin(), c.end()));
+  }
+  EXPECT_GT(with_covers, 500);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Hand-built instances
+
+/// Places L0..L3; each platform's travel between two different places is `fly_s[p][place]`
+/// from its start to that place, 50 s between any other two; the coalition node's duration on
+/// each platform is `dur_s[p]`.
+struct Hand {
+  Scenario sc;
+  std::vector<std::string> names;
+};
+
+Hand hand(const std::vector<std::vector<std::string>>& caps, const std::vector<std::string>& start,
+          const std::vector<std::vector<double>>& to_s) {
+  Hand h;
+  const std::vector<std::string> places{"L0", "L1", "L2", "L3"};
+  for (std::size_t p = 0; p < caps.size(); ++p) {
+    const std::string name = "P" + std::to_string(p + 1);
+    std::vector<std::string> c{"fly", "carry-box"};
+    c.insert(c.end(), caps[p].begin(), caps[p].end());
+    h.sc.team.push_back(airborne_member(name, c, start[p]));
+    h.names.push_back(name);
+    for (std::size_t a = 0; a < places.size(); ++a)
+      for (std::size_t b = 0; b < places.size(); ++b) {
+        double t = a == b ? 0 : 50;
+        if (places[a] == start[p] && a != b) t = to_s[p][b];
+        if (places[b] == start[p] && a != b) t = to_s[p][a];
+        h.sc.cost.set_travel(name, places[a], places[b], t);
+      }
+  }
+  return h;
+}
+
+/// A coalition action at `place` (deliver-box from and to it) under `parent`.
+tst::NodeId coalition_action(Scenario& sc, tst::NodeId parent, const std::string& place,
+                             std::vector<std::string> covers, int min_size = 1, int max_size = 0) {
+  const tst::NodeId id = sc.tst.add_action(parent, "deliver-box");
+  sc.tst.set_param(id, "from", tst::Param::of_text(place));
+  sc.tst.set_param(id, "to", tst::Param::of_text(place));
+  sc.tst.node(id).capabilities = {"fly", "carry-box"};
+  sc.tst.node(id).coalition = tst::Coalition{std::move(covers), min_size, max_size};
+  return id;
+}
+
+void set_duration(Scenario& sc, const std::string& platform, const std::string& place, double s) {
+  sc.cost.set_duration(platform, "deliver-box@" + place + ">" + place, s);
+}
+
+AllocationResult run(const Scenario& sc, Strategy s = Strategy::kAuction,
+                     Backtracking b = Backtracking::kBackjump) {
+  return allocate_mission(sc.tst, sc.team, one_operator(), sc.model(), test_config(s, b, 1));
+}
+
+const ScheduledNode& scheduled(const AllocationResult& r, tst::NodeId id) {
+  for (const auto& s : r.schedule)
+    if (s.node == id) return s;
+  ADD_FAILURE() << "node " << id << " not scheduled";
+  return r.schedule.front();
+}
+
+const std::vector<Strategy> kStrategies{Strategy::kAuction, Strategy::kRandom,
+                                        Strategy::kExhaustive};
+const std::vector<Backtracking> kBacktracking{Backtracking::kBackjump,
+                                              Backtracking::kChronological};
+
+TEST(CoalitionTest, ANodeThatNeedsTwoPlatformsStartsWhenTheLastArrivesAndLastsAsTheSlowest) {
+  // P1 (camera) is 5 s from L2 and takes 10 s; P2 (relay) is 30 s away and takes 20 s: the node
+  // starts at 30 s and ends at 50 s, in both timelines.
+  Hand h = hand({{"camera"}, {"relay"}}, {"L0", "L1"}, {{0, 50, 5, 50}, {50, 0, 30, 50}});
+  const tst::NodeId root = h.sc.tst.add_root(tst::NodeKind::kConcurrent);
+  const tst::NodeId n = coalition_action(h.sc, root, "L2", {"camera", "relay"});
+  set_duration(h.sc, "P1", "L2", 10);
+  set_duration(h.sc, "P2", "L2", 20);
+  for (Strategy s : kStrategies)
+    for (Backtracking b : kBacktracking) {
+      const AllocationResult r = run(h.sc, s, b);
+      ASSERT_EQ(r.status, AllocationStatus::kAllocated) << to_string(s) << " " << to_string(b);
+      EXPECT_EQ(r.allocation.at(n), "P1");
+      EXPECT_EQ(r.members.at(n), (std::vector<std::string>{"P1", "P2"}));
+      EXPECT_EQ(scheduled(r, n).members, (std::vector<std::string>{"P1", "P2"}));
+      EXPECT_EQ(scheduled(r, n).start_ns, 30 * kS);
+      EXPECT_EQ(scheduled(r, n).end_ns, 50 * kS);
+      EXPECT_EQ(r.timelines.at("P1"), (std::vector<tst::NodeId>{n}));
+      EXPECT_EQ(r.timelines.at("P2"), (std::vector<tst::NodeId>{n}));
+      EXPECT_EQ(r.makespan_ns, 50 * kS);
+    }
+}
+
+TEST(CoalitionTest, OnePlatformCoveringBothSkillsBeatsTwo) {
+  // P1 holds camera and relay, 5 s away; P2 (camera) 5 s, P3 (relay) 100 s: P1 alone, 15 s.
+  // {P1, P2} covers too but is not minimal.
+  Hand h = hand({{"camera", "relay"}, {"camera"}, {"relay"}}, {"L0", "L1", "L3"},
+                {{0, 50, 5, 50}, {50, 0, 5, 50}, {50, 50, 100, 0}});
+  const tst::NodeId root = h.sc.tst.add_root(tst::NodeKind::kConcurrent);
+  const tst::NodeId n = coalition_action(h.sc, root, "L2", {"camera", "relay"});
+  for (const std::string& p : h.names) set_duration(h.sc, p, "L2", 10);
+  for (Strategy s : kStrategies)
+    for (Backtracking b : kBacktracking) {
+      const AllocationResult r = run(h.sc, s, b);
+      ASSERT_EQ(r.status, AllocationStatus::kAllocated) << to_string(s) << " " << to_string(b);
+      if (s == Strategy::kRandom) continue;  // any minimal cover
+      EXPECT_EQ(r.members.at(n), (std::vector<std::string>{"P1"}));
+      EXPECT_EQ(r.timelines.count("P2"), 0U);
+      EXPECT_EQ(r.makespan_ns, 15 * kS);
+    }
+}
+
+TEST(CoalitionTest, ASizeBoundExcludesTheCoversOutsideIt) {
+  // As above with at least two members: {P1, P2} is not minimal (P1 alone covers), so the only
+  // cover is {P2, P3}: P3 needs 100 s, the node ends at 110 s.
+  Hand h = hand({{"camera", "relay"}, {"camera"}, {"relay"}}, {"L0", "L1", "L3"},
+                {{0, 50, 5, 50}, {50, 0, 5, 50}, {50, 50, 100, 0}});
+  const tst::NodeId root = h.sc.tst.add_root(tst::NodeKind::kConcurrent);
+  const tst::NodeId n = coalition_action(h.sc, root, "L2", {"camera", "relay"}, 2, 3);
+  for (const std::string& p : h.names) set_duration(h.sc, p, "L2", 10);
+  for (Strategy s : kStrategies)
+    for (Backtracking b : kBacktracking) {
+      const AllocationResult r = run(h.sc, s, b);
+      ASSERT_EQ(r.status, AllocationStatus::kAllocated) << to_string(s) << " " << to_string(b);
+      EXPECT_EQ(r.members.at(n), (std::vector<std::string>{"P2", "P3"}));
+      EXPECT_EQ(r.allocation.at(n), "P2");
+      EXPECT_EQ(r.makespan_ns, 110 * kS);
+    }
+  // At most one member, and no platform holds both: no allocation.
+  Hand h2 = hand({{"camera"}, {"relay"}}, {"L0", "L1"}, {{0, 50, 5, 50}, {50, 0, 30, 50}});
+  const tst::NodeId root2 = h2.sc.tst.add_root(tst::NodeKind::kConcurrent);
+  (void)coalition_action(h2.sc, root2, "L2", {"camera", "relay"}, 1, 1);
+  for (const std::string& p : h2.names) set_duration(h2.sc, p, "L2", 10);
+  for (Strategy s : kStrategies)
+    for (Backtracking b : kBacktracking)
+      EXPECT_EQ(run(h2.sc, s, b).status, AllocationStatus::kNoAllocation)
+          << to_string(s) << " " << to_string(b);
+}
+
+TEST(CoalitionTest, NoCoverMeansNoAllocation) {
+  // Nobody holds thermal.
+  Hand h = hand({{"camera"}, {"relay"}}, {"L0", "L1"}, {{0, 50, 5, 50}, {50, 0, 30, 50}});
+  const tst::NodeId root = h.sc.tst.add_root(tst::NodeKind::kSequence);
+  const tst::NodeId a = h.sc.tst.add_action(root, "deliver-box");
+  h.sc.tst.set_param(a, "from", tst::Param::of_text("L0"));
+  h.sc.tst.set_param(a, "to", tst::Param::of_text("L1"));
+  h.sc.cost.set_duration("P1", "deliver-box@L0>L1", 50);
+  h.sc.cost.set_duration("P2", "deliver-box@L0>L1", 50);
+  (void)coalition_action(h.sc, root, "L2", {"camera", "thermal"});
+  for (const std::string& p : h.names) set_duration(h.sc, p, "L2", 10);
+  for (Strategy s : kStrategies)
+    for (Backtracking b : kBacktracking) {
+      const AllocationResult r = run(h.sc, s, b);
+      EXPECT_EQ(r.status, AllocationStatus::kNoAllocation) << to_string(s) << " " << to_string(b);
+      EXPECT_TRUE(r.members.empty());
+    }
+}
+
+TEST(CoalitionTest, TwoCoalitionsShareAMemberInSequence) {
+  // N1 at L2 needs camera and relay, then N2 at L3 needs camera: P1 (camera) does both, P2
+  // (relay) only N1. P1: 5 s to L2, 10 s there, 50 s to L3, 10 s: N2 ends at 75 s... but N1
+  // waits for P2 (30 s): N1 30..40 (P2 takes 10 s too), N2 90..100.
+  Hand h = hand({{"camera"}, {"relay"}}, {"L0", "L1"}, {{0, 50, 5, 50}, {50, 0, 30, 50}});
+  const tst::NodeId root = h.sc.tst.add_root(tst::NodeKind::kSequence);
+  const tst::NodeId n1 = coalition_action(h.sc, root, "L2", {"camera", "relay"});
+  const tst::NodeId n2 = coalition_action(h.sc, root, "L3", {"camera"});
+  for (const std::string& p : h.names) {
+    set_duration(h.sc, p, "L2", 10);
+    set_duration(h.sc, p, "L3", 10);
+  }
+  for (Strategy s : kStrategies)
+    for (Backtracking b : kBacktracking) {
+      const AllocationResult r = run(h.sc, s, b);
+      ASSERT_EQ(r.status, AllocationStatus::kAllocated) << to_string(s) << " " << to_string(b);
+      EXPECT_EQ(r.members.at(n1), (std::vector<std::string>{"P1", "P2"}));
+      EXPECT_EQ(r.members.at(n2), (std::vector<std::string>{"P1"}));
+      EXPECT_EQ(r.timelines.at("P1"), (std::vector<tst::NodeId>{n1, n2}));
+      EXPECT_EQ(scheduled(r, n1).start_ns, 30 * kS);
+      EXPECT_EQ(scheduled(r, n2).start_ns, 90 * kS);
+      EXPECT_EQ(r.makespan_ns, 100 * kS);
+    }
+}
+
+}  // namespace
+}  // namespace tstsim::delegation
