@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <map>
 #include <sstream>
 
 namespace tstsim::scenarios {
@@ -56,6 +57,13 @@ double text_width(const std::string& text, double font_px) {
 
 const char* kPalette[] = {"#4e79a7", "#f28e2b", "#59a14f", "#e15759", "#76b7b2",
                           "#edc948", "#b07aa1", "#ff9da7", "#9c755f", "#bab0ac"};
+
+// The tooltip suffix of a coalition bar: " (coalition: P1, P2)".
+std::string coalition_text(const GanttBar& b) {
+  std::string t = " (coalition:";
+  for (std::size_t i = 0; i < b.members.size(); ++i) t += (i ? ", " : " ") + b.members[i];
+  return t + ")";
+}
 
 }  // namespace
 
@@ -117,8 +125,8 @@ std::string gantt_svg(const GanttChart& chart) {
       o << "<rect x=\"" << num(x(b.start_s)) << "\" y=\"" << num(y + 4) << "\" width=\"" << num(w)
         << "\" height=\"" << num(row_h - 8) << "\" fill=\"" << colour
         << "\" stroke=\"#333\" stroke-width=\"0.5\"><title>" << esc(b.label) << ": "
-        << esc(b.detail) << " [" << num(b.start_s) << " s, " << num(b.end_s)
-        << " s]</title></rect>\n";
+        << esc(b.detail) << " [" << num(b.start_s) << " s, " << num(b.end_s) << " s]"
+        << (b.coalition.empty() ? std::string() : esc(coalition_text(b))) << "</title></rect>\n";
       if (w > 18)
         o << "<text x=\"" << num(x(b.start_s) + w / 2) << "\" y=\"" << num(y + row_h / 2 + 4)
           << "\" text-anchor=\"middle\" fill=\"white\">" << esc(b.label) << "</text>\n";
@@ -127,6 +135,27 @@ std::string gantt_svg(const GanttChart& chart) {
       o << "<circle cx=\"" << num(x(r.completion_s)) << "\" cy=\"" << num(y + row_h / 2)
         << "\" r=\"3\" fill=\"#333\"><title>" << esc(r.platform) << " done (home) at "
         << num(r.completion_s) << " s</title></circle>\n";
+  }
+  // Coalition links: one dashed connector per coalition node from its first member's row to its
+  // last, at the bars' start, drawn over the rows.
+  std::map<std::string, std::pair<std::size_t, std::size_t>> rows_of;  // key -> first, last row
+  std::map<std::string, const GanttBar*> bar_of;
+  for (std::size_t i = 0; i < chart.rows.size(); ++i)
+    for (const auto& b : chart.rows[i].bars) {
+      if (b.coalition.empty()) continue;
+      auto [it, fresh] = rows_of.try_emplace(b.coalition, i, i);
+      if (fresh) bar_of[b.coalition] = &b;
+      it->second.second = i;
+    }
+  for (const auto& [key, span_rows] : rows_of) {
+    if (span_rows.first == span_rows.second) continue;
+    const GanttBar& b = *bar_of[key];
+    const double lx = x(b.start_s) + 1.5;
+    const double y1 = top + row_h * static_cast<double>(span_rows.first) + row_h - 4;
+    const double y2 = top + row_h * static_cast<double>(span_rows.second) + 4;
+    o << "<line x1=\"" << num(lx) << "\" y1=\"" << num(y1) << "\" x2=\"" << num(lx) << "\" y2=\""
+      << num(y2) << "\" stroke=\"#333\" stroke-width=\"1.5\" stroke-dasharray=\"3,2\">"
+      << "<title>" << esc(b.label + coalition_text(b)) << "</title></line>\n";
   }
   if (chart.deadline_s) {
     const double dx = x(*chart.deadline_s);

@@ -1,6 +1,8 @@
 #pragma once
 // Gantt chart of an allocated schedule as a standalone SVG: one row per platform, one bar per
-// primitive node (its scheduled [ts, te]), the travel before it shaded, the deadline drawn.
+// primitive node (its scheduled [ts, te]), the travel before it shaded, the deadline drawn. A
+// coalition node (done jointly by several platforms) is a bar on every member's row, the bars
+// linked by a dashed connector.
 
 #include <optional>
 #include <string>
@@ -14,6 +16,10 @@ struct GanttBar {
   double start_s = 0;         ///< Scheduled start (s since mission start).
   double end_s = 0;           ///< Scheduled end (s).
   double travel_from_s = -1;  ///< Start of the repositioning flight before it (< 0: none).
+  /// Non-empty for a coalition node's bar: the key (the node's name) shared by its bars on the
+  /// members' rows, which the chart links; `members` lists the members for the tooltip.
+  std::string coalition;
+  std::vector<std::string> members;
 };
 
 struct GanttRow {

@@ -4,6 +4,7 @@
 
 #include <regex>
 #include <string>
+#include <vector>
 
 namespace tstsim::scenarios {
 namespace {
@@ -14,7 +15,9 @@ GanttChart chart() {
   g.makespan_s = 1800;
   g.deadline_s = 1700;
   g.rows.push_back(
-      {"P1", {{"N3", "load-box", 10, 100, 0}, {"N4", "load-box", 150, 300, 100}}, 400});
+      {"P1",
+       {{"N3", "load-box", 10, 100, 0, {}, {}}, {"N4", "load-box", 150, 300, 100, {}, {}}},
+       400});
   g.rows.push_back({"P2", {}, -1});
   return g;
 }
@@ -28,6 +31,38 @@ TEST(Gantt, OneBarPerNodeAndTheDeadline) {
   EXPECT_NE(svg.find("deadline 28.3 min"), std::string::npos);
   EXPECT_NE(svg.find("t &lt;&amp;&gt;"), std::string::npos);  // escaped title
   EXPECT_EQ(svg.find("t <&>"), std::string::npos);
+}
+
+// A coalition node: its bar on every member's row (rows 0 and 2 here), one dashed connector
+// from the first member's row to the last, the members in the tooltips; a coalition with one
+// row drawn (a member without the node in this chart) gets no connector.
+TEST(Gantt, CoalitionBarsAreLinkedAcrossTheMembersRows) {
+  GanttChart g = chart();
+  g.rows.push_back({"P3", {}, -1});
+  GanttBar joint{"N7", "scan-area", 400, 500, 300, "N7", {"P1", "P3"}};
+  g.rows[0].bars.push_back(joint);
+  g.rows[2].bars.push_back(joint);
+  GanttBar lone{"N8", "fly-to", 600, 650, 500, "N8", {"P2", "P9"}};
+  g.rows[1].bars.push_back(lone);
+  const std::string svg = gantt_svg(g);
+  const std::regex link(
+      R"re(<line x1="([0-9.]+)" y1="([0-9.]+)" x2="([0-9.]+)" y2="([0-9.]+)" stroke="#333" stroke-width="1.5" stroke-dasharray="3,2"><title>([^<]*)</title></line>)re");
+  std::vector<std::smatch> links;
+  for (auto it = std::sregex_iterator(svg.begin(), svg.end(), link); it != std::sregex_iterator();
+       ++it)
+    links.push_back(*it);
+  ASSERT_EQ(links.size(), 1u) << svg;
+  EXPECT_EQ(links[0][5].str(), "N7 (coalition: P1, P3)");
+  EXPECT_EQ(links[0][1].str(), links[0][3].str());  // vertical
+  // From the bottom of row 0 (top 40 + 34 - 4) to the top of row 2 (40 + 2 * 34 + 4).
+  EXPECT_EQ(links[0][2].str(), "70.0");
+  EXPECT_EQ(links[0][4].str(), "112.0");
+  // The bars' tooltips name the members; the plain bars' do not.
+  EXPECT_NE(svg.find("N7: scan-area [400.0 s, 500.0 s] (coalition: P1, P3)</title>"),
+            std::string::npos);
+  EXPECT_NE(svg.find("N3: load-box [10.0 s, 100.0 s]</title>"), std::string::npos);
+  // A chart without coalitions draws no connector.
+  EXPECT_EQ(gantt_svg(chart()).find("stroke-dasharray=\"3,2\""), std::string::npos);
 }
 
 TEST(Gantt, Deterministic) { EXPECT_EQ(gantt_svg(chart()), gantt_svg(chart())); }
