@@ -130,6 +130,10 @@ GanttChart allocation_gantt(const Scenario& s, const delegation::AllocationResul
         b.start_s = static_cast<double>(it->second->start_ns) * 1e-9;
         b.end_s = static_cast<double>(it->second->end_ns) * 1e-9;
         b.travel_from_s = prev_end;
+        if (!it->second->members.empty()) {  // a coalition node: a bar on every member's row
+          b.coalition = node.name;
+          b.members = it->second->members;
+        }
         prev_end = b.end_s;
         row.bars.push_back(std::move(b));
       }

@@ -48,4 +48,5 @@ tstsim_add_test(delegation_lookahead_tests
 # Coalition nodes: the covers, hand-built instances and the property test against brute force.
 tstsim_add_test(delegation_coalition_tests
   SOURCES coalition_test.cpp
-  LIBS tstsim::delegation tstsim::verify tstsim::tst tstsim::vehicles_cost tstsim::des)
+  LIBS tstsim::delegation tstsim::verify tstsim::mrta tstsim::tst tstsim::vehicles_cost
+       tstsim::des)

@@ -4,14 +4,19 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
+#include <cstdio>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "delegation/allocator.h"
 #include "delegation/coalition.h"
 #include "des/random.h"
+#include "scenarios/mrta/mrta_instance.h"
 #include "test_scenarios.h"
+#include "tests/test_scale.h"
 
 namespace tstsim::delegation {
 namespace {
@@ -263,6 +268,213 @@ TEST(CoalitionTest, TwoCoalitionsShareAMemberInSequence) {
       EXPECT_EQ(scheduled(r, n2).start_ns, 90 * kS);
       EXPECT_EQ(r.makespan_ns, 100 * kS);
     }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Generated MRTA instances with coalition nodes against a naive enumeration
+
+/// An MRTA instance as a scenario: robot r is "R<r+1>" with capabilities "s<k>", airborne at
+/// "start", home "end"; task i an action "T<i>" at its place lasting T_e[i] on every robot,
+/// a coalition covering its skills when it needs several; precedence pairs as tree constraints.
+Scenario coalition_scenario(const mrta::MrtaInstance& in) {
+  Scenario sc;
+  const int n = in.tasks + 2;
+  auto place = [&](int i) {
+    return i == 0       ? std::string("start")
+           : i == n - 1 ? std::string("end")
+                        : "T" + std::to_string(i);
+  };
+  for (int r = 0; r < in.robots; ++r) {
+    std::vector<std::string> caps;
+    for (int s : in.skills_of_robot(r)) caps.push_back("s" + std::to_string(s));
+    TeamMember m = airborne_member("R" + std::to_string(r + 1), caps, "start");
+    m.model.home_place = "end";
+    for (int a = 0; a < n; ++a)
+      for (int b = 0; b < n; ++b)
+        sc.cost.set_travel(m.model.name, place(a), place(b), a == b ? 0 : in.travel_s[a][b]);
+    for (int i = 1; i < n - 1; ++i)
+      sc.cost.set_duration(m.model.name, "mrta-task@" + place(i), in.exec_s[i]);
+    sc.team.push_back(m);
+  }
+  const tst::NodeId root = sc.tst.add_root(tst::NodeKind::kConcurrent);
+  std::vector<tst::NodeId> action(n, tst::kNoNode);
+  for (int i = 1; i < n - 1; ++i) {
+    const tst::NodeId a = sc.tst.add_action(root, "mrta-task", place(i));
+    sc.tst.set_param(a, "from", tst::Param::of_text(place(i)));
+    sc.tst.set_param(a, "to", tst::Param::of_text(place(i)));
+    const std::vector<int> need = in.skills_of_task(i);
+    if (need.size() == 1) {
+      sc.tst.node(a).capabilities = {"s" + std::to_string(need[0])};
+    } else {
+      tst::Coalition c;
+      for (int s : need) c.covers.push_back("s" + std::to_string(s));
+      sc.tst.node(a).coalition = c;
+    }
+    action[i] = a;
+  }
+  for (auto [a, b] : in.precedence)
+    sc.tst.add_tree_constraint(tst::TemporalConstraint::precedence(tst::TimeRef::te(action[a]),
+                                                                   tst::TimeRef::ts(action[b])));
+  return sc;
+}
+
+/// The optimum of an instance by naive enumeration, from the instance's numbers alone: every
+/// minimal cover of every task (covers_by_subsets), every order of every robot's tasks, each
+/// evaluated by longest paths (all constraints are lower bounds: consistent iff no positive
+/// cycle), with every task ending by `deadline_ns` when given. nullopt: no allocation.
+std::optional<std::int64_t> naive_optimum(const mrta::MrtaInstance& in,
+                                          std::optional<std::int64_t> deadline_ns = {}) {
+  const int m = in.tasks;
+  const int R = in.robots;
+  std::vector<std::vector<std::vector<int>>> options(m + 1);
+  for (int i = 1; i <= m; ++i) {
+    std::vector<CoalitionBid> bids;
+    const std::vector<int> need = in.skills_of_task(i);
+    for (int r = 0; r < R; ++r) {
+      std::uint64_t mask = 0;
+      for (std::size_t k = 0; k < need.size(); ++k)
+        if (in.robot_skills[r][need[k]]) mask |= std::uint64_t{1} << k;
+      bids.push_back({r, 0, mask});
+    }
+    options[i] = covers_by_subsets(bids, static_cast<int>(need.size()), 1, 0);
+    if (options[i].empty()) return std::nullopt;
+  }
+  auto ns = [&](double x) { return static_cast<std::int64_t>(std::llround(x * 1e9)); };
+  std::optional<std::int64_t> best;
+  std::vector<int> pick(m + 1, 0);
+  // Evaluates one assignment over every order of every robot's tasks.
+  auto evaluate = [&](const std::vector<std::vector<int>>& tasks_of) {
+    std::vector<std::vector<int>> order = tasks_of;
+    for (auto& o : order) std::sort(o.begin(), o.end());
+    auto one = [&]() {
+      // Variables: ts_i = 2i, te_i = 2i+1 (i in 1..m), done_r = 2(m+1)+r; edges x >= y + w.
+      const int nv = 2 * (m + 1) + R;
+      struct E {
+        int y, x;
+        std::int64_t w;
+      };
+      std::vector<E> e;
+      std::vector<std::int64_t> lb(nv, 0);
+      for (int i = 1; i <= m; ++i) e.push_back({2 * i, 2 * i + 1, ns(in.exec_s[i])});
+      for (auto [a, b] : in.precedence) e.push_back({2 * a + 1, 2 * b, 0});
+      for (int r = 0; r < R; ++r) {
+        if (order[r].empty()) continue;
+        int prev = 0;
+        for (int t : order[r]) {
+          if (prev == 0)
+            lb[2 * t] = std::max(lb[2 * t], ns(in.travel_s[0][t]));
+          else
+            e.push_back({2 * prev + 1, 2 * t, ns(in.travel_s[prev][t])});
+          prev = t;
+        }
+        e.push_back({2 * prev + 1, 2 * (m + 1) + r, ns(in.travel_s[prev][m + 1])});
+      }
+      for (int it = 0; it <= nv; ++it) {
+        bool changed = false;
+        for (const E& x : e)
+          if (lb[x.y] + x.w > lb[x.x]) {
+            lb[x.x] = lb[x.y] + x.w;
+            changed = true;
+          }
+        if (!changed) {
+          for (int i = 1; i <= m; ++i)
+            if (deadline_ns && lb[2 * i + 1] > *deadline_ns) return;
+          std::int64_t mk = 0;
+          for (int r = 0; r < R; ++r)
+            if (!order[r].empty()) mk = std::max(mk, lb[2 * (m + 1) + r]);
+          if (!best || mk < *best) best = mk;
+          return;
+        }
+      }  // still changing after nv rounds: a positive cycle
+    };
+    auto perms = [&](auto&& self, int r) -> void {
+      if (r == R) {
+        one();
+        return;
+      }
+      do {
+        self(self, r + 1);
+      } while (std::next_permutation(order[r].begin(), order[r].end()));
+    };
+    perms(perms, 0);
+  };
+  auto assign = [&](auto&& self, int i) -> void {
+    if (i > m) {
+      std::vector<std::vector<int>> tasks_of(R);
+      for (int t = 1; t <= m; ++t)
+        for (int r : options[t][pick[t]]) tasks_of[r].push_back(t);
+      evaluate(tasks_of);
+      return;
+    }
+    for (std::size_t o = 0; o < options[i].size(); ++o) {
+      pick[i] = static_cast<int>(o);
+      self(self, i + 1);
+    }
+  };
+  assign(assign, 1);
+  return best;
+}
+
+TEST(CoalitionPropertyTest, ExhaustiveEqualsANaiveEnumerationAndEveryAnswerIsNoBetter) {
+  const std::uint64_t full = 300;
+  const std::uint64_t count = test::scaled_count(full);
+  int allocated = 0, none = 0, with_coalition_member_pairs = 0, single_covers_two = 0;
+  for (std::uint64_t seed = 1; seed <= count; ++seed) {
+    mrta::MrtaGeneratorSpec spec;
+    spec.tasks = 3 + static_cast<int>(seed % 2);
+    spec.robots = 3;
+    spec.skills = 3;
+    spec.precedence = 3;
+    spec.multi_skill = 0.6;
+    spec.seed = seed;
+    const mrta::MrtaInstance in = mrta::generate_mrta(spec);
+    Scenario sc = coalition_scenario(in);
+    std::optional<std::int64_t> deadline;
+    if (seed % 3 == 0) {
+      // Every task done by a deadline around the free optimum less the last flight home: some
+      // instances have no allocation left, some a later optimum.
+      const std::optional<std::int64_t> free = naive_optimum(in);
+      ASSERT_TRUE(free);
+      deadline = *free - static_cast<std::int64_t>(seed % 7) * 10 * kS;
+      (void)sc.tst.add_deadline(*deadline);
+    }
+    const std::optional<std::int64_t> opt = naive_optimum(in, deadline);
+    none += opt ? 0 : 1;
+    for (Backtracking b : kBacktracking) {
+      const AllocationResult e = run(sc, Strategy::kExhaustive, b);
+      ASSERT_EQ(e.status == AllocationStatus::kAllocated, opt.has_value())
+          << "seed " << seed << " " << to_string(b);
+      if (opt) {
+        ASSERT_EQ(e.makespan_ns, *opt) << "seed " << seed << " " << to_string(b);
+      }
+      for (Strategy s : {Strategy::kAuction, Strategy::kRandom}) {
+        const AllocationResult a = run(sc, s, b);
+        ASSERT_EQ(a.status == AllocationStatus::kAllocated, opt.has_value())
+            << "seed " << seed << " " << to_string(s) << " " << to_string(b);
+        if (opt) {
+          ASSERT_GE(a.makespan_ns, *opt) << "seed " << seed << " " << to_string(s);
+        }
+      }
+      if (b == Backtracking::kBackjump && opt) {
+        ++allocated;
+        for (const auto& [node, members] : e.members) {
+          with_coalition_member_pairs += members.size() >= 2 ? 1 : 0;
+          single_covers_two +=
+              members.size() == 1 && sc.tst.node(node).coalition->covers.size() >= 2 ? 1 : 0;
+        }
+      }
+    }
+  }
+  // The instances exercise both kinds of cover.
+  EXPECT_GE(allocated, test::scaled_threshold(200, count, full));
+  EXPECT_GE(none, test::scaled_threshold(20, count, full));
+  EXPECT_GE(with_coalition_member_pairs, test::scaled_threshold(50, count, full));
+  EXPECT_GE(single_covers_two, test::scaled_threshold(50, count, full));
+  std::printf(
+      "coalition property: %llu instances, %d allocated, %d without allocation, %d "
+      "multi-member coalitions, %d single-member covers of several skills\n",
+      static_cast<unsigned long long>(count), allocated, none, with_coalition_member_pairs,
+      single_covers_two);
 }
 
 }  // namespace
