@@ -3,6 +3,7 @@
 # `tstsim run` (mission.h). Uses the scenario format, the runner and the verifier bridge of
 # scenarios/; nothing in scenarios/ uses it (the command and the tests do).
 add_library(tstsim_execution STATIC
+  coalition.cpp
   dispatch.cpp
   executor.cpp
   faults.cpp

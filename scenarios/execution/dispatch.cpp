@@ -22,6 +22,23 @@ void Executor::apply_plan(const delegation::AllocationResult& r, bool initial) {
       result_.record.set_planned(n, it->second->start_ns, it->second->end_ns);
     }
   }
+  // Coalition nodes: a node in several timelines (members in team order). A running one keeps
+  // the members it started with.
+  std::map<NodeId, std::vector<std::string>> in_timelines;
+  for (const auto& name : team_) {
+    auto it = r.timelines.find(name);
+    if (it == r.timelines.end()) continue;
+    for (NodeId n : it->second) in_timelines[n].push_back(name);
+  }
+  for (auto& [n, who] : in_timelines) {
+    if (!tst_.contains(n) || terminal(n) || status(n) == NodeStatus::kRunning) continue;
+    if (who.size() > 1) {
+      members_[n] = who;
+    } else {
+      members_.erase(n);
+    }
+    coalition_done_.erase(n);
+  }
   for (auto& [name, ag] : agents_) {
     ag->queue.clear();
     auto it = r.timelines.find(name);
@@ -171,7 +188,11 @@ void Executor::try_start(Agent& ag) {
   if (!ag.alive || ag.phase != Phase::kReady) return;
   std::int64_t wake = kForever;
   if (conditions_met(ag, ag.current, &wake)) {
-    start_node(ag);
+    if (!members(ag.current).empty()) {
+      try_start_coalition(ag, ag.current);
+    } else {
+      start_node(ag);
+    }
     return;
   }
   if (wake < kForever) {
@@ -182,10 +203,16 @@ void Executor::try_start(Agent& ag) {
   }
 }
 
-void Executor::start_node(Agent& ag) {
+void Executor::start_node(Agent& ag, bool lead, bool run) {
   const NodeId n = ag.current;
   ag.phase = Phase::kAction;
   ag.program = action_program(ag, n);
+  const auto& who = members(n);
+  if (!who.empty() && who.front() != ag.name) {
+    // A coalition member other than the leader flies the action's flights and hovers its
+    // waits beside the leader; the cargo operations are the leader's alone.
+    std::erase_if(ag.program, [](const Step& st) { return st.kind == Step::Kind::kOp; });
+  }
   ++ag.program_id;
   ag.pc = 0;
   // The model's prediction of the action itself (travel excluded), from where it is.
@@ -198,12 +225,19 @@ void Executor::start_node(Agent& ag) {
     req.boxes_in_carrier = k;
   }
   const auto est = pcm_->estimate(*ag.model, ag.nominal, req);
-  predicted_duration_[n] = est.ok() ? est.duration_ns : 0;
+  // A coalition node lasts as long as its slowest member's part.
+  const std::int64_t predicted = est.ok() ? est.duration_ns : 0;
+  predicted_duration_[n] = lead ? predicted : std::max(predicted_duration_[n], predicted);
   ag.after_current = est.ok() ? est.after : ag.nominal;
-  set_st(n, NodeStatus::kRunning, rel(now()));
   learn(ag, n, true, now());
+  if (!lead) {
+    if (run) run_program(ag);
+    return;
+  }
+  set_st(n, NodeStatus::kRunning, rel(now()));
   if (log_) {
     nlohmann::ordered_json f = {{"node", nd.name}, {"platform", ag.name}, {"action", nd.action}};
+    if (!who.empty()) f["members"] = who;
     if (auto it = planned_.find(n); it != planned_.end()) {
       f["planned_ts_ns"] = it->second.first;
       f["planned_te_ns"] = it->second.second;
@@ -224,27 +258,46 @@ void Executor::start_node(Agent& ag) {
                         fmt_s(rel(deadline_abs_)));
     }
   }
-  run_program(ag);
+  if (run) run_program(ag);
 }
 
 void Executor::end_node(Agent& ag, NodeStatus st, const std::string& why) {
   const NodeId n = ag.current;
   if (n == tst::kNoNode) return;
+  if (!members(n).empty()) {
+    end_coalition_part(ag, n, st, why);
+    return;
+  }
+  record_end(ag, n, st, why);
+  release(ag, n, st, true);
+  if (st != NodeStatus::kSucceeded) {
+    pending_repairs_.push_back(n);
+    return;  // the repair re-dispatches
+  }
+  if (ag.alive) dispatch(ag);
+}
+
+void Executor::record_end(Agent& ag, NodeId n, NodeStatus st, const std::string& why) {
   const auto& nd = tst_.node(n);
   set_st(n, st, rel(now()), why);
   if (!why.empty()) reasons_[n] = why;
-  if (log_) {
-    nlohmann::ordered_json f = {
-        {"node", nd.name}, {"platform", ag.name}, {"status", std::string(tst::to_string(st))}};
-    if (auto it = planned_.find(n); it != planned_.end()) {
-      f["planned_ts_ns"] = it->second.first;
-      f["planned_te_ns"] = it->second.second;
-    }
-    if (!why.empty()) f["text"] = why;
-    log_->line(now(), "node_end", f);
-    if (st != NodeStatus::kSucceeded)
-      log_event("failure", nd.name + " " + std::string(tst::to_string(st)) + ": " + why);
+  if (!log_) return;
+  const auto& who = members(n);
+  nlohmann::ordered_json f = {{"node", nd.name},
+                              {"platform", who.empty() ? ag.name : who.front()},
+                              {"status", std::string(tst::to_string(st))}};
+  if (!who.empty()) f["members"] = who;
+  if (auto it = planned_.find(n); it != planned_.end()) {
+    f["planned_ts_ns"] = it->second.first;
+    f["planned_te_ns"] = it->second.second;
   }
+  if (!why.empty()) f["text"] = why;
+  log_->line(now(), "node_end", f);
+  if (st != NodeStatus::kSucceeded)
+    log_event("failure", nd.name + " " + std::string(tst::to_string(st)) + ": " + why);
+}
+
+void Executor::release(Agent& ag, NodeId n, NodeStatus st, bool tell) {
   ag.program.clear();
   ++ag.program_id;
   ag.fly_stage = FlyStage::kNone;
@@ -252,14 +305,9 @@ void Executor::end_node(Agent& ag, NodeStatus st, const std::string& why) {
   if (!ag.queue.empty() && ag.queue.front() == n) ag.queue.pop_front();
   if (st == NodeStatus::kSucceeded) {
     learn(ag, n, false, now());
-    announce(ag, n, false, now());
+    if (tell) announce(ag, n, false, now());
   }
   ag.phase = ag.alive ? Phase::kIdle : Phase::kDead;
-  if (st != NodeStatus::kSucceeded) {
-    pending_repairs_.push_back(n);
-    return;  // the repair re-dispatches
-  }
-  if (ag.alive) dispatch(ag);
 }
 
 void Executor::platform_failed(Agent& ag, const std::string& why) {

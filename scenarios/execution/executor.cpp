@@ -225,6 +225,7 @@ void Executor::finish() {
     o.name = nd.name;
     o.action = nd.action;
     o.platform = owner_.count(n) ? owner_[n] : std::string();
+    o.members = members(n);
     o.status = status(n);
     if (o.status == NodeStatus::kPending || o.status == NodeStatus::kRunning) {
       reasons_.try_emplace(n, "mission stopped");

@@ -153,8 +153,24 @@ class Executor {
   }
   void dispatch(Agent& ag);
   void try_start(Agent& ag);
-  void start_node(Agent& ag);
+  /// Starts the agent's current node. `lead`: the node's status, log line, announcement and
+  /// deadline projection (false for the other members of a coalition node started with it);
+  /// `run`: run its program now (false: the caller runs it once every member has started).
+  void start_node(Agent& ag, bool lead = true, bool run = true);
   void end_node(Agent& ag, NodeStatus st, const std::string& why);
+  /// The node's log line, status and reason at its end (once per node).
+  void record_end(Agent& ag, NodeId n, NodeStatus st, const std::string& why);
+  /// The agent lets go of its current node `n` (program dropped, queue popped, what it learns
+  /// and tells); `tell`: announce a success to the team. Ends with the next dispatch.
+  void release(Agent& ag, NodeId n, NodeStatus st, bool tell);
+  // --- coalition nodes (coalition.cpp): one node in several members' timelines ---
+  /// Members of coalition node `n` in team order (empty: not a coalition node).
+  [[nodiscard]] const std::vector<std::string>& members(NodeId n) const;
+  /// Starts coalition node `n` on every member once all are there and may start it.
+  void try_start_coalition(Agent& ag, NodeId n);
+  /// A member's part of coalition node `n` ended: holds it until every member is done, ends the
+  /// node for all at once, or fails the node for all (the others stop where they are).
+  void end_coalition_part(Agent& ag, NodeId n, NodeStatus st, const std::string& why);
   void run_program(Agent& ag);
   void step_done(Agent& ag);
   void start_fly(Agent& ag, const Step& st);
@@ -213,7 +229,9 @@ class Executor {
   std::vector<std::string> team_;    // agents in team order
   std::vector<Agent*> team_agents_;  // the same, for the per-step observer
   std::map<NodeId, std::vector<Condition>> conditions_;
-  std::map<NodeId, std::string> owner_;  // current platform of each primitive
+  std::map<NodeId, std::string> owner_;  // current platform of each primitive (coalition: leader)
+  std::map<NodeId, std::vector<std::string>> members_;               // coalition nodes' members
+  std::map<NodeId, std::set<std::string>> coalition_done_;           // members whose part is done
   std::map<NodeId, std::pair<std::int64_t, std::int64_t>> planned_;  // absolute
   std::map<NodeId, std::int64_t> predicted_duration_;
   std::map<NodeId, std::string> reasons_;

@@ -84,6 +84,7 @@ nlohmann::ordered_json ExecutionResult::to_json(bool with_performance) const {
     e["node"] = n.name;
     e["action"] = n.action;
     e["platform"] = n.platform;
+    if (!n.members.empty()) e["members"] = n.members;
     e["status"] = std::string(tst::to_string(n.status));
     e["planned_start_s"] = opt_s(n.planned_ts_ns);
     e["planned_end_s"] = opt_s(n.planned_te_ns);

@@ -24,7 +24,9 @@ namespace tstsim::scenarios {
 /// One executed node, planned against actual (ns since the execution start).
 struct NodeOutcome {
   tst::NodeId node = tst::kNoNode;
-  std::string name, action, platform;
+  std::string name, action, platform;  ///< platform: a coalition node's leader
+  /// A coalition node's members in team order (the leader first); empty for other nodes.
+  std::vector<std::string> members;
   tst::NodeStatus status = tst::NodeStatus::kPending;
   std::optional<std::int64_t> planned_ts_ns, planned_te_ns, actual_ts_ns, actual_te_ns;
   std::string reason;  ///< Why it failed or was aborted.

@@ -52,6 +52,13 @@ double number(const nlohmann::json& o, const char* key) {
   const auto& v = member(o, key);
   return v.is_number() ? v.get<double>() : 0.0;
 }
+// Who did a node: its platform, or a coalition node's members joined by '+' ("P1+P2").
+std::string doer(const nlohmann::json& o) {
+  std::string who;
+  for (const auto& m : items(o, "members"))
+    if (m.is_string()) who += (who.empty() ? "" : "+") + m.get<std::string>();
+  return who.empty() ? text(o, "platform") : who;
+}
 // Seconds between two integer ns stamps, without int64 overflow.
 double since(const nlohmann::json& v, std::int64_t t0) {
   return v.is_number_integer()
@@ -84,13 +91,12 @@ std::string mission_text(const std::vector<nlohmann::json>& lines) {
   for (const auto& l : lines) {
     const std::string type = text(l, "type");
     if (type == "node_start") {
-      o << stamp(l) << text(l, "platform") << " starts " << text(l, "node") << " "
-        << text(l, "action");
+      o << stamp(l) << doer(l) << " starts " << text(l, "node") << " " << text(l, "action");
       if (member(l, "planned_ts_ns").is_number_integer())
         o << " (planned " << fixed1(since(member(l, "planned_ts_ns"), t0)) << "s)";
       o << "\n";
     } else if (type == "node_end") {
-      o << stamp(l) << text(l, "platform") << " " << text(l, "status") << " " << text(l, "node");
+      o << stamp(l) << doer(l) << " " << text(l, "status") << " " << text(l, "node");
       if (member(l, "planned_te_ns").is_number_integer())
         o << " (planned end " << fixed1(since(member(l, "planned_te_ns"), t0)) << "s)";
       if (member(l, "text").is_string()) o << ": " << text(l, "text");
@@ -149,8 +155,7 @@ std::string mission_text(const std::vector<nlohmann::json>& lines) {
   o << "\n\n  " << pad("node", 6) << pad("action", 16) << pad("platform", 9) << pad("planned", 18)
     << pad("actual", 18) << "status\n";
   for (const auto& n : items(s, "nodes")) {
-    o << "  " << pad(text(n, "node"), 6) << pad(text(n, "action"), 16)
-      << pad(text(n, "platform"), 9)
+    o << "  " << pad(text(n, "node"), 6) << pad(text(n, "action"), 16) << pad(doer(n), 9)
       << pad(num_or_dash(member(n, "planned_start_s")) + "-" +
                  num_or_dash(member(n, "planned_end_s")),
              18)

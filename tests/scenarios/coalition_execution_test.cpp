@@ -1,0 +1,182 @@
+// Coalition nodes in execution (scenarios/execution/coalition.cpp): one node in several members'
+// timelines. Every member flies to the node on its own, the node starts once the last member is
+// there and ends when every member's part is done; a member lost during the node fails it for
+// all and the repair re-allocates it. The allocation here is a one-platform allocation turned
+// into a coalition by putting the node into the other member's timeline too, which is what an
+// allocation with members hands the executor (allocator.h: the node in every member's timeline,
+// the leader in `allocation`).
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+#include <gtest/gtest.h>
+
+#include "des/random.h"
+#include "scenarios/execution/execute.h"
+#include "scenarios/report/mission_log_writer.h"
+#include "scenarios/runner.h"
+
+namespace tstsim::scenarios::coalition_execution_test {
+namespace {
+using nlohmann::json;
+
+const std::string kData = std::string(TSTSIM_SOURCE_DIR) + "/scenarios/data";
+
+// The case-study world with P1 and P2 (different start places) and one scan of area A2.
+std::unique_ptr<Scenario> scan_scenario() {
+  std::ifstream f(kData + "/case-study.json");
+  json j = json::parse(f);
+  j["name"] = "coalition-scan";
+  for (auto& op : j["operators"]) op["script"] = json::array();
+  json fleet = json::array();
+  for (const auto& p : j["fleet"])
+    if (p["name"] == "P1" || p["name"] == "P2") fleet.push_back(p);
+  j["fleet"] = fleet;
+  j["operators"][0]["platforms"] = {"P1", "P2"};
+  j["operators"][1]["platforms"] = json::array();
+  j["faults"] = json::array();
+  j["tst"] = {{"format", "tstsim-tst/1"},
+              {"nodes",
+               {{{"id", 0}, {"name", "N0"}, {"kind", "concurrent"}, {"children", {"N1"}}},
+                {{"id", 1},
+                 {"name", "N1"},
+                 {"kind", "action"},
+                 {"action", "scan-area"},
+                 {"params", {{"area", "A2"}}}}}},
+              {"constraints", json::array()}};
+  return scenario_from_json(j, "test.json#", kData);
+}
+
+struct Flown {
+  ExecutionResult result;
+  std::vector<json> lines;  // the mission log, in time order
+};
+
+// Allocates the scan, makes it a coalition of P1 and P2 (P1 leads), and flies it.
+Flown fly_as_coalition(const Scenario& s, std::optional<std::vector<FaultSpec>> faults = {}) {
+  const delegation::AllocationConfig config = make_config(s, {});
+  delegation::AllocationResult a = run_allocation(s, config);
+  EXPECT_EQ(a.status, delegation::AllocationStatus::kAllocated);
+  const tst::NodeId n1 = *s.tst.find("N1");
+  a.allocation[n1] = "P1";
+  a.timelines["P1"] = {n1};
+  a.timelines["P2"] = {n1};
+  des::Simulator sim;
+  des::Network net(sim, des::RandomStream::derive(config.seed, "network"), config.link);
+  MissionLogWriter log(LogLevel::kFull);
+  ExecutionOptions eo;
+  eo.seed = config.seed;
+  eo.config = config;
+  eo.faults = std::move(faults);
+  Flown out;
+  out.result = execute_mission(s, a, sim, net, &log, eo);
+  std::istringstream in(log.text());
+  for (std::string line; std::getline(in, line);)
+    if (!line.empty()) out.lines.push_back(json::parse(line));
+  return out;
+}
+
+std::vector<json> of_type(const Flown& f, const std::string& type, const std::string& node) {
+  std::vector<json> out;
+  for (const auto& l : f.lines)
+    if (l.value("type", "") == type && l.value("node", "") == node) out.push_back(l);
+  return out;
+}
+
+// The first time `platform`'s pose samples come within 25 m (horizontally) of (x, y).
+std::optional<std::int64_t> arrival(const Flown& f, const std::string& platform, double x,
+                                    double y) {
+  for (const auto& l : f.lines)
+    if (l.value("type", "") == "pose" && l.value("platform", "") == platform &&
+        std::hypot(l["pos"][0].get<double>() - x, l["pos"][1].get<double>() - y) < 25.0)
+      return l["t_ns"].get<std::int64_t>();
+  return std::nullopt;
+}
+
+TEST(CoalitionExecution, StartsWhenTheLastMemberIsThereAndEndsTogether) {
+  const auto s = scan_scenario();
+  // P2 flies at half speed all mission: it gets there later and scans slower than P1.
+  FaultSpec slowed;
+  slowed.kind = FaultKind::kSlowed;
+  slowed.target = "P2";
+  slowed.factor = 0.5;
+  const Flown f = fly_as_coalition(*s, std::vector<FaultSpec>{slowed});
+  const auto& e = f.result;
+  ASSERT_EQ(e.nodes.size(), 1u);
+  EXPECT_EQ(e.nodes[0].status, tst::NodeStatus::kSucceeded);
+  EXPECT_EQ(e.nodes[0].platform, "P1");
+  EXPECT_EQ(e.nodes[0].members, (std::vector<std::string>{"P1", "P2"}));
+  // One start and one end for the node, naming both members.
+  const auto starts = of_type(f, "node_start", "N1"), ends = of_type(f, "node_end", "N1");
+  ASSERT_EQ(starts.size(), 1u);
+  ASSERT_EQ(ends.size(), 1u);
+  EXPECT_EQ(starts[0]["members"], json({"P1", "P2"}));
+  EXPECT_EQ(ends[0]["members"], json({"P1", "P2"}));
+  EXPECT_EQ(ends[0]["status"], "succeeded");
+  const std::int64_t ts = starts[0]["t_ns"], te = ends[0]["t_ns"];
+  // Each member flew to the scan's first point on its own (a planned path per member for N1
+  // before the start); they got there at different times, and the node started only once the
+  // later one had.
+  std::map<std::string, json> reposition, scan;
+  for (const auto& p : of_type(f, "path", "N1"))
+    (p["t_ns"].get<std::int64_t>() < ts ? reposition : scan)[p["platform"]] = p;
+  ASSERT_EQ(reposition.size(), 2u);
+  ASSERT_EQ(scan.size(), 2u);
+  const auto& goal = reposition["P1"]["points"].back();
+  const auto a1 = arrival(f, "P1", goal[0], goal[1]), a2 = arrival(f, "P2", goal[0], goal[1]);
+  ASSERT_TRUE(a1 && a2);
+  EXPECT_GT(*a2 - *a1, 20'000'000'000LL) << "P2 should arrive well after P1";
+  EXPECT_GE(ts, *a2);
+  EXPECT_LE(ts, *a2 + 30'000'000'000LL);
+  // Both scanned the whole area: each reached the last point of its scan before the node's end
+  // (the slower P2 well after P1, which held there), and both swept A2 (x 2800..3700,
+  // y 500..900) between start and end.
+  std::map<std::string, std::int64_t> finished;
+  for (const std::string p : {"P1", "P2"}) {
+    const auto& last = scan[p]["points"].back();
+    int inside = 0;
+    for (const auto& l : f.lines) {
+      if (l.value("type", "") != "pose" || l["platform"] != p) continue;
+      const std::int64_t t = l["t_ns"];
+      if (t < ts || t > te) continue;
+      const double x = l["pos"][0], y = l["pos"][1];
+      inside += x > 2790 && x < 3710 && y > 490 && y < 910;
+      if (!finished.count(p) &&
+          std::hypot(x - last[0].get<double>(), y - last[1].get<double>()) < 15.0)
+        finished[p] = t;
+    }
+    EXPECT_GT(inside, 100) << p;
+    EXPECT_TRUE(finished.count(p)) << p << " did not finish its scan before the node ended";
+  }
+  EXPECT_GT(finished["P2"] - finished["P1"], 60'000'000'000LL);
+}
+
+TEST(CoalitionExecution, AMemberLostDuringTheNodeFailsItForAllAndTheRepairReallocatesIt) {
+  const auto s = scan_scenario();
+  const Flown plain = fly_as_coalition(*s);
+  const auto starts = of_type(plain, "node_start", "N1");
+  ASSERT_EQ(starts.size(), 1u);
+  // P2 crashes 60 s into the joint scan.
+  FaultSpec crash;
+  crash.kind = FaultKind::kCrash;
+  crash.target = "P2";
+  crash.time_ns = starts[0]["t_ns"].get<std::int64_t>() - plain.result.start_ns + 60'000'000'000LL;
+  const Flown f = fly_as_coalition(*s, std::vector<FaultSpec>{crash});
+  const auto ends = of_type(f, "node_end", "N1");
+  ASSERT_EQ(ends.size(), 2u);
+  // The joint node failed once, for both, naming both; the repair gave it to P1 alone, which
+  // did it.
+  EXPECT_EQ(ends[0]["status"], "failed");
+  EXPECT_EQ(ends[0]["members"], json({"P1", "P2"}));
+  EXPECT_EQ(ends[1]["status"], "succeeded");
+  EXPECT_EQ(ends[1]["platform"], "P1");
+  EXPECT_FALSE(ends[1].contains("members"));
+  ASSERT_EQ(f.result.repairs.size(), 1u);
+  EXPECT_EQ(f.result.repairs[0].failed_node, "N1");
+  ASSERT_EQ(f.result.nodes.size(), 1u);
+  EXPECT_TRUE(f.result.nodes[0].members.empty());
+  EXPECT_EQ(f.result.nodes[0].platform, "P1");
+}
+
+}  // namespace
+}  // namespace tstsim::scenarios::coalition_execution_test
