@@ -1,7 +1,9 @@
 #include "scenarios/scenario_check.h"
 
 #include <algorithm>
+#include <cstdint>
 #include <map>
+#include <optional>
 #include <set>
 #include <utility>
 
@@ -34,6 +36,99 @@ std::string by_reason(const std::vector<std::pair<std::string, std::string>>& wh
   std::vector<std::string> parts;
   for (const auto& [r, ps] : groups) parts.push_back(join(ps) + ": " + r);
   return join(parts, "; ");
+}
+
+// The sizes of the minimal covers of `covers` by platforms with the capability sets `held`
+// (each projected on `covers`; docs/tst-format.md, "Coalition nodes"). A minimal cover has at
+// most |covers| members with distinct, non-empty projections, so the search runs over the
+// distinct projections. Returns nullopt when the search exceeds its budget.
+std::optional<std::set<int>> minimal_cover_sizes(const std::vector<std::string>& covers,
+                                                 const std::vector<std::set<std::string>>& held) {
+  if (covers.size() > 20) return std::nullopt;
+  std::set<std::uint32_t> masks;
+  for (const auto& h : held) {
+    std::uint32_t m = 0;
+    for (std::size_t k = 0; k < covers.size(); ++k)
+      if (h.count(covers[k])) m |= 1u << k;
+    if (m != 0) masks.insert(m);
+  }
+  const std::vector<std::uint32_t> profiles(masks.begin(), masks.end());
+  const std::uint32_t all = covers.size() == 32 ? ~0u : (1u << covers.size()) - 1;
+  std::set<int> sizes;
+  std::vector<std::uint32_t> chosen;
+  long budget = 1'000'000;
+  bool exhausted = false;
+  // Chooses profiles in index order; a new one must add a capability not yet held.
+  auto search = [&](auto& self, std::size_t from, std::uint32_t held_mask) -> void {
+    if (--budget < 0) {
+      exhausted = true;
+      return;
+    }
+    if (held_mask == all) {
+      bool minimal = true;
+      for (std::size_t a = 0; a < chosen.size() && minimal; ++a) {
+        std::uint32_t others = 0;
+        for (std::size_t b = 0; b < chosen.size(); ++b)
+          if (b != a) others |= chosen[b];
+        minimal = others != all;
+      }
+      if (minimal) sizes.insert(static_cast<int>(chosen.size()));
+      return;
+    }
+    for (std::size_t i = from; i < profiles.size() && !exhausted; ++i) {
+      if ((profiles[i] & ~held_mask) == 0) continue;
+      chosen.push_back(profiles[i]);
+      self(self, i + 1, held_mask | profiles[i]);
+      chosen.pop_back();
+    }
+  };
+  search(search, 0, 0);
+  if (exhausted) return std::nullopt;
+  return sizes;
+}
+
+// Findings for a coalition node whose capable platforms (`capable`, indices into `team`)
+// cannot form a cover: the capabilities of `covers` none of them holds, or no minimal cover
+// within the size bounds. Appends to `findings` / `notes`.
+void check_coalition(const tst::Node& node, const std::string& label,
+                     const std::vector<delegation::TeamMember>& team,
+                     const std::vector<std::size_t>& capable, std::vector<std::string>& findings,
+                     std::vector<std::string>& notes) {
+  const tst::Coalition& co = *node.coalition;
+  std::vector<std::set<std::string>> held;
+  std::set<std::string> any;
+  for (std::size_t p : capable) {
+    const auto& caps = team[p].model.capabilities;
+    held.emplace_back(caps.begin(), caps.end());
+    any.insert(caps.begin(), caps.end());
+  }
+  std::vector<std::string> uncovered;
+  for (const auto& cap : co.covers)
+    if (!any.count(cap)) uncovered.push_back(cap);
+  if (!uncovered.empty()) {
+    findings.push_back(label + ": coalition covering " + join(co.covers) +
+                       ": no set of the available platforms holding the node's own capabilities "
+                       "covers " +
+                       join(uncovered));
+    return;
+  }
+  const auto sizes = minimal_cover_sizes(co.covers, held);
+  if (!sizes) {
+    notes.push_back(label + ": coalition size bounds not checked (too many capabilities)");
+    return;
+  }
+  const bool fits = std::any_of(sizes->begin(), sizes->end(), [&](int k) {
+    return k >= co.min_size && (co.max_size == 0 || k <= co.max_size);
+  });
+  if (!fits) {
+    std::vector<std::string> ks;
+    for (int k : *sizes) ks.push_back(std::to_string(k));
+    findings.push_back(label + ": coalition size " + std::to_string(co.min_size) + ".." +
+                       (co.max_size == 0 ? std::string("any") : std::to_string(co.max_size)) +
+                       ": no minimal cover of " + join(co.covers) +
+                       " by the available platforms has that size (minimal covers have " +
+                       join(ks, " or ") + (*sizes == std::set<int>{1} ? " member)" : " members)"));
+  }
 }
 
 }  // namespace
@@ -90,6 +185,11 @@ ScenarioCheck check_scenario(const Scenario& s) {
       node_findings.push_back(label + " needs " + join(caps) + ": no available platform has " +
                               (caps.size() == 1 ? "it" : "them all"));
       continue;
+    }
+    if (node.coalition) {
+      const std::size_t before = node_findings.size();
+      check_coalition(node, label, team, capable, node_findings, c.notes);
+      if (node_findings.size() != before) continue;
     }
     const vehicles::ActionRequest req = delegation::action_request(node);
     std::vector<std::pair<std::string, std::string>> why;

@@ -281,6 +281,7 @@ NodeId Tst::replace_branch(NodeId old_root, const Tst& branch) {
     dst.te = src.te;
     dst.params = src.params;
     dst.capabilities = src.capabilities;
+    dst.coalition = src.coalition;
     for (TemporalConstraint c : src.constraints) {
       c.plus = map_ref(c.plus);
       c.minus = map_ref(c.minus);
@@ -579,6 +580,53 @@ TemporalConstraint Tst::parse_constraint(std::string_view text, NodeId context,
 
 // ---- validation ----
 
+namespace {
+
+/// The coalition rules of validate(): on an action node, covers non-empty and distinct, size
+/// 1 <= min and (max 0 or min <= max). `where(field, index)` locates the error.
+template <class Where>
+void validate_coalition(const Node& n, const Where& where) {
+  const Coalition& c = *n.coalition;
+  if (n.kind != NodeKind::kAction) {
+    throw InputError(where("coalition", -1),
+                     std::string("a coalition is only for action nodes (this is a ") +
+                         std::string(to_string(n.kind)) + " node)");
+  }
+  if (c.covers.empty()) {
+    throw InputError(where("coalition/covers", -1),
+                     "expected at least one capability for the members to cover");
+  }
+  for (std::size_t k = 0; k < c.covers.size(); ++k) {
+    if (c.covers[k].empty()) {
+      throw InputError(where("coalition/covers", static_cast<int>(k)),
+                       "expected a capability name, got an empty string");
+    }
+    for (std::size_t e = 0; e < k; ++e) {
+      if (c.covers[e] == c.covers[k]) {
+        throw InputError(
+            where("coalition/covers", static_cast<int>(k)),
+            "duplicate capability '" + c.covers[k] + "' (also at index " + std::to_string(e) + ")");
+      }
+    }
+  }
+  if (c.min_size < 1) {
+    throw InputError(where("coalition/size/min", -1),
+                     "expected at least 1 member, got " + std::to_string(c.min_size));
+  }
+  if (c.max_size < 0) {
+    throw InputError(
+        where("coalition/size/max", -1),
+        "expected a maximum >= 1 (or 0: no maximum), got " + std::to_string(c.max_size));
+  }
+  if (c.max_size != 0 && c.max_size < c.min_size) {
+    throw InputError(
+        where("coalition/size/max", -1),
+        "max " + std::to_string(c.max_size) + " is less than min " + std::to_string(c.min_size));
+  }
+}
+
+}  // namespace
+
 void Tst::validate() const {
   validate([this](NodeId n, std::string_view field, int index) {
     return default_where(*this, n, field, index);
@@ -616,6 +664,9 @@ void Tst::validate(const Locator& where) const {
         }
       }
     }
+    if (n.coalition)
+      validate_coalition(
+          n, [&](std::string_view field, int index) { return where(id, field, index); });
     for (const auto& [b, field] : {std::pair{&n.ts, "ts"}, std::pair{&n.te, "te"}}) {
       if ((b->min && *b->min < 0) || (b->max && *b->max < 0)) {
         throw InputError(where(id, field, -1),

@@ -97,6 +97,21 @@ struct TemporalConstraint {
 /// becomes b >= -c), and a pure order between two points written a <= b (not b >= a).
 [[nodiscard]] TemporalConstraint normalized(TemporalConstraint c);
 
+/// A coalition requirement of an action node (docs/tst-format.md, "Coalition nodes"): the node
+/// is done jointly by a set of platforms (its members), each holding the node's own capabilities
+/// (explicit `capabilities`, else the action type's), together holding every capability in
+/// `covers`. The set is a minimal cover (no member can be dropped with `covers` still held) and
+/// its size is within [min_size, max_size]. All members share the node's one ts and one te.
+struct Coalition {
+  /// Capabilities the members together hold (non-empty, no duplicates).
+  std::vector<std::string> covers;
+  /// Fewest members (>= 1).
+  int min_size = 1;
+  /// Most members; 0: no maximum.
+  int max_size = 0;
+  bool operator==(const Coalition&) const = default;
+};
+
 /// One node of the tree.
 struct Node {
   NodeId id = kNoNode;
@@ -113,6 +128,8 @@ struct Node {
   std::vector<std::string> capabilities;
   /// Node constraints; they may reference only this node's ts/te and the origin.
   std::vector<TemporalConstraint> constraints;
+  /// Coalition requirement (action nodes only); absent: one platform does the node.
+  std::optional<Coalition> coalition;
 
   [[nodiscard]] bool is_leaf() const { return children.empty(); }
   [[nodiscard]] bool is_composite() const {
@@ -216,8 +233,10 @@ class Tst final {
   [[nodiscard]] std::string format_ref(const TimeRef& r) const;
 
   /// Checks every structure rule (one root, composite nodes have children, action/goal nodes
-  /// are leaves with a type, known action type or explicit capabilities, bounds ordered, no
-  /// negative duration, no precedence cycle through the structure). Throws InputError.
+  /// are leaves with a type, known action type or explicit capabilities, a coalition only on an
+  /// action node with non-empty, distinct covers and 1 <= min <= max (or max 0), bounds
+  /// ordered, no negative duration, no precedence cycle through the structure). Throws
+  /// InputError.
   void validate() const;
   /// Locates an error for validate(): (node or kNoNode for a tree constraint, field name such
   /// as "kind", "children", "constraints", "ts", index within the field or -1) -> where.

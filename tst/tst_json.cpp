@@ -98,6 +98,62 @@ json param_to_json(const Param& p) {
   return nullptr;
 }
 
+/// Largest coalition size accepted in a file.
+constexpr std::int64_t kMaxCoalitionSize = 1000;
+
+Coalition coalition_from_json(const json& j, const std::string& where) {
+  (void)object_at(j, where, "a coalition object {\"covers\": [...], \"size\": {...}}");
+  only_keys(j, where, {"covers", "size"});
+  Coalition c;
+  const std::string wc = where + "/covers";
+  const json& covers = require_key(j, "covers", where);
+  (void)array_at(covers, wc, "an array of capability names");
+  if (covers.empty())
+    throw InputError(wc, "expected at least one capability for the members to cover");
+  for (std::size_t k = 0; k < covers.size(); ++k) {
+    const std::string wk = wc + "/" + std::to_string(k);
+    std::string cap = string_at(covers[k], wk);
+    if (cap.empty()) throw InputError(wk, "expected a capability name, got an empty string");
+    for (std::size_t e = 0; e < c.covers.size(); ++e) {
+      if (c.covers[e] == cap) {
+        throw InputError(wk, "duplicate capability '" + cap + "' (also at " + wc + "/" +
+                                 std::to_string(e) + ")");
+      }
+    }
+    c.covers.push_back(std::move(cap));
+  }
+  if (const json* size = present_key(j, "size")) {
+    const std::string ws = where + "/size";
+    (void)object_at(*size, ws, "a size object {\"min\": m, \"max\": n}");
+    only_keys(*size, ws, {"min", "max"});
+    if (const json* lo = present_key(*size, "min")) {
+      c.min_size =
+          static_cast<int>(integer_at(*lo, ws + "/min", 1, kMaxCoalitionSize, "a member count"));
+    }
+    if (const json* hi = present_key(*size, "max")) {
+      c.max_size =
+          static_cast<int>(integer_at(*hi, ws + "/max", 1, kMaxCoalitionSize, "a member count"));
+      if (c.max_size < c.min_size) {
+        throw InputError(ws + "/max", "max " + std::to_string(c.max_size) + " is less than min " +
+                                          std::to_string(c.min_size));
+      }
+    }
+  }
+  return c;
+}
+
+json coalition_to_json(const Coalition& c) {
+  json j;
+  j["covers"] = c.covers;
+  if (c.min_size != 1 || c.max_size != 0) {
+    json size = json::object();
+    if (c.min_size != 1) size["min"] = c.min_size;
+    if (c.max_size != 0) size["max"] = c.max_size;
+    j["size"] = size;
+  }
+  return j;
+}
+
 }  // namespace
 
 std::int64_t duration_from_json(const json& j, const std::string& where) {
@@ -156,7 +212,7 @@ Tst tst_from_json(const json& j, const std::string& where) {
     (void)object_at(n, w, "a node object");
     only_keys(n, w,
               {"id", "name", "kind", "action", "children", "ts", "te", "params", "capabilities",
-               "constraints"});
+               "constraints", "coalition"});
     const auto idv = integer_at(require_key(n, "id", w), w + "/id", 0, kMaxNodeId, "a node id");
     raw[i].id = static_cast<NodeId>(idv);
     if (by_id.count(raw[i].id)) {
@@ -279,6 +335,14 @@ Tst tst_from_json(const json& j, const std::string& where) {
         node.capabilities.push_back(string_at(cs[k], w + "/capabilities/" + std::to_string(k)));
       }
     }
+    if (n.contains("coalition")) {
+      if (raw[i].kind != NodeKind::kAction) {
+        throw InputError(w + "/coalition",
+                         std::string("a coalition is only for action nodes (this is a ") +
+                             std::string(to_string(raw[i].kind)) + " node)");
+      }
+      node.coalition = coalition_from_json(n["coalition"], w + "/coalition");
+    }
   }
   // Constraints after all nodes exist (they name other nodes).
   for (std::size_t i : order) {
@@ -336,6 +400,7 @@ json tst_to_json(const Tst& tst) {
       o["params"] = ps;
     }
     if (!n.capabilities.empty()) o["capabilities"] = n.capabilities;
+    if (n.coalition) o["coalition"] = coalition_to_json(*n.coalition);
     if (!n.constraints.empty()) {
       json cs = json::array();
       for (const auto& c : n.constraints) cs.push_back(tst.format_constraint(c, id));

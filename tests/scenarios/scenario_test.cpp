@@ -264,6 +264,74 @@ TEST(ScenarioCheck, NodesNoPlatformCanDoOrPriceAreFindings) {
   EXPECT_TRUE(check_scenario(*s).ok()) << check_scenario(*s).findings.front();
 }
 
+// A coalition node (docs/tst-format.md, "Coalition nodes"): validate finds a coalition no set
+// of the available platforms holding the node's own capabilities can cover (naming what is
+// uncovered), and one whose size bounds no minimal cover meets.
+TEST(ScenarioCheck, CoalitionsNoPlatformSetCanFormAreFindings) {
+  json doc = small_table_scenario();
+  doc["fleet"][0]["capabilities"].push_back("camera");
+  doc["fleet"][1]["capabilities"].push_back("relay");
+  doc["fleet"][1]["capabilities"].push_back("lift");
+  doc["cost_model"]["durations_s"]["*"]["inspect"] = 60;
+  auto& nodes = doc["tst"]["nodes"];
+  const int next = static_cast<int>(nodes.size());
+  nodes.push_back({{"id", next},
+                   {"kind", "action"},
+                   {"name", "TEAM"},
+                   {"action", "inspect"},
+                   {"capabilities", {"fly"}},
+                   {"params", {{"place", "S1"}}}});
+  nodes[0]["children"].push_back("TEAM");
+  auto check = [&](const json& coalition, const json& caps = json::array({"fly"})) {
+    json d = doc;
+    d["tst"]["nodes"][next]["coalition"] = coalition;
+    d["tst"]["nodes"][next]["capabilities"] = caps;
+    return check_scenario(*scenario_from_json(d, "t.json#", ""));
+  };
+  // P1 + P2 is the one minimal cover of {camera, relay}.
+  EXPECT_TRUE(check(json::parse(R"({"covers": ["camera", "relay"]})")).ok());
+  EXPECT_TRUE(check(json::parse(R"({"covers": ["camera", "relay"], "size": {"min": 2}})")).ok());
+  {
+    const ScenarioCheck c = check(json::parse(R"({"covers": ["camera", "thermal", "xray"]})"));
+    ASSERT_EQ(c.findings.size(), 1u);
+    EXPECT_EQ(c.findings[0],
+              "TEAM (inspect): coalition covering camera, thermal, xray: no set of the available "
+              "platforms holding the node's own capabilities covers thermal, xray");
+    EXPECT_TRUE(contains(c.verdict, "of " + std::to_string(c.nodes_checked) + " nodes"))
+        << c.verdict;
+  }
+  {
+    const ScenarioCheck c =
+        check(json::parse(R"({"covers": ["camera", "relay"], "size": {"max": 1}})"));
+    ASSERT_EQ(c.findings.size(), 1u);
+    EXPECT_EQ(c.findings[0],
+              "TEAM (inspect): coalition size 1..1: no minimal cover of camera, relay by the "
+              "available platforms has that size (minimal covers have 2 members)");
+  }
+  {
+    // P2 alone holds relay and lift: adding P1 is never minimal, so no cover of size >= 2.
+    const ScenarioCheck c =
+        check(json::parse(R"({"covers": ["relay", "lift"], "size": {"min": 2}})"));
+    ASSERT_EQ(c.findings.size(), 1u);
+    EXPECT_TRUE(contains(c.findings[0], "coalition size 2..any")) << c.findings[0];
+    EXPECT_TRUE(contains(c.findings[0], "(minimal covers have 1 member)")) << c.findings[0];
+  }
+  {
+    // Members need the node's own capabilities: with camera among them only P1 qualifies, and
+    // P1 has no relay although P2 does.
+    const ScenarioCheck c =
+        check(json::parse(R"({"covers": ["relay"]})"), json::array({"fly", "camera"}));
+    ASSERT_EQ(c.findings.size(), 1u);
+    EXPECT_TRUE(contains(c.findings[0], "covers relay")) << c.findings[0];
+  }
+  // Withdrawn platforms do not count.
+  doc["fleet"][1]["available"] = false;
+  {
+    const ScenarioCheck c = check(json::parse(R"({"covers": ["camera", "relay"]})"));
+    EXPECT_FALSE(c.ok());
+  }
+}
+
 TEST(Scenario, JsonSyntaxErrorsGiveLineAndColumn) {
   const auto path = std::filesystem::temp_directory_path() / "tstsim_bad_scenario.json";
   {

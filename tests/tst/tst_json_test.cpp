@@ -275,8 +275,140 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"bad_capabilities",
                 R"({"nodes": [{"id": 0, "kind": "action", "action": "fly-to",
                                "capabilities": ["fly", 3]}]})",
-                "bad.json#/nodes/0/capabilities/1", "expected a string"}),
+                "bad.json#/nodes/0/capabilities/1", "expected a string"},
+        BadCase{"coalition_covers_empty",
+                R"({"nodes": [{"id": 0, "kind": "action", "action": "fly-to",
+                               "coalition": {"covers": []}}]})",
+                "bad.json#/nodes/0/coalition/covers", "at least one capability"},
+        BadCase{"coalition_covers_missing",
+                R"({"nodes": [{"id": 0, "kind": "action", "action": "fly-to",
+                               "coalition": {"size": {"min": 2}}}]})",
+                "bad.json#/nodes/0/coalition", "missing key \"covers\""},
+        BadCase{"coalition_covers_not_strings",
+                R"({"nodes": [{"id": 0, "kind": "action", "action": "fly-to",
+                               "coalition": {"covers": ["scan", 7]}}]})",
+                "bad.json#/nodes/0/coalition/covers/1", "expected a string, got a number"},
+        BadCase{"coalition_covers_not_array",
+                R"({"nodes": [{"id": 0, "kind": "action", "action": "fly-to",
+                               "coalition": {"covers": "scan"}}]})",
+                "bad.json#/nodes/0/coalition/covers", "expected an array"},
+        BadCase{"coalition_covers_duplicate",
+                R"({"nodes": [{"id": 0, "kind": "action", "action": "fly-to",
+                               "coalition": {"covers": ["scan", "lift", "scan"]}}]})",
+                "bad.json#/nodes/0/coalition/covers/2", "duplicate capability 'scan'"},
+        BadCase{"coalition_covers_empty_name",
+                R"({"nodes": [{"id": 0, "kind": "action", "action": "fly-to",
+                               "coalition": {"covers": [""]}}]})",
+                "bad.json#/nodes/0/coalition/covers/0", "empty string"},
+        BadCase{"coalition_min_zero",
+                R"({"nodes": [{"id": 0, "kind": "action", "action": "fly-to",
+                               "coalition": {"covers": ["scan"], "size": {"min": 0}}}]})",
+                "bad.json#/nodes/0/coalition/size/min", "expected a member count in [1, 1000]"},
+        BadCase{"coalition_max_below_min",
+                R"({"nodes": [{"id": 0, "kind": "action", "action": "fly-to",
+                               "coalition": {"covers": ["scan"], "size": {"min": 3, "max": 2}}}]})",
+                "bad.json#/nodes/0/coalition/size/max", "max 2 is less than min 3"},
+        BadCase{"coalition_size_fraction",
+                R"({"nodes": [{"id": 0, "kind": "action", "action": "fly-to",
+                               "coalition": {"covers": ["scan"], "size": {"max": 1.5}}}]})",
+                "bad.json#/nodes/0/coalition/size/max", "expected a member count"},
+        BadCase{"coalition_unknown_key",
+                R"({"nodes": [{"id": 0, "kind": "action", "action": "fly-to",
+                               "coalition": {"covers": ["scan"], "members": 2}}]})",
+                "bad.json#/nodes/0/coalition/members", "unknown key \"members\""},
+        BadCase{"coalition_size_unknown_key",
+                R"({"nodes": [{"id": 0, "kind": "action", "action": "fly-to",
+                               "coalition": {"covers": ["scan"], "size": {"least": 2}}}]})",
+                "bad.json#/nodes/0/coalition/size/least", "unknown key \"least\""},
+        BadCase{"coalition_not_object",
+                R"({"nodes": [{"id": 0, "kind": "action", "action": "fly-to",
+                               "coalition": ["scan"]}]})",
+                "bad.json#/nodes/0/coalition", "expected a coalition object"},
+        BadCase{"coalition_on_composite",
+                R"({"nodes": [{"id": 0, "kind": "S", "children": ["N1"],
+                               "coalition": {"covers": ["scan"]}},
+                              {"id": 1, "kind": "action", "action": "fly-to"}]})",
+                "bad.json#/nodes/0/coalition", "only for action nodes (this is a sequence"},
+        BadCase{"coalition_on_goal",
+                R"({"nodes": [{"id": 0, "kind": "goal", "action": "survey",
+                               "coalition": {"covers": ["scan"]}}]})",
+                "bad.json#/nodes/0/coalition", "only for action nodes (this is a goal"}),
     [](const ::testing::TestParamInfo<BadCase>& info) { return std::string(info.param.name); });
+
+TEST(TstJson, CoalitionRoundTrip) {
+  const Tst a = tst_from_json(json::parse(R"({"nodes": [
+    {"id": 0, "kind": "C", "children": ["Lift", "Survey", "Plain"]},
+    {"id": 1, "name": "Lift", "kind": "action", "action": "fly-to",
+     "coalition": {"covers": ["heavy-lift", "camera"], "size": {"min": 2, "max": 3}}},
+    {"id": 2, "name": "Survey", "kind": "action", "action": "scan-area",
+     "coalition": {"covers": ["relay"]}},
+    {"id": 3, "name": "Plain", "kind": "action", "action": "fly-to"}]})"),
+                              "a#");
+  const auto& lift = a.node(1).coalition;
+  ASSERT_TRUE(lift.has_value());
+  EXPECT_EQ(lift->covers, (std::vector<std::string>{"heavy-lift", "camera"}));
+  EXPECT_EQ(lift->min_size, 2);
+  EXPECT_EQ(lift->max_size, 3);
+  ASSERT_TRUE(a.node(2).coalition.has_value());
+  EXPECT_EQ(a.node(2).coalition->min_size, 1);
+  EXPECT_EQ(a.node(2).coalition->max_size, 0);  // no maximum
+  EXPECT_FALSE(a.node(3).coalition.has_value());
+  // Covers keep their order; default sizes are not written.
+  const json saved = tst_to_json(a);
+  EXPECT_EQ(saved["nodes"][1]["coalition"],
+            json::parse(R"({"covers": ["heavy-lift", "camera"], "size": {"min": 2, "max": 3}})"));
+  EXPECT_EQ(saved["nodes"][2]["coalition"], json::parse(R"({"covers": ["relay"]})"));
+  EXPECT_FALSE(saved["nodes"][3].contains("coalition"));
+  const Tst b = tst_from_json(saved, "b#");
+  EXPECT_TRUE(a == b);
+  EXPECT_EQ(tst_to_string(b), tst_to_string(a));
+  // Equality sees the coalition.
+  Tst c = b;
+  c.node(1).coalition->max_size = 0;
+  EXPECT_FALSE(c == b);
+  c.node(1).coalition.reset();
+  EXPECT_FALSE(c == b);
+  // A branch copy keeps it.
+  Tst d = b;
+  const NodeId copy = d.replace_branch(3, tst_from_json(json::parse(R"({"nodes": [
+    {"id": 0, "name": "Pair", "kind": "action", "action": "fly-to",
+     "coalition": {"covers": ["x", "y"], "size": {"max": 2}}}]})"),
+                                                        "e#"));
+  ASSERT_TRUE(d.node(copy).coalition.has_value());
+  EXPECT_EQ(d.node(copy).coalition->covers, (std::vector<std::string>{"x", "y"}));
+  EXPECT_EQ(d.node(copy).coalition->max_size, 2);
+}
+
+TEST(TstJson, CoalitionModelRulesWithoutTheLoader) {
+  // Tst::validate applies the same rules to a tree built in code.
+  auto bad = [](auto edit, const std::string& where_part) {
+    Tst t;
+    const NodeId r = t.add_root(NodeKind::kSequence);
+    const NodeId a = t.add_action(r, "fly-to");
+    t.node(a).coalition = Coalition{{"scan", "lift"}, 1, 0};
+    t.validate();  // the base is valid
+    edit(t, r, a);
+    try {
+      t.validate();
+      ADD_FAILURE() << "expected InputError at " << where_part;
+    } catch (const InputError& e) {
+      EXPECT_NE(e.where().find(where_part), std::string::npos) << e.what();
+    }
+  };
+  bad([](Tst& t, NodeId, NodeId a) { t.node(a).coalition->covers.clear(); }, "coalition/covers");
+  bad([](Tst& t, NodeId, NodeId a) { t.node(a).coalition->covers.push_back("scan"); },
+      "coalition/covers[2]");
+  bad([](Tst& t, NodeId, NodeId a) { t.node(a).coalition->min_size = 0; }, "coalition/size/min");
+  bad([](Tst& t, NodeId, NodeId a) { t.node(a).coalition->max_size = -1; }, "coalition/size/max");
+  bad(
+      [](Tst& t, NodeId, NodeId a) {
+        t.node(a).coalition->min_size = 3;
+        t.node(a).coalition->max_size = 2;
+      },
+      "coalition/size/max");
+  bad([](Tst& t, NodeId r, NodeId) { t.node(r).coalition = Coalition{{"scan"}}; },
+      "node N0 coalition");
+}
 
 TEST(TstJson, EmbeddedPointerPrefix) {
   const json scenario = json::parse(R"({"tst": {"nodes": [{"id": 0, "kind": "dance"}]}})");

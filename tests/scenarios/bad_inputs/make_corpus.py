@@ -254,6 +254,24 @@ scen("tst-tst-file-folder", lambda s: (s.pop("tst"), s.__setitem__("tst_file", "
 scen("tst-tst-file-missing", lambda s: (s.pop("tst"), s.__setitem__("tst_file", "nope.json")),
      "/tst_file")
 cases = [c for c in cases if c is not None]
+# Coalition requirements (docs/tst-format.md, "Coalition nodes").
+scen("tst-coalition-covers-empty", setter(NODES + [13, "coalition"], {"covers": []}),
+     ptr(NODES + [13, "coalition", "covers"]))
+scen("tst-coalition-covers-number", setter(NODES + [13, "coalition"], {"covers": ["fly", 3]}),
+     ptr(NODES + [13, "coalition", "covers", 1]))
+scen("tst-coalition-covers-duplicate",
+     setter(NODES + [13, "coalition"], {"covers": ["fly", "scan", "fly"]}),
+     ptr(NODES + [13, "coalition", "covers", 2]))
+scen("tst-coalition-min-zero",
+     setter(NODES + [13, "coalition"], {"covers": ["scan"], "size": {"min": 0}}),
+     ptr(NODES + [13, "coalition", "size", "min"]))
+scen("tst-coalition-max-below-min",
+     setter(NODES + [13, "coalition"], {"covers": ["scan"], "size": {"min": 2, "max": 1}}),
+     ptr(NODES + [13, "coalition", "size", "max"]))
+scen("tst-coalition-unknown-key",
+     setter(NODES + [13, "coalition"], {"covers": ["scan"], "leader": "P1"}),
+     ptr(NODES + [13, "coalition", "leader"]))
+bad_value("tst-coalition-on-composite", NODES + [8, "coalition"], {"covers": ["scan"]})
 
 # --- faults ---
 F = ["faults"]
