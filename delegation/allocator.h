@@ -268,7 +268,9 @@ struct AllocationResult {
 /// report.json part: keys allocation, schedule, makespan_s, messages {auction, delegation,
 /// constraint, bytes}, backjumps, protocol_time_s, cpu_time_s, seed, strategy, proposals (plus
 /// status, backtracks, consistency_checks, timelines, backtracking, completion_s, unreachable,
-/// failed_node, failure_level (node names or null), and no_answer when not empty).
+/// failed_node, failure_level (node names or null), no_answer when not empty, and members
+/// (coalition node -> members in fleet order) plus a members array on a coalition node's
+/// schedule entry when the mission has coalition nodes).
 [[nodiscard]] nlohmann::json to_json(const AllocationResult& r, const tst::Tst& tst);
 /// Same without node names (node ids as names).
 [[nodiscard]] nlohmann::json to_json(const AllocationResult& r);

@@ -113,18 +113,13 @@ Problem make_problem(const tst::Tst& tst, const std::vector<TeamMember>& team,
     add({pb.var_te(i), kOriginVar, -f.end_ns, i, -1});
     add({kOriginVar, pb.var_te(i), f.end_ns, i, -1});
   }
+  // A coalition node pinned by a re-allocation keeps the platform it is pinned to alone.
+  for (int i = 0; i < pb.n; ++i)
+    if (pb.fixed_pid[i] >= 0) pb.coal_slot[i] = -1;
   if (t0 > 0)
     for (int i = 0; i < pb.n; ++i)
       if (pb.decision(i)) add({pb.var_ts(i), kOriginVar, -t0, i, -1});
   return pb;
-}
-
-int Problem::coalition_node_of_var(int v) const {
-  if (v < 2 * n + num_platforms) return -1;
-  const int slot = (v - 2 * n - num_platforms) / 2 / num_platforms;
-  for (int i = 0; i < n; ++i)
-    if (coal_slot[i] == slot) return i;
-  return -1;
 }
 
 }  // namespace tstsim::delegation::detail

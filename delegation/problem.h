@@ -53,7 +53,8 @@ struct Problem {
   std::int64_t t0 = 0;
   // Coalition nodes (docs/delegation.md "Coalition nodes"): a slot per coalition node (-1: an
   // ordinary node) and its requirement. Every member p holds its own copy of the node's ts/te
-  // (var_cts / var_cte), which its timeline constrains and which links equal the node's.
+  // (var_cts / var_cte), which its timeline constrains and which links equal the node's. A
+  // coalition node pinned to a platform by a re-allocation has no slot (that platform alone).
   std::vector<int> coal_slot;
   std::vector<tst::Coalition> coal;  ///< per slot
 
@@ -78,8 +79,6 @@ struct Problem {
     if (v < 2 * n + num_platforms) return v - 2 * n;
     return ((v - 2 * n - num_platforms) / 2) % num_platforms;
   }
-  /// The coalition node of a member's copy variable (-1 for any other variable).
-  [[nodiscard]] int coalition_node_of_var(int v) const;
   /// A node whose allocation is a real choice: a free primitive action, or one pinned to a
   /// platform but not in time (its timeline position is the choice).
   [[nodiscard]] bool decision(int i) const {
