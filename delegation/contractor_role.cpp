@@ -122,7 +122,7 @@ bool PlatformAgent::try_insert(int k, int pos) {
   // The check about to run starts from the labels check `base` started from.
   const std::uint32_t base = !tok_.dirty && tok_.restore != 0 ? tok_.restore : tok_.next_check;
   last_insert_ = {k, tok_.next_check, base, tok_.dirty, false};
-  last_insert_.ok = run_check();
+  last_insert_.ok = run_check(anchors_of(k));
   if (last_insert_.ok) return true;
   undo_insert(k);
   return false;
@@ -152,7 +152,7 @@ bool PlatformAgent::take_composite(int k, bool trial) {
   if (limit_reached()) return false;
   acquire(k);
   post_constraints(k);
-  const bool ok = run_check();
+  const bool ok = run_check(anchors_of(k));
   if (!ok || trial) undo_composite(k);
   return ok;
 }

@@ -20,7 +20,10 @@ DistributedCheck::DistributedCheck(int self, int hop_bound, ConstraintStore& sto
       ports_(std::move(ports)),
       lb_(store.num_vars(), 0),
       hops_(store.num_vars(), 0),
+      tag_(store.num_vars(), 0),
       hop_stamp_(store.num_vars(), 0),
+      anchor_bit_(store.num_vars(), 0),
+      anchor_stamp_(store.num_vars(), 0),
       journal_stamp_(store.num_vars(), 0),
       in_queue_(store.num_vars(), 0) {}
 
@@ -31,14 +34,24 @@ void DistributedCheck::push(int v) {
   }
 }
 
-void DistributedCheck::relax_local(int v, std::int64_t cand, int h) {
+void DistributedCheck::relax_local(int v, std::int64_t cand, int h, std::uint32_t t) {
   if (cand <= lb_[v]) return;
+  // The chain behind `cand` left anchor v with v's label then, a value at most lb_[v] (labels
+  // only rise during a check), and comes back above lb_[v]: the constraints it went along form
+  // a cycle of positive weight in lower-bound form, a negative cycle (docs/delegation.md).
+  if ((t & anchor_bit(v)) != 0) {
+    ++anchor_proofs_;
+    fail();
+    return;
+  }
+  ++raises_;
   if (journal_id_ != 0 && journal_stamp_[v] != cs_.id) {
     journal_stamp_[v] = cs_.id;
     journal_.push_back({v, lb_[v]});
   }
   lb_[v] = cand;
   hops_[v] = h;
+  tag_[v] = t;
   hop_stamp_[v] = cs_.id;
   if (h > hop_bound_) {
     fail();
@@ -52,7 +65,7 @@ void DistributedCheck::apply_touched() {
     const Stored& c = store_.at(sid);
     if (!store_.active(c)) continue;
     if (c.to == kOriginVar)
-      relax_local(c.from, -c.w, 1);
+      relax_local(c.from, -c.w, 1, 0);
     else
       push(c.to);
     if (cs_.failed) break;
@@ -66,7 +79,7 @@ void DistributedCheck::reset_labels() {
     if (!store_.into(v).empty()) push(v);
   for (int sid : store_.floors()) {
     const Stored& c = store_.at(sid);
-    if (store_.active(c)) relax_local(c.from, -c.w, 1);
+    if (store_.active(c)) relax_local(c.from, -c.w, 1, 0);
   }
   store_.clear_touched();
 }
@@ -77,6 +90,7 @@ void DistributedCheck::propagate() {
     const int v = queue_[head++];
     in_queue_[v] = 0;
     const int h = hops(v) + 1;
+    const std::uint32_t t = tag(v) | anchor_bit(v);  // the chain now leaves v too
     for (int sid : store_.live_into(v)) {
       const Stored& c = store_.at(sid);
       if (!store_.active(c)) continue;
@@ -87,12 +101,12 @@ void DistributedCheck::propagate() {
           break;
         }
       } else if (c.from_owner == self_) {
-        relax_local(c.from, cand, h);
+        relax_local(c.from, cand, h, t);
         if (cs_.failed) break;
       } else {
         auto& slot = out_[c.from_owner];
         auto it = slot.find(c.from);
-        if (it == slot.end() || it->second.first < cand) slot[c.from] = {cand, h};
+        if (it == slot.end() || it->second.cand < cand) slot[c.from] = {cand, h, t};
       }
     }
   }
@@ -157,7 +171,7 @@ void DistributedCheck::flush() {
     if (pp != posts_.end()) payload.posts = pp->second;
     auto ov = out_.find(p);
     if (ov != out_.end())
-      for (auto& [var, ch] : ov->second) payload.labels.push_back({var, ch.first, ch.second});
+      for (auto& [var, o] : ov->second) payload.labels.push_back({var, o.cand, o.hops, o.tag});
     put_check_payload(m, payload);
     if (!ports_.send(p, m)) {
       unsent = true;  // p is unreachable; its posts wait with their node
@@ -196,8 +210,15 @@ void DistributedCheck::begin(std::uint32_t id, int initiator, bool reset, std::u
 }
 
 void DistributedCheck::initiate(std::uint32_t id, bool reset, std::uint32_t restore,
-                                const std::vector<int>& holders) {
+                                const std::vector<int>& holders, const std::vector<int>& anchors) {
   begin(id, self_, reset, restore);
+  int bit = 0;
+  for (int v : anchors) {
+    if (bit == kMaxAnchors) break;  // the rest is left to the hop bound
+    if (v == kOriginVar || anchor_stamp_[v] == id) continue;
+    anchor_stamp_[v] = id;
+    anchor_bit_[v] = 1U << bit++;
+  }
   apply_touched();
   propagate();
   if ((reset || cs_.restore != 0) && !cs_.failed)
@@ -224,7 +245,7 @@ void DistributedCheck::on_values(int from, const Msg& m) {
   apply_touched();
   for (const LabelUpdate& l : payload.labels) {
     if (cs_.failed) break;
-    relax_local(l.var, l.lb, l.hops);
+    relax_local(l.var, l.lb, l.hops, l.tag);
   }
   propagate();
   flush();

@@ -4,8 +4,10 @@
 // along `to - from <= w` and sent to the owner of `from`), with Dijkstra-Scholten termination
 // detection (every check message is acknowledged; a platform acknowledges its parent once its
 // own messages are all acknowledged). A label raised along more than `hop_bound` constraints
-// means a negative cycle; so does an upper bound `to <= w` below a label. A failure goes to the
-// initiator directly. The class sends only through CheckPorts, so it runs the same inside a
+// means a negative cycle; so does an upper bound `to <= w` below a label, and so does a raise
+// that comes back to an anchor (a variable of the initiator's new node) it was propagated out
+// of, which proves a cycle within a lap (docs/delegation.md). A failure goes to the initiator
+// directly. The class sends only through CheckPorts, so it runs the same inside a
 // PlatformAgent and in a unit test. Internal to delegation/.
 
 #include <algorithm>
@@ -45,9 +47,13 @@ class DistributedCheck {
   /// raised labels. `restore` (not with `reset`; 0: none) names the previous check whose
   /// constraints have all been removed since: every platform that took part in it first lowers
   /// the labels it raised back to their values at its start (every platform in `holders` is
-  /// told). The check has ended when done().
+  /// told). `anchors` (variables this platform owns, at most kMaxAnchors used; typically the
+  /// new node's start and end) are watched for a raise that comes back to them: a proof of a
+  /// negative cycle without waiting for the hop bound. The check has ended when done().
   void initiate(std::uint32_t id, bool reset, std::uint32_t restore,
-                const std::vector<int>& holders);
+                const std::vector<int>& holders, const std::vector<int>& anchors = {});
+  /// How many anchors a check tags (the tag is 4 bits on the wire, LabelUpdate).
+  static constexpr int kMaxAnchors = 4;
   /// Whether a check message `m` belongs to a newer check than the current one.
   [[nodiscard]] bool newer(const wire::Msg& m) const {
     return static_cast<std::uint32_t>(m.value) > cs_.id;
@@ -78,6 +84,10 @@ class DistributedCheck {
   void clear_labels() { std::fill(lb_.begin(), lb_.end(), 0); }
   [[nodiscard]] bool done() const { return cs_.done; }
   [[nodiscard]] bool failed() const { return cs_.failed; }
+  /// Checks this platform proved inconsistent by a raise coming back to an anchor.
+  [[nodiscard]] std::uint64_t anchor_proofs() const { return anchor_proofs_; }
+  /// Relaxations (label raises) this platform made, over every check.
+  [[nodiscard]] std::uint64_t raises() const { return raises_; }
 
  private:
   struct CheckState {
@@ -98,12 +108,18 @@ class DistributedCheck {
   void reset_labels();
   void apply_touched();
   void push(int v);
-  void relax_local(int v, std::int64_t cand, int hops);
+  void relax_local(int v, std::int64_t cand, int hops, std::uint32_t tag);
   void propagate();
   void fail();
   void flush();
   void maybe_release();
   [[nodiscard]] int hops(int v) const { return hop_stamp_[v] == cs_.id ? hops_[v] : 0; }
+  /// The anchors the chain behind v's label passed through (0: not raised in this check).
+  [[nodiscard]] std::uint32_t tag(int v) const { return hop_stamp_[v] == cs_.id ? tag_[v] : 0; }
+  /// v's own anchor bit in the current check (0: not an anchor).
+  [[nodiscard]] std::uint32_t anchor_bit(int v) const {
+    return anchor_stamp_[v] == cs_.id ? anchor_bit_[v] : 0;
+  }
 
   int self_;
   int hop_bound_;
@@ -111,7 +127,12 @@ class DistributedCheck {
   CheckPorts ports_;
   std::vector<std::int64_t> lb_;
   std::vector<int> hops_;
-  std::vector<std::uint32_t> hop_stamp_;
+  std::vector<std::uint32_t> tag_;        // valid where hop_stamp_ is the check's id
+  std::vector<std::uint32_t> hop_stamp_;  // the check that last raised the label
+  std::vector<std::uint32_t> anchor_bit_;
+  std::vector<std::uint32_t> anchor_stamp_;  // the check whose anchor the variable is
+  std::uint64_t anchor_proofs_ = 0;
+  std::uint64_t raises_ = 0;
   // The labels' values before the current check raised them (one entry per variable, first
   // raise only; not kept for a check from scratch): what a later restore of it lowers them to.
   std::vector<std::pair<int, std::int64_t>> journal_;
@@ -119,8 +140,13 @@ class DistributedCheck {
   std::vector<std::uint32_t> journal_stamp_;
   std::vector<int> queue_;
   std::vector<char> in_queue_;
-  std::map<int, std::map<int, std::pair<std::int64_t, int>>> out_;  // pid -> var -> (cand, hops)
-  std::map<int, std::vector<PostedConstraint>> posts_;              // pid -> waiting posts
+  struct Out {
+    std::int64_t cand = 0;
+    int hops = 0;
+    std::uint32_t tag = 0;
+  };
+  std::map<int, std::map<int, Out>> out_;               // pid -> var -> best candidate
+  std::map<int, std::vector<PostedConstraint>> posts_;  // pid -> waiting posts
   CheckState cs_;
 };
 

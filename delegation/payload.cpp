@@ -8,7 +8,11 @@ void put_check_payload(wire::Msg& m, const CheckPayload& p) {
   m.b = static_cast<int>(p.posts.size());
   for (const PostedConstraint& x : p.posts)
     m.ints.insert(m.ints.end(), {x.c.from, x.c.to, x.c.w, x.c.n0, x.c.n1, x.from_owner});
-  for (const LabelUpdate& l : p.labels) m.ints.insert(m.ints.end(), {l.var, l.lb, l.hops});
+  for (const LabelUpdate& l : p.labels) {
+    TSTSIM_DEMAND(l.hops >= 0 && l.tag < 16);
+    const std::int64_t hops_tag = static_cast<std::int64_t>(l.hops) * 16 + l.tag;
+    m.ints.insert(m.ints.end(), {l.var, l.lb, hops_tag});
+  }
 }
 
 CheckPayload read_check_payload(const wire::Msg& m) {
@@ -21,9 +25,11 @@ CheckPayload read_check_payload(const wire::Msg& m) {
                         static_cast<int>(c[3]), static_cast<int>(c[4])},
                        static_cast<int>(c[5])});
   }
-  for (std::size_t i = 6 * nposts; i + 3 <= m.ints.size(); i += 3)
-    p.labels.push_back(
-        {static_cast<int>(m.ints[i]), m.ints[i + 1], static_cast<int>(m.ints[i + 2])});
+  for (std::size_t i = 6 * nposts; i + 3 <= m.ints.size(); i += 3) {
+    const std::int64_t hops_tag = m.ints[i + 2];
+    p.labels.push_back({static_cast<int>(m.ints[i]), m.ints[i + 1], static_cast<int>(hops_tag >> 4),
+                        static_cast<std::uint32_t>(hops_tag & 15)});
+  }
   return p;
 }
 

@@ -17,11 +17,16 @@ struct PostedConstraint {
   int from_owner = -1;  ///< platform owning c.from (-1: origin)
 };
 
-/// A label sent to the owner of its variable: 3 integers (var, lower bound ns, hop count).
+/// A label sent to the owner of its variable: 3 integers (var, lower bound ns, hop count and
+/// anchor tag). The third integer packs them as hops * 16 + tag (tag < 16), so a label is at
+/// most one byte longer than before tags existed.
 struct LabelUpdate {
   int var = kOriginVar;
   std::int64_t lb = 0;
   int hops = 0;
+  /// The initiator's anchors (bit i: anchor i, DistributedCheck::kMaxAnchors = 4 at most) that
+  /// the chain of raises behind `lb` was propagated out of.
+  std::uint32_t tag = 0;
 };
 
 /// Payload of values / check-reset: the posted constraints (count in Msg::b), then the labels.

@@ -463,7 +463,11 @@ void PlatformAgent::compact() {
   if (root_deadline_sid_ >= 0) root_deadline_sid_ = remap[root_deadline_sid_];
 }
 
-bool PlatformAgent::run_check() {
+std::vector<int> PlatformAgent::anchors_of(int k) const {
+  return {rt_.pb.var_ts(k), rt_.pb.var_te(k)};
+}
+
+bool PlatformAgent::run_check(const std::vector<int>& anchors) {
   ++rt_.stats.checks;
   compact();
   const bool reset = tok_.dirty;
@@ -479,7 +483,7 @@ bool PlatformAgent::run_check() {
       const int p = tok_.owner[i];
       if (p >= 0 && p != pid_) holders.push_back(p);
     }
-  check_.initiate(id, reset, restore, holders);
+  check_.initiate(id, reset, restore, holders, anchors);
   rt_.wait_until([this] { return check_.done(); });
   check_.release_watches();
   const bool ok = !check_.failed();

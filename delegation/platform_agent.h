@@ -244,7 +244,11 @@ class PlatformAgent final : public RpcAgent {
   /// Compacts the store and renumbers the ids kept here.
   void compact();
   /// Runs a consistency check as its initiator (the token's next check id); waits for its end.
-  bool run_check();
+  /// `anchors`: variables of the node just taken (mine), where a negative cycle through the
+  /// new constraints is proven within a lap (DistributedCheck::initiate).
+  bool run_check(const std::vector<int>& anchors = {});
+  /// The start and end variables of node k: the anchors of the check after k is taken.
+  [[nodiscard]] std::vector<int> anchors_of(int k) const;
   void on_check_message(int from, const wire::Msg& m);
   /// How this platform's DistributedCheck sends, watches peers and learns who is unreachable.
   [[nodiscard]] CheckPorts check_ports();

@@ -67,11 +67,13 @@ class Team {
   }
 
   /// Runs check `id` from platform 0 until no message is left; returns whether it was
-  /// consistent (and that it ended).
-  bool run(std::uint32_t id, bool reset, std::uint32_t restore = 0) {
+  /// consistent (and that it ended). `anchors`: variables of platform 0 watched for a raise
+  /// coming back to them.
+  bool run(std::uint32_t id, bool reset, std::uint32_t restore = 0,
+           const std::vector<int>& anchors = {}) {
     std::vector<int> holders;
     for (int p = 1; p < static_cast<int>(checks_.size()); ++p) holders.push_back(p);
-    checks_[0]->initiate(id, reset, restore, holders);
+    checks_[0]->initiate(id, reset, restore, holders, anchors);
     int steps = 0;
     while (!queue_.empty()) {
       auto [from, to, m] = std::move(queue_.front());
@@ -101,6 +103,15 @@ class Team {
 
   /// The label of `v` at its owner.
   [[nodiscard]] std::int64_t label(int v) const { return checks_[owner_[v]]->label(v); }
+  /// Checks proven inconsistent by a raise coming back to an anchor (at platform 0).
+  [[nodiscard]] std::uint64_t anchor_proofs() const { return checks_[0]->anchor_proofs(); }
+  /// Some of platform 0's variables, drawn at random: the anchors of a check.
+  [[nodiscard]] std::vector<int> some_anchors(des::RandomStream& rng) const {
+    std::vector<int> out;
+    for (int v = 0; v < static_cast<int>(owner_.size()); ++v)
+      if (owner_[v] == 0 && rng.bernoulli(0.6)) out.push_back(v);
+    return out;
+  }
   int messages = 0;
   int watched_ = 0;
 
@@ -151,6 +162,40 @@ TEST(DistributedCheck, NegativeCycleAcrossPlatformsIsInconsistent) {
   expect_agrees(team, 2, edges, false, "cycle");
 }
 
+// A cycle of weight -1 over two platforms among 40 variables (hop bound 42): the hop bound
+// proves it after about 20 laps; a raise coming back to anchor v0 proves it in the first lap.
+// A cycle of weight 0 through the anchor brings back a raise that is not above v0's label:
+// consistent, anchors or not.
+TEST(DistributedCheck, AnchorProvesACycleThroughItWithinALap) {
+  std::vector<int> owner(40, 1);
+  owner[0] = 0;
+  const std::vector<Edge> cycle{{1, 0, -5}, {0, 1, 4}};  // v1 >= v0 + 5, v0 >= v1 - 4
+  Team by_hops(2, owner);
+  for (const Edge& e : cycle) by_hops.store(e);
+  EXPECT_FALSE(by_hops.run(1, true));
+  EXPECT_EQ(by_hops.anchor_proofs(), 0U);
+  Team by_anchor(2, owner);
+  for (const Edge& e : cycle) by_anchor.store(e);
+  EXPECT_FALSE(by_anchor.run(1, true, 0, {0}));
+  EXPECT_EQ(by_anchor.anchor_proofs(), 1U);
+  EXPECT_GT(by_hops.messages, 30);
+  EXPECT_LE(by_anchor.messages, 4);
+
+  const std::vector<Edge> tight{{1, 0, -5}, {0, 1, 5}, {0, kOriginVar, -3}};  // weight 0
+  Team zero(2, owner);
+  for (const Edge& e : tight) zero.store(e);
+  expect_agrees(zero, 40, tight, zero.run(1, true, 0, {0}), "zero-weight cycle");
+  EXPECT_EQ(zero.label(1), 8);
+  // Incremental: the cycle closes only with the new constraint, posted from P0.
+  Team later(2, owner);
+  later.store(cycle[0]);
+  ASSERT_TRUE(later.run(1, true));
+  later.store({0, kOriginVar, -2});
+  later.post(0, {0, 1, 4});  // stored at P1: the raise comes back through it
+  EXPECT_FALSE(later.run(2, false, 0, {0}));
+  EXPECT_EQ(later.anchor_proofs(), 1U);
+}
+
 TEST(DistributedCheck, UpperBoundBelowALabelIsInconsistent) {
   // v1 >= v0 + 10, v0 >= 2, v1 <= 11 (stored at P1, v0 owned by P0).
   Team team(2, {0, 1});
@@ -163,6 +208,8 @@ TEST(DistributedCheck, UpperBoundBelowALabelIsInconsistent) {
 TEST(DistributedCheck, RandomNetworksAgreeWithTheOracle) {
   des::RandomStream rng(20261216);
   int consistent = 0, inconsistent = 0;
+  std::uint64_t anchor_proofs = 0;
+  const std::vector<int> none;
   for (int trial = 0; trial < 300; ++trial) {
     const int platforms = static_cast<int>(rng.uniform_int(1, 4));
     const int nv = static_cast<int>(rng.uniform_int(1, 7));
@@ -183,10 +230,14 @@ TEST(DistributedCheck, RandomNetworksAgreeWithTheOracle) {
       else
         team.store(e);
     }
-    const bool ok = team.run(1, true);
+    // Half of the checks watch anchors (the verdict must not depend on them).
+    const bool ok = team.run(1, true, 0, rng.bernoulli(0.5) ? team.some_anchors(rng) : none);
     ok ? ++consistent : ++inconsistent;
     expect_agrees(team, nv, edges, ok, "first check");
-    if (!ok) continue;
+    if (!ok) {
+      anchor_proofs += team.anchor_proofs();
+      continue;
+    }
     // An incremental check after the initiator adds constraints (stored or posted by it).
     const int more = static_cast<int>(rng.uniform_int(1, 3));
     for (int i = 0; i < more; ++i) {
@@ -199,11 +250,15 @@ TEST(DistributedCheck, RandomNetworksAgreeWithTheOracle) {
       else
         team.post(0, e);
     }
-    expect_agrees(team, nv, edges, team.run(2, false), "incremental check");
+    expect_agrees(team, nv, edges, team.run(2, false, 0, team.some_anchors(rng)),
+                  "incremental check");
+    anchor_proofs += team.anchor_proofs();
   }
-  // Both verdicts occur often enough for the comparison to mean something.
+  // Both verdicts occur often enough for the comparison to mean something. Most inconsistent
+  // ones here are bounds below a label or end at the small hop bound; the anchors prove few.
   EXPECT_GT(consistent, 50);
   EXPECT_GT(inconsistent, 50);
+  EXPECT_GT(anchor_proofs, 0U);
 }
 
 /// A random constraint over `nv` variables (from == to possible: the caller skips those).
@@ -227,6 +282,7 @@ void add_from_initiator(Team& team, const Edge& e, int tag) {
 TEST(DistributedCheck, RestoreAfterAnUndoneInsertionAgreesWithTheOracle) {
   des::RandomStream rng(20261217);
   int undone_consistent = 0, undone_inconsistent = 0, mismatched_without_restore = 0;
+  std::uint64_t anchor_proofs = 0;
   for (int trial = 0; trial < 400; ++trial) {
     const int platforms = static_cast<int>(rng.uniform_int(1, 4));
     const int nv = static_cast<int>(rng.uniform_int(2, 7));
@@ -253,7 +309,7 @@ TEST(DistributedCheck, RestoreAfterAnUndoneInsertionAgreesWithTheOracle) {
       inserted.push_back(e);
       add_from_initiator(team, e, 0);
     }
-    const bool ok2 = team.run(2, false);
+    const bool ok2 = team.run(2, false, 0, team.some_anchors(rng));
     expect_agrees(team, nv, inserted, ok2, "insertion");
     ok2 ? ++undone_consistent : ++undone_inconsistent;
     // Would the raised labels be wrong for the network without the insertion?
@@ -274,8 +330,11 @@ TEST(DistributedCheck, RestoreAfterAnUndoneInsertionAgreesWithTheOracle) {
       next.push_back(e);
       add_from_initiator(team, e, -1);
     }
-    expect_agrees(team, nv, next, team.run(3, false, 2), "after the restore");
+    expect_agrees(team, nv, next, team.run(3, false, 2, team.some_anchors(rng)),
+                  "after the restore");
+    anchor_proofs += team.anchor_proofs();
   }
+  EXPECT_GT(anchor_proofs, 10U);  // about one undone inconsistent insertion in six
   EXPECT_GT(undone_consistent, 30);
   EXPECT_GT(undone_inconsistent, 30);
   // The undone check raised labels often enough for the restore to matter.
