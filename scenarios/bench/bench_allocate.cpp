@@ -56,7 +56,9 @@ delegation::AllocationResult allocate(const Instance& in, delegation::Strategy s
 
 }  // namespace
 
-nlohmann::json bench_allocate(std::ostream& out) {
+nlohmann::json bench_allocate(std::ostream& out) { return bench_allocate(out, false); }
+
+nlohmann::json bench_allocate(std::ostream& out, bool quick) {
   nlohmann::json j;
   char line[256];
   out << "distributed allocation (auction strategy, backjumping, table cost model)\n";
@@ -125,12 +127,15 @@ nlohmann::json bench_allocate(std::ostream& out) {
     }
   }
 
-  // Growth at study scale: 20 platforms, 50 to about 1000 nodes (333 boxes: 998 nodes).
-  out << "\ngrowth (auction, backjumping, 20 platforms)\n";
+  // Growth at study scale: 20 platforms, 50 to about 1000 nodes (333 boxes: 998 nodes);
+  // --quick stops at 398 nodes.
+  out << "\ngrowth (auction, backjumping, 20 platforms" << (quick ? ", quick: up to 400 nodes" : "")
+      << ")\n";
   out << "boxes  nodes  platforms  cpu_s    A        D        C        messages  msg/node  kB      "
          "  checks  scratch  restored\n";
   nlohmann::json growth = nlohmann::json::array();
   for (const int boxes : {17, 33, 69, 133, 201, 333}) {
+    if (quick && boxes > 133) break;
     constexpr int kPlatforms = 20;
     const Instance in = make_instance(boxes, kPlatforms, 1);
     const delegation::AllocationResult r = allocate(in, delegation::Strategy::kAuction);
@@ -173,6 +178,7 @@ nlohmann::json bench_allocate(std::ostream& out) {
     }
   }
   j["growth"] = growth;
+  j["quick"] = quick;
 
   out << "\nauction vs exhaustive (branch and bound, at most 200000 consistency checks)\n";
   out << "scenario     auction_s  exhaustive_s  finished  checks\n";

@@ -31,6 +31,9 @@ CLI::Option* add_seed_option(CLI::App* cmd, std::optional<std::uint64_t>& seed,
 
 // Benchmarks (scenarios/bench_*.cpp).
 nlohmann::json bench_allocate(std::ostream& out);
+/// `bench allocate`; `quick` skips the growth rows above 400 nodes (and so
+/// `scale_1000x20_cpu_s` and `messages_per_node`).
+nlohmann::json bench_allocate(std::ostream& out, bool quick);
 nlohmann::json bench_des(std::ostream& out);
 nlohmann::json bench_legs(std::ostream& out);
 nlohmann::json bench_physics(std::ostream& out);

@@ -52,12 +52,18 @@ void add_bench_command(CLI::App& app) {
   auto instances = std::make_shared<int>(0);
   cmd->add_option("--instances", *instances,
                   "quality only: number of generated MRTA instances (default 50)");
-  cmd->callback([name, json, names, instances] {
+  auto quick = std::make_shared<bool>(false);
+  cmd->add_flag("--quick", *quick,
+                "allocate only: skip the growth rows above 400 nodes (minutes less)");
+  cmd->callback([name, json, names, instances, quick] {
     if (*instances != 0 && *name != "quality")
       throw InputError("bench --instances", "only the quality benchmark takes --instances");
+    if (*quick && *name != "allocate")
+      throw InputError("bench --quick", "only the allocate benchmark takes --quick");
     for (const auto& b : benches()) {
       if (*name != b.name) continue;
       auto run = [&](std::ostream& o) {
+        if (*quick) return bench_allocate(o, true);
         return *instances != 0 ? bench_quality(o, *instances) : b.fn(o);
       };
       if (*json) {

@@ -100,6 +100,12 @@ if(Python3_FOUND)
             $<TARGET_FILE:tstsim> ${PROJECT_SOURCE_DIR}/scenarios/data/case-study.json
             ${PROJECT_BINARY_DIR}/test-out/big-places)
   set_tests_properties(scenarios_big_places_near_linear PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE)
+  # Issue 15: `bench allocate --quick` (growth up to 398 nodes) prints every key it promises.
+  add_test(NAME scenarios_bench_allocate_quick
+    COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_bench_allocate.py
+            $<TARGET_FILE:tstsim>)
+  set_tests_properties(scenarios_bench_allocate_quick PROPERTIES
+    PASS_REGULAR_EXPRESSION "bench allocate: [0-9]+ keys checked, 4 growth rows" TIMEOUT 600)
 endif()
 
 add_subdirectory(execution)
