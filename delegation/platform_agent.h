@@ -274,6 +274,8 @@ class PlatformAgent final : public RpcAgent {
   std::vector<int> tl_;  // node indices in execution order (connected or not)
   std::vector<int> chain_sids_;
   std::vector<ChainInfo> chain_info_;  // per connected entry
+  // rebuild_chain's estimates by connected entry (node, estimate), valid for their prefix.
+  std::vector<std::pair<int, vehicles::ActionEstimate>> est_prefix_;
   LastInsert last_insert_;
   std::optional<vehicles::PlatformState> chain_end_state_;
   std::int64_t chain_home_ = 0;

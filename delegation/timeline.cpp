@@ -25,9 +25,18 @@ bool PlatformAgent::rebuild_chain(ChainPath* path) {
   int prev = -1;
   bool ok = true;
   std::vector<TConstraint> edges;
+  // The estimate of the idx-th connected entry depends only on the entries up to it (the start
+  // state and the requests are fixed): the unchanged prefix of the last rebuild is reused.
+  std::size_t idx = 0;
+  bool same_prefix = true;
   for (int i : tl_) {
     if (disc_[i]) continue;
-    const vehicles::ActionEstimate est = rt_.cost.estimate(member_.model, s, pb.request[i]);
+    same_prefix = same_prefix && idx < est_prefix_.size() && est_prefix_[idx].first == i;
+    if (!same_prefix) {
+      est_prefix_.resize(idx);
+      est_prefix_.emplace_back(i, rt_.cost.estimate(member_.model, s, pb.request[i]));
+    }
+    const vehicles::ActionEstimate& est = est_prefix_[idx++].second;
     if (!est.ok()) {
       ok = false;
       break;
