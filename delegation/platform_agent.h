@@ -244,7 +244,11 @@ class PlatformAgent final : public RpcAgent {
   /// Compacts the store and renumbers the ids kept here.
   void compact();
   /// Runs a consistency check as its initiator (the token's next check id); waits for its end.
-  bool run_check();
+  /// `anchors`: variables of the node just taken (mine), where a negative cycle through the
+  /// new constraints is proven within a lap (DistributedCheck::initiate).
+  bool run_check(const std::vector<int>& anchors = {});
+  /// The start and end variables of node k: the anchors of the check after k is taken.
+  [[nodiscard]] std::vector<int> anchors_of(int k) const;
   void on_check_message(int from, const wire::Msg& m);
   /// How this platform's DistributedCheck sends, watches peers and learns who is unreachable.
   [[nodiscard]] CheckPorts check_ports();
@@ -270,6 +274,8 @@ class PlatformAgent final : public RpcAgent {
   std::vector<int> tl_;  // node indices in execution order (connected or not)
   std::vector<int> chain_sids_;
   std::vector<ChainInfo> chain_info_;  // per connected entry
+  // rebuild_chain's estimates by connected entry (node, estimate), valid for their prefix.
+  std::vector<std::pair<int, vehicles::ActionEstimate>> est_prefix_;
   LastInsert last_insert_;
   std::optional<vehicles::PlatformState> chain_end_state_;
   std::int64_t chain_home_ = 0;
