@@ -20,7 +20,8 @@ std::vector<int> PlatformAgent::connected_timeline() const {
   return out;
 }
 
-std::vector<int> PlatformAgent::order_positions(int k, bool priced) {
+std::vector<int> PlatformAgent::order_positions(int k, bool priced, bool* kept) {
+  if (kept) *kept = false;
   const int m = static_cast<int>(connected_timeline().size());
   std::vector<std::pair<std::int64_t, int>> scored;
   if (rt_.cfg.strategy == Strategy::kRandom) {
@@ -40,10 +41,14 @@ std::vector<int> PlatformAgent::order_positions(int k, bool priced) {
   // bound after it keeps the estimate order (a trial per position would spend its budget).
   if (priced && prices_positions(rt_.cfg.bid) && rt_.cfg.strategy != Strategy::kRandom &&
       !improving())
-    out = rank_positions_by_trial(k, out).order;  // trial_positions.cpp
+    out = priced_positions(k, out, kept);  // trial_positions.cpp
   if (tok_.hint_pid[k] == pid_) {
     auto it = std::find(out.begin(), out.end(), static_cast<int>(tok_.hint_pos[k]));
-    if (it != out.end()) std::rotate(out.begin(), it, it + 1);
+    if (it != out.end() && it != out.begin()) {
+      if (kept && *kept) undo_insert(k);  // the kept trial is not the position tried first
+      if (kept) *kept = false;
+      std::rotate(out.begin(), it, it + 1);
+    }
   }
   return out;
 }
@@ -54,7 +59,13 @@ bool PlatformAgent::contract_primitive(int k, bool trial, PrimState& s) {
       s.positions = {-1};  // pinned in time (done or running): no timeline entry
     } else {
       if (!capable(k)) return false;
-      s.positions = order_positions(k, !trial);  // a trial (activation) takes any position
+      bool kept = false;
+      // A trial (activation) takes any position, unpriced.
+      s.positions = order_positions(k, !trial, trial ? nullptr : &kept);
+      if (kept) {  // the first position's trial insertion is in place and consistent
+        s.next = 1;
+        return true;
+      }
     }
   }
   while (s.next < s.positions.size()) {

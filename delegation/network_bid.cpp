@@ -71,7 +71,10 @@ std::optional<std::int64_t> PlatformAgent::trial_makespan(int k) {
   if (!capable(k)) return std::nullopt;
   if (prices_positions(rt_.cfg.bid)) {
     // kTrial: the price of the best position by trial (the one the real cfp tries first).
+    RankingKey key = ranking_key(k);
     const RankedPositions r = rank_positions_by_trial(k, order_positions(k, false));
+    // Kept for the real cfp of k on this network, should this platform win it.
+    priced_ranking_ = PricedRanking{std::move(key), r.order};
     if (r.best_makespan || r.order.size() != 1) return r.best_makespan;
   }
   // The positions in the order the real cfp tries them: the price is that of the insertion the

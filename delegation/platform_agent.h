@@ -155,8 +155,10 @@ class PlatformAgent final : public RpcAgent {
   void undo_insert(int k);
   /// The connected timeline positions of primitive node k in the order they are tried: by the
   /// completion estimate (random: append first), with kTrial and `priced` by trial insertions
-  /// (rank_positions_by_trial); a replay hint's position first.
-  std::vector<int> order_positions(int k, bool priced = true);
+  /// (rank_positions_by_trial); a replay hint's position first. With `kept` (kTrial, the real
+  /// cfp): *kept is set when the first position's trial insertion was kept (k is inserted
+  /// there and checked consistent, as try_insert leaves it).
+  std::vector<int> order_positions(int k, bool priced = true, bool* kept = nullptr);
   void post_constraints(int k);
   void post_constraint(int k, const TConstraint& c);
   /// An operator constraint added during an in-place repair: stored here if this platform is
@@ -207,14 +209,43 @@ class PlatformAgent final : public RpcAgent {
   struct RankedPositions {
     std::vector<int> order;                     ///< every position of `estimate_order`, best first
     std::optional<std::int64_t> best_makespan;  ///< the first position's price; none: no trial
+    /// With `keep`: the first position's trial was the last one priced and is kept (k stays
+    /// inserted there, its check consistent), so the real cfp does not insert and check it again.
+    bool kept = false;
   };
+  /// A ranking made by a priced trial (a network bid's cfp with kSubPrice), for the real cfp of
+  /// the same node on the same network (the allocator's other pricing trials in between are all
+  /// undone): reused instead of pricing every position again (trial_positions.cpp).
+  struct RankingKey {
+    int node = -1;
+    std::uint32_t round = 0;
+    std::vector<std::int16_t> owner;
+    std::vector<std::uint8_t> disc;
+    std::vector<int> timeline;
+    std::size_t extras = 0;
+    std::optional<std::int64_t> deadline;
+    bool operator==(const RankingKey&) const = default;
+  };
+  struct PricedRanking {
+    RankingKey key;          ///< node and network it was priced on
+    std::vector<int> order;  ///< the ranked positions
+  };
+  /// kTrial, the real cfp's positions of k: the ranking of the priced trial just made on this
+  /// network if there is one (consumed), else rank_positions_by_trial with `keep` when `kept`.
+  [[nodiscard]] std::vector<int> priced_positions(int k, const std::vector<int>& estimate_order,
+                                                  bool* kept);
+  /// The node and network key of a ranking of node k made now.
+  [[nodiscard]] RankingKey ranking_key(int k) const;
   /// kTrial, contractor side (trial_positions.cpp): inserts k at each position of
   /// `estimate_order`, checks, reads the mission makespan and undoes the insertion; the
   /// consistent positions come first by (makespan, this platform's completion label, place in
   /// `estimate_order`), then the inconsistent ones and those not priced (a search limit or a
   /// lost round stops the pricing) in `estimate_order`. A single position is not priced.
+  /// With `keep`: when the best position is the last one priced, its insertion is kept
+  /// (RankedPositions::kept).
   [[nodiscard]] RankedPositions rank_positions_by_trial(int k,
-                                                        const std::vector<int>& estimate_order);
+                                                        const std::vector<int>& estimate_order,
+                                                        bool keep = false);
   /// After a consistent check: the latest of every holder's completion and the root's end.
   [[nodiscard]] std::optional<std::int64_t> mission_makespan();
   [[nodiscard]] std::vector<int> connected_timeline() const;
@@ -279,6 +310,8 @@ class PlatformAgent final : public RpcAgent {
   std::uint32_t alive_from_ = 0;  // rounds below this one were abandoned
   // Look-ahead: primitive -> (platform of the won group bid, the group's composite).
   std::map<int, std::pair<int, int>> picks_;
+  // kTrial: the last priced trial's ranking (network bid), for the real cfp that may follow.
+  std::optional<PricedRanking> priced_ranking_;
 };
 
 }  // namespace tstsim::delegation::detail

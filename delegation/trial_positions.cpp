@@ -8,6 +8,7 @@
 // tried in the order of those prices; every position stays in the list, so the search, its
 // completeness and the exhaustive strategy's optimum are unchanged.
 #include <algorithm>
+#include <limits>
 #include <optional>
 #include <tuple>
 
@@ -18,8 +19,31 @@ namespace tstsim::delegation::detail {
 
 bool PlatformAgent::improving() const { return rt_.cfg.improve.active() && rt_.improve.started; }
 
+PlatformAgent::RankingKey PlatformAgent::ranking_key(int k) const {
+  RankingKey key;
+  key.node = k;
+  key.round = tok_.round;
+  key.owner = tok_.owner;
+  key.disc = tok_.disc;
+  key.timeline = tl_;
+  key.extras = extra_.size();
+  key.deadline = deadline_;
+  return key;
+}
+
+std::vector<int> PlatformAgent::priced_positions(int k, const std::vector<int>& estimate_order,
+                                                 bool* kept) {
+  std::optional<PricedRanking> cached = std::move(priced_ranking_);
+  priced_ranking_.reset();
+  if (cached && cached->key == ranking_key(k) && cached->order.size() == estimate_order.size())
+    return cached->order;
+  const RankedPositions r = rank_positions_by_trial(k, estimate_order, kept != nullptr);
+  if (kept) *kept = r.kept;
+  return r.order;
+}
+
 PlatformAgent::RankedPositions PlatformAgent::rank_positions_by_trial(
-    int k, const std::vector<int>& estimate_order) {
+    int k, const std::vector<int>& estimate_order, bool keep) {
   RankedPositions out;
   if (estimate_order.size() < 2) {  // nothing to rank against: no trial, no messages
     out.order = estimate_order;
@@ -40,16 +64,33 @@ PlatformAgent::RankedPositions PlatformAgent::rank_positions_by_trial(
   std::vector<std::tuple<std::int64_t, std::int64_t, std::size_t>> priced;
   std::vector<int> rest;  // inconsistent or not priced, in estimate order
   std::optional<std::int64_t> best;
+  // The position whose insertion is still in place (with `keep`: the last one priced, not yet
+  // undone, so that it can be kept when it ranks first).
+  constexpr std::size_t kNone = std::numeric_limits<std::size_t>::max();
+  std::size_t inserted = kNone;
+  const auto undo_pending = [&] {
+    if (inserted != kNone) undo_insert(k);
+    inserted = kNone;
+  };
   for (std::size_t i = 0; i < estimate_order.size(); ++i) {
     const int pos = estimate_order[i];
     const bool cannot_win = best && (!estimate[i] || *estimate[i] >= *best);
-    if (cannot_win || lost() || tok_.limit || !try_insert(k, pos)) {
+    if (cannot_win || lost() || tok_.limit) {
+      rest.push_back(pos);
+      continue;
+    }
+    undo_pending();
+    if (!try_insert(k, pos)) {
       rest.push_back(pos);
       continue;
     }
     const std::int64_t own = check_.label(rt_.pb.var_done(pid_));
     const std::optional<std::int64_t> makespan = mission_makespan();
-    undo_insert(k);
+    if (keep && makespan) {
+      inserted = i;
+    } else {
+      undo_insert(k);
+    }
     if (!makespan) {
       rest.push_back(pos);
       continue;
@@ -61,6 +102,9 @@ PlatformAgent::RankedPositions PlatformAgent::rank_positions_by_trial(
   for (const auto& [makespan, own, i] : priced) out.order.push_back(estimate_order[i]);
   out.order.insert(out.order.end(), rest.begin(), rest.end());
   if (!priced.empty()) out.best_makespan = std::get<0>(priced.front());
+  // The last trial is the best position: keep it (the real cfp's first insertion, done).
+  out.kept = inserted != kNone && !lost() && std::get<2>(priced.front()) == inserted;
+  if (!out.kept) undo_pending();
   return out;
 }
 

@@ -194,8 +194,10 @@ TEST(TrialPositionsTest, SeesTheWaitForAPredecessorOnAnotherPlatform) {
   EXPECT_TRUE(v.ok()) << v.text;
   EXPECT_EQ(trial.makespan_ns, bf.best);
   EXPECT_EQ(trial.timelines.at("A"), (std::vector<tst::NodeId>{x, y}));
-  // The trials are real checks (Y's two positions), counted in the protocol's totals.
-  EXPECT_EQ(trial.consistency_checks, marginal.consistency_checks + 2);
+  // The trials are real checks (Y's two positions), counted in the protocol's totals. Y first
+  // is priced first (its estimate is lower), X first last; X first wins, so its trial is kept
+  // as the real insertion: one check more than the marginal run, not two.
+  EXPECT_EQ(trial.consistency_checks, marginal.consistency_checks + 1);
   EXPECT_GT(trial.constraint.messages, marginal.constraint.messages);
 }
 
@@ -252,6 +254,26 @@ TEST(TrialPositionsTest, RanksByTheMissionMakespanNotTheContractorsOwnCompletion
               trial ? (std::vector<tst::NodeId>{x, y}) : (std::vector<tst::NodeId>{y, x}))
         << to_string(rule);
   }
+}
+
+// The real cfp after a network bid's pricing: the winner ranked its positions by trials while
+// it was priced, on the same network (the other bidders' trials are all undone), and reuses that
+// ranking instead of pricing its positions a second time. In the synchronized-pair instance, N
+// is priced on A (its three positions) and on C (its two: N before or after H), and C wins; the
+// real cfp to C then runs one check (N's insertion), not C's two trials again as well (16 checks
+// and 132 constraint messages without the reuse, measured by disabling it).
+TEST(TrialPositionsTest, ReusesThePricedRankingForTheRealCfp) {
+  const Scenario sc = sync_pair_scenario();
+  const testing::BruteForce bf = testing::brute_force(sc);
+  ASSERT_TRUE(bf.feasible);
+  const SyncPairRun trial = allocate_sync_pair(sc, BidRule::kTrial);
+  ASSERT_EQ(trial.result.status, AllocationStatus::kAllocated);
+  const verify::Verdict v = testing::verify_answer(sc, trial.result);
+  EXPECT_TRUE(v.ok()) << v.text;
+  EXPECT_EQ(trial.result.allocation.at(*sc.tst.find("N")), "C");
+  EXPECT_EQ(trial.result.makespan_ns, bf.best);
+  EXPECT_EQ(trial.result.consistency_checks, 14u);
+  EXPECT_EQ(trial.result.constraint.messages, 100u);
 }
 
 /// Every answer of `rule` on small random instances passes the verifier and is never below the
