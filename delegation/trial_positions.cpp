@@ -7,6 +7,10 @@
 // makespan (as the network bid reads it), and the insertion is undone. The positions are then
 // tried in the order of those prices; every position stays in the list, so the search, its
 // completeness and the exhaustive strategy's optimum are unchanged.
+//
+// Nothing is checked twice: at the real cfp, the best position's trial is kept as the real
+// insertion when it was the last one priced; and a ranking made while the platform was priced
+// as a candidate (network bid) is reused by the real cfp of the same node on the same network.
 #include <algorithm>
 #include <limits>
 #include <optional>
