@@ -4,6 +4,7 @@
 #include <deque>
 
 #include "common/error.h"
+#include "delegation/verify/cover.h"
 
 namespace tstsim::verify {
 namespace {
@@ -97,23 +98,43 @@ class Search {
       : p_(p), o_(o), net_(p, o.scope), prop_(net_.num_vars()) {
     nodes_ = net_.timeline_nodes();
     const std::size_t m = p.team.size();
-    candidates_.resize(nodes_.size());
+    std::vector<const vehicles::PlatformModel*> models;
+    for (const Member& mem : p.team) models.push_back(&mem.model);
+    choices_.resize(nodes_.size());
     for (std::size_t i = 0; i < nodes_.size(); ++i) {
       const NodeId n = nodes_[i];
+      const tst::Node& x = p.tst->node(n);
       const auto pin = p.pinned.find(n);
+      std::vector<int> capable;
+      int pinned_to = -1;
       for (std::size_t k = 0; k < m; ++k) {
         const Member& mem = p.team[k];
-        if (pin != p.pinned.end() ? pin->second.platform != mem.model.name : !mem.available)
+        const bool pinned_here = pin != p.pinned.end() && pin->second.platform == mem.model.name;
+        if (pinned_here) pinned_to = static_cast<int>(k);
+        // A pinned node stays on its platform; a coalition node's other members are available.
+        if (pin != p.pinned.end() ? !pinned_here && (!x.coalition || !mem.available)
+                                  : !mem.available)
           continue;
         if (!has_capabilities(*p.tst, n, mem.model)) continue;
-        candidates_[i].push_back(static_cast<int>(k));
+        capable.push_back(static_cast<int>(k));
+      }
+      if (!x.coalition) {
+        for (int k : capable) choices_[i].push_back({k});
+        continue;
+      }
+      // A coalition node: every minimal cover within the size bounds, one choice each.
+      for (auto& cover : minimal_covers(*x.coalition, models, capable)) {
+        if (pin != p.pinned.end() &&
+            std::find(cover.begin(), cover.end(), pinned_to) == cover.end())
+          continue;
+        choices_[i].push_back(std::move(cover));
       }
     }
     for (std::size_t k = 0; k < m; ++k) chains_.push_back(net_.start_chain(static_cast<int>(k)));
     lines_.resize(m);
-    min_next_.assign(m, 0);
+    last_.assign(m, -1);
     placed_.assign(nodes_.size(), 0);
-    saved_next_.assign(nodes_.size() + 1, min_next_);
+    members_.resize(nodes_.size());
   }
 
   BruteForceResult run() {
@@ -129,47 +150,72 @@ class Search {
  private:
   bool stop() const { return budget_hit_ || (found_ && !o_.optimum); }
 
+  // Canonical interleaving (each configuration of timelines reached exactly once): placing
+  // node i on the platforms `who` must not follow, since the last placement on any of them, a
+  // placement with a larger index (that one touches none of `who`, so the two commute; the
+  // lexicographic normal form of the trace).
+  bool canonical(std::size_t i, const std::vector<int>& who) const {
+    int after = -1;
+    for (int q : who) after = std::max(after, last_[static_cast<std::size_t>(q)]);
+    for (std::size_t h = history_.size(); h-- > static_cast<std::size_t>(after + 1);)
+      if (history_[h] > i) return false;
+    return true;
+  }
+
   void dfs(std::size_t placed) {
     if (stop()) return;
     if (placed == nodes_.size()) {
       leaf();
       return;
     }
-    // Canonical interleaving: the node appended to platform m must have an index >= every
-    // index appended to another platform since m's last append.
     for (std::size_t i = 0; i < nodes_.size() && !stop(); ++i) {
       if (placed_[i]) continue;
-      for (int m : candidates_[i]) {
-        if (min_next_[m] > i || stop()) continue;
+      for (const std::vector<int>& who : choices_[i]) {
+        if (stop() || !canonical(i, who)) continue;
         if (o_.max_steps && out_.steps >= o_.max_steps) {
           budget_hit_ = true;
           return;
         }
         ++out_.steps;
-        Chain saved = chains_[m];
-        StepResult s = net_.append(chains_[m], nodes_[i]);
-        if (!s.ok) {
-          chains_[m] = std::move(saved);
-          continue;
+        // One decision: the node appended to every member's timeline.
+        std::vector<Chain> saved;
+        std::vector<Edge> edges;
+        bool appended = true;
+        for (int q : who) {
+          saved.push_back(chains_[q]);
+          StepResult s = net_.append(chains_[q], nodes_[i]);
+          if (!s.ok) {
+            appended = false;
+            break;
+          }
+          edges.insert(edges.end(), s.edges.begin(), s.edges.end());
         }
-        const auto mk = prop_.mark();
-        const bool ok = prop_.add(s.edges) &&
-                        !(o_.optimum && found_ && prop_.lb(net_.te(p_.tst->root())) >= best_);
-        if (ok) {
-          std::vector<std::size_t>& saved_next = saved_next_[placed];
-          saved_next = min_next_;
-          for (std::size_t q = 0; q < min_next_.size(); ++q)
-            if (static_cast<int>(q) != m) min_next_[q] = std::max(min_next_[q], i + 1);
-          min_next_[m] = 0;
-          placed_[i] = 1;
-          lines_[m].push_back(nodes_[i]);
-          dfs(placed + 1);
-          lines_[m].pop_back();
-          placed_[i] = 0;
-          min_next_ = saved_next;
+        if (appended) {
+          const auto mk = prop_.mark();
+          const bool ok = prop_.add(edges) &&
+                          !(o_.optimum && found_ && prop_.lb(net_.te(p_.tst->root())) >= best_);
+          if (ok) {
+            std::vector<int> saved_last;
+            for (int q : who) {
+              saved_last.push_back(last_[q]);
+              last_[q] = static_cast<int>(history_.size());
+              lines_[q].push_back(nodes_[i]);
+            }
+            history_.push_back(i);
+            placed_[i] = 1;
+            members_[i] = &who;
+            dfs(placed + 1);
+            members_[i] = nullptr;
+            placed_[i] = 0;
+            history_.pop_back();
+            for (std::size_t k = 0; k < who.size(); ++k) {
+              lines_[who[k]].pop_back();
+              last_[who[k]] = saved_last[k];
+            }
+          }
+          prop_.undo(mk);
         }
-        prop_.undo(mk);
-        chains_[m] = std::move(saved);
+        for (std::size_t k = 0; k < saved.size(); ++k) chains_[who[k]] = std::move(saved[k]);
       }
     }
   }
@@ -195,6 +241,13 @@ class Search {
         out_.best_timelines.clear();
         for (std::size_t m = 0; m < lines_.size(); ++m)
           if (!lines_[m].empty()) out_.best_timelines[p_.team[m].model.name] = lines_[m];
+        out_.best_members_of.clear();
+        for (std::size_t i = 0; i < nodes_.size(); ++i) {
+          if (!p_.tst->node(nodes_[i]).coalition) continue;
+          auto& names = out_.best_members_of[nodes_[i]];
+          for (int q : *members_[i])
+            names.push_back(p_.team[static_cast<std::size_t>(q)].model.name);
+        }
       }
     }
     prop_.undo(mk);
@@ -205,12 +258,14 @@ class Search {
   Network net_;
   Propagator prop_;
   std::vector<NodeId> nodes_;
-  std::vector<std::vector<int>> candidates_;
+  /// Per node: the platform sets that may do it (one platform, or a coalition's minimal cover).
+  std::vector<std::vector<std::vector<int>>> choices_;
   std::vector<Chain> chains_;
   std::vector<std::vector<NodeId>> lines_;
-  std::vector<std::size_t> min_next_;
+  std::vector<std::size_t> history_;  // node indices in placement order
+  std::vector<int> last_;             // per platform: its last placement in history_, or -1
   std::vector<char> placed_;
-  std::vector<std::vector<std::size_t>> saved_next_;  // per depth
+  std::vector<const std::vector<int>*> members_;  // per node: the platforms doing it
   BruteForceResult out_;
   bool found_ = false, budget_hit_ = false;
   std::int64_t best_ = 0;

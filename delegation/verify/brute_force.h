@@ -1,9 +1,10 @@
 #pragma once
 // Exhaustive search over every allocation of a verify::Problem: every platform assignment of the
-// primitive nodes x every order of each platform's timeline, on the verifier's own network
-// (verify::Network), with its own incremental earliest-time propagation. Independent of the
-// agents and of tst::build_tst_network; the oracle for "no allocation" answers and optima in the
-// tests, and the explainer's tool for finding which nodes conflict.
+// primitive nodes (for a coalition node every minimal cover within its size bounds, one decision
+// appending the node to every member's timeline) x every order of each platform's timeline, on the
+// verifier's own network (verify::Network), with its own incremental earliest-time propagation.
+// Independent of the agents and of tst::build_tst_network; the oracle for "no allocation" answers
+// and optima in the tests, and the explainer's tool for finding which nodes conflict.
 //
 // Timelines are built by appending only, in a canonical interleaving (each configuration of
 // timelines is reached exactly once), so a partial network's constraints are a subset of every
@@ -37,6 +38,9 @@ struct BruteForceResult {
   Status status = Status::kInfeasible;
   std::int64_t best_makespan_ns = 0;  ///< max(completions, te(root)) of the best allocation
   std::map<std::string, std::vector<tst::NodeId>> best_timelines;
+  /// Coalition nodes of the best allocation: every member in fleet order (as
+  /// verify::Answer::members_of); a coalition node is on each member's timeline.
+  std::map<tst::NodeId, std::vector<std::string>> best_members_of;
   std::uint64_t steps = 0;   ///< appends tried
   std::uint64_t leaves = 0;  ///< complete allocations evaluated
 

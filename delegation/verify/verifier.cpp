@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <set>
 
+#include "delegation/verify/cover.h"
 #include "tst/stn.h"
 #include "tst/stn_oracle.h"
 
@@ -12,6 +13,12 @@ namespace {
 using tst::kNoNode;
 using tst::NodeId;
 using tst::VarId;
+
+std::string join(const std::vector<std::string>& v) {
+  std::string out;
+  for (const auto& s : v) out += (out.empty() ? "" : ", ") + s;
+  return out;
+}
 
 Verdict fail(Verdict::Kind kind, std::string text, NodeId node = kNoNode,
              std::string platform = {}) {
@@ -96,6 +103,8 @@ const char* to_string(Verdict::Kind k) {
       return "verified";
     case Verdict::Kind::kBadAllocation:
       return "bad-allocation";
+    case Verdict::Kind::kBadCoalition:
+      return "bad-coalition";
     case Verdict::Kind::kBadTimeline:
       return "bad-timeline";
     case Verdict::Kind::kCostFailed:
@@ -131,24 +140,72 @@ Verdict verify(const Problem& p, const Answer& a) {
                   x.name + " is allocated to " + platform + ", which is not in the team", n,
                   platform);
     if (x.kind != tst::NodeKind::kAction) continue;
+    const auto mo = a.members_of.find(n);
+    if (!x.coalition && mo != a.members_of.end())
+      return fail(K::kBadCoalition, x.name + " has members but is not a coalition node", n,
+                  platform);
+    if (x.coalition && mo == a.members_of.end())
+      return fail(K::kBadCoalition, x.name + " is a coalition node without members", n, platform);
+    // The platforms doing the node: its members, or its one platform.
+    const std::vector<std::string> doers =
+        x.coalition ? mo->second : std::vector<std::string>{platform};
+    if (doers.empty())
+      return fail(K::kBadCoalition, x.name + " is a coalition node without members", n, platform);
     const auto pin = p.pinned.find(n);
-    if (pin != p.pinned.end() && pin->second.platform != platform)
+    if (pin != p.pinned.end() &&
+        std::find(doers.begin(), doers.end(), pin->second.platform) == doers.end())
       return fail(
           K::kBadAllocation,
           x.name + " is pinned to " + pin->second.platform + " but allocated to " + platform, n,
           platform);
-    if (pin == p.pinned.end() && !p.team[m].available)
-      return fail(K::kBadAllocation,
-                  x.name + " is allocated to " + platform + ", which is not available", n,
-                  platform);
-    std::vector<std::string> missing;
-    if (!has_capabilities(t, n, p.team[m].model, &missing)) {
-      std::string lacks;
-      for (const auto& c : missing) lacks += (lacks.empty() ? "" : ", ") + c;
-      return fail(K::kBadAllocation,
-                  net.node_label(n) + " is allocated to " + platform + ", which lacks " + lacks, n,
-                  platform);
+    int previous = -1;
+    std::vector<const vehicles::PlatformModel*> models;
+    for (const std::string& who : doers) {
+      const int w = p.member_index(who);
+      if (w < 0)
+        return fail(K::kBadAllocation,
+                    x.name + " is allocated to " + who + ", which is not in the team", n, who);
+      if (w <= previous)
+        return fail(K::kBadCoalition,
+                    x.name + "'s members are not distinct in fleet order (" + who + " after " +
+                        p.team[static_cast<std::size_t>(previous)].model.name + ")",
+                    n, who);
+      previous = w;
+      const bool pinned_here = pin != p.pinned.end() && pin->second.platform == who;
+      if (!pinned_here && !p.team[w].available)
+        return fail(K::kBadAllocation,
+                    x.name + " is allocated to " + who + ", which is not available", n, who);
+      std::vector<std::string> missing;
+      if (!has_capabilities(t, n, p.team[w].model, &missing)) {
+        std::string lacks;
+        for (const auto& c : missing) lacks += (lacks.empty() ? "" : ", ") + c;
+        return fail(K::kBadAllocation,
+                    net.node_label(n) + " is allocated to " + who + ", which lacks " + lacks, n,
+                    who);
+      }
+      models.push_back(&p.team[w].model);
     }
+    if (!x.coalition) continue;
+    if (doers.front() != platform)
+      return fail(K::kBadCoalition,
+                  x.name + "'s leader is " + platform + " but its first member is " + doers.front(),
+                  n, platform);
+    const tst::Coalition& co = *x.coalition;
+    const std::string who_all = join(doers);
+    if (const auto gap = uncovered(co, models); !gap.empty())
+      return fail(K::kBadCoalition, x.name + "'s members " + who_all + " do not cover " + join(gap),
+                  n, platform);
+    if (const int d = droppable_member(co, models); d >= 0)
+      return fail(K::kBadCoalition,
+                  x.name + "'s members " + who_all + " are not a minimal cover: " +
+                      doers[static_cast<std::size_t>(d)] + " can be dropped",
+                  n, doers[static_cast<std::size_t>(d)]);
+    if (!size_allowed(co, doers.size()))
+      return fail(K::kBadCoalition,
+                  x.name + " has " + std::to_string(doers.size()) + " members; its size is " +
+                      std::to_string(co.min_size) + ".." +
+                      (co.max_size == 0 ? std::string("any") : std::to_string(co.max_size)),
+                  n, platform);
   }
   for (const auto& [n, platform] : a.platform_of)
     if (!t.contains(n))
@@ -156,9 +213,20 @@ Verdict verify(const Problem& p, const Answer& a) {
           K::kBadAllocation,
           "node id " + std::to_string(n) + " (allocated to " + platform + ") is not in the TST", n,
           platform);
+  for (const auto& [n, who] : a.members_of)
+    if (!t.contains(n))
+      return fail(K::kBadCoalition,
+                  "node id " + std::to_string(n) + " (members " + join(who) + ") is not in the TST",
+                  n);
 
-  // Timelines hold exactly the primitive nodes on a timeline, each on its platform's.
-  std::set<NodeId> seen;
+  // Timelines hold exactly the primitive nodes on a timeline, each on its platform's (every
+  // member's, for a coalition node).
+  auto does = [&](NodeId n, const std::string& platform) {
+    const auto mo = a.members_of.find(n);
+    if (mo == a.members_of.end()) return a.platform_of.at(n) == platform;
+    return std::find(mo->second.begin(), mo->second.end(), platform) != mo->second.end();
+  };
+  std::map<NodeId, std::set<std::string>> seen;
   for (const auto& [platform, line] : a.timelines) {
     if (p.member_index(platform) < 0)
       return fail(K::kBadTimeline, "timeline of " + platform + ", which is not in the team",
@@ -174,18 +242,26 @@ Verdict verify(const Problem& p, const Answer& a) {
                     t.node(n).name + " is done or running (pinned in time) but on " + platform +
                         "'s timeline",
                     n, platform);
-      if (a.platform_of.at(n) != platform)
+      if (!does(n, platform))
         return fail(K::kBadTimeline,
                     t.node(n).name + " is on " + platform + "'s timeline but allocated to " +
-                        a.platform_of.at(n),
+                        (a.members_of.count(n) ? join(a.members_of.at(n)) : a.platform_of.at(n)),
                     n, platform);
-      if (!seen.insert(n).second)
+      if (!seen[n].insert(platform).second)
         return fail(K::kBadTimeline, t.node(n).name + " is on a timeline twice", n, platform);
     }
   }
-  for (NodeId n : net.timeline_nodes())
-    if (!seen.count(n))
-      return fail(K::kBadTimeline, t.node(n).name + " is on no timeline", n, a.platform_of.at(n));
+  for (NodeId n : net.timeline_nodes()) {
+    const auto mo = a.members_of.find(n);
+    const std::vector<std::string> doers =
+        mo != a.members_of.end() ? mo->second : std::vector<std::string>{a.platform_of.at(n)};
+    for (const std::string& who : doers)
+      if (!seen[n].count(who))
+        return fail(K::kBadTimeline,
+                    t.node(n).name + (doers.size() > 1 ? " is not on member " + who + "'s timeline"
+                                                       : std::string(" is on no timeline")),
+                    n, who);
+  }
 
   // 2. The whole network, priced by the cost model.
   const Built b = build(net, a.timelines);

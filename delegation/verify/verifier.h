@@ -5,10 +5,15 @@
 // its own code (verify::Network) and checks, in this order:
 //  1. every node has a platform; a primitive node's platform is in the team, available (or the
 //     one it is pinned to) and has the node's capabilities; a composite's owner is in the team;
-//     each timeline holds exactly the primitive nodes allocated to that platform (pinned-in-time
-//     nodes on none);
+//     a coalition node's members (Answer::members_of) are distinct, in fleet order, the leader
+//     first, each in the team, available and holding the node's own capabilities, together
+//     they cover the coalition's `covers`, the cover is minimal and its size within bounds;
+//     each timeline holds exactly the primitive nodes allocated to that platform (a coalition
+//     node on every member's timeline and on no other; pinned-in-time nodes on none);
 //  2. the cost model prices every action of every timeline and every return home;
-//  3. every constraint holds at the reported times (the first violated one is named);
+//  3. every constraint holds at the reported times (the first violated one is named): with
+//     every member's travel to and from a coalition node and its duration bound on the node's
+//     one ts/te;
 //  4. the reported times are the earliest solution of the rebuilt network (tst::oracle_check);
 //  5. each reported completion is the rebuilt one, and the makespan is max(completion of every
 //     platform with an action, te(root)).
@@ -27,8 +32,11 @@ namespace tstsim::verify {
 
 /// An allocation to check.
 struct Answer {
-  /// Node -> platform (composites: the platform in charge).
+  /// Node -> platform (composites: the platform in charge; coalition nodes: the leader, the
+  /// first member in fleet order).
   std::map<tst::NodeId, std::string> platform_of;
+  /// Coalition nodes only: every member in fleet (team) order, the leader included.
+  std::map<tst::NodeId, std::vector<std::string>> members_of;
   /// Platform -> its primitive actions in execution order.
   std::map<std::string, std::vector<tst::NodeId>> timelines;
   /// Node -> (ts, te) as reported (ns since mission start).
@@ -43,6 +51,7 @@ struct Verdict {
   enum class Kind {
     kVerified,       ///< every check passed
     kBadAllocation,  ///< a node without a platform, an unknown/unavailable/incapable platform
+    kBadCoalition,   ///< a coalition's members do not cover, are not minimal, size out of bounds
     kBadTimeline,    ///< timelines do not match the allocation
     kCostFailed,     ///< the cost model refuses an action or a return home
     kViolated,       ///< a constraint does not hold at the reported times
