@@ -483,7 +483,11 @@ void PlatformAgent::compact() {
   if (root_deadline_sid_ >= 0) root_deadline_sid_ = remap[root_deadline_sid_];
 }
 
-bool PlatformAgent::run_check() {
+std::vector<int> PlatformAgent::anchors_of(int k) const {
+  return {rt_.pb.var_ts(k), rt_.pb.var_te(k)};
+}
+
+bool PlatformAgent::run_check(const std::vector<int>& anchors) {
   ++rt_.stats.checks;
   compact();
   // A coalition's members own no node of it, so a check's participants are not known from the
@@ -505,7 +509,7 @@ bool PlatformAgent::run_check() {
   if (reset && rt_.pb.has_coalitions())
     for (int p : tok_.team)
       if (p != pid_ && !unreachable(p)) holders.push_back(p);
-  check_.initiate(id, reset, restore, holders);
+  check_.initiate(id, reset, restore, holders, anchors);
   rt_.wait_until([this] { return check_.done(); });
   check_.release_watches();
   const bool ok = !check_.failed();

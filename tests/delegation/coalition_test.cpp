@@ -140,9 +140,16 @@ void set_duration(Scenario& sc, const std::string& platform, const std::string& 
   sc.cost.set_duration(platform, "deliver-box@" + place + ">" + place, s);
 }
 
+/// One allocation; every answer it returns must pass the independent verifier.
 AllocationResult run(const Scenario& sc, Strategy s = Strategy::kAuction,
                      Backtracking b = Backtracking::kBackjump) {
-  return allocate_mission(sc.tst, sc.team, one_operator(), sc.model(), test_config(s, b, 1));
+  AllocationResult r =
+      allocate_mission(sc.tst, sc.team, one_operator(), sc.model(), test_config(s, b, 1));
+  if (r.status == AllocationStatus::kAllocated) {
+    const verify::Verdict v = testing::verify_answer(sc, r);
+    EXPECT_TRUE(v.ok()) << to_string(s) << " " << to_string(b) << ": " << v.text;
+  }
+  return r;
 }
 
 const ScheduledNode& scheduled(const AllocationResult& r, tst::NodeId id) {
@@ -415,7 +422,7 @@ std::optional<std::int64_t> naive_optimum(const mrta::MrtaInstance& in,
   return best;
 }
 
-TEST(CoalitionPropertyTest, ExhaustiveEqualsANaiveEnumerationAndEveryAnswerIsNoBetter) {
+TEST(CoalitionPropertyTest, ExhaustiveEqualsBruteForceAndEveryAnswerVerifies) {
   const std::uint64_t full = 300;
   const std::uint64_t count = test::scaled_count(full);
   int allocated = 0, none = 0, with_coalition_member_pairs = 0, single_covers_two = 0;
@@ -440,6 +447,13 @@ TEST(CoalitionPropertyTest, ExhaustiveEqualsANaiveEnumerationAndEveryAnswerIsNoB
     }
     const std::optional<std::int64_t> opt = naive_optimum(in, deadline);
     none += opt ? 0 : 1;
+    // The naive enumeration and the verifier's brute force (delegation/verify) agree.
+    const testing::BruteForce bf = testing::brute_force(sc);
+    ASSERT_FALSE(bf.budget_hit) << "seed " << seed;
+    ASSERT_EQ(bf.feasible, opt.has_value()) << "seed " << seed;
+    if (opt) {
+      ASSERT_EQ(bf.best, *opt) << "seed " << seed;
+    }
     for (Backtracking b : kBacktracking) {
       const AllocationResult e = run(sc, Strategy::kExhaustive, b);
       ASSERT_EQ(e.status == AllocationStatus::kAllocated, opt.has_value())

@@ -82,6 +82,7 @@ inline verify::Problem problem_of(const Scenario& sc, const InForce& f = {}) {
 inline verify::Answer answer_of(const AllocationResult& r) {
   verify::Answer a;
   a.platform_of = r.allocation;
+  a.members_of = r.members;  // coalition nodes
   a.timelines = r.timelines;
   for (const auto& s : r.schedule) a.times[s.node] = {s.start_ns, s.end_ns};
   a.completion_ns = r.platform_completion_ns;
