@@ -7,6 +7,10 @@
 //    node has one capable platform: the completion estimate puts it before a node that does not
 //    wait, but it has to wait for a predecessor on another platform, and the estimate's order
 //    loses 20 s; the trial insertions see the wait and the allocation reaches the optimum;
+//  - the trial rule spends no check twice: the winning trial is kept as the real insertion, a
+//    ranking made while the platform was priced is reused by the real cfp (counted checks), and
+//    a replay hint that puts another position first undoes the kept trial (verified answers
+//    after a withdrawal's new round);
 //  - on small random instances every network-bid and trial-rule answer passes the independent
 //    verifier and is never below the brute-force optimum, and the exhaustive strategy with
 //    either rule still finds the optimum.
@@ -274,6 +278,36 @@ TEST(TrialPositionsTest, ReusesThePricedRankingForTheRealCfp) {
   EXPECT_EQ(trial.result.makespan_ns, bf.best);
   EXPECT_EQ(trial.result.consistency_checks, 14u);
   EXPECT_EQ(trial.result.constraint.messages, 100u);
+}
+
+// A new round after a withdrawal starts with replay hints (the last allocation's positions): a
+// hinted position goes first, so a kept winning trial at another position must be undone
+// first. Every answer of the re-allocation without the withdrawn platform passes the verifier.
+TEST(TrialPositionsTest, AReplayHintBeforeAKeptTrialGivesVerifiedAnswers) {
+  int allocated = 0;
+  const std::uint64_t n = test::scaled_count(10);
+  for (std::uint64_t seed = 1; seed <= n; ++seed) {
+    for (const Scenario& sc : testing::seed_scenarios(seed)) {
+      OperatorSpec op{"OP1", {}};
+      OperatorScriptStep withdraw, reject, approve;
+      withdraw.kind = OperatorScriptStep::Kind::kWithdraw;
+      withdraw.platform = sc.team.back().model.name;
+      reject.kind = OperatorScriptStep::Kind::kReject;
+      approve.kind = OperatorScriptStep::Kind::kApprove;
+      op.script = {withdraw, reject, approve};
+      AllocationConfig c = testing::test_config(Strategy::kAuction, Backtracking::kBackjump, seed);
+      c.bid = BidRule::kTrial;
+      c.max_checks = 60'000;
+      const AllocationResult r = allocate_mission(sc.tst, sc.team, {op}, sc.model(), c);
+      if (r.status != AllocationStatus::kAllocated) continue;
+      ++allocated;
+      for (const auto& [node, platform] : r.allocation)
+        EXPECT_NE(platform, sc.team.back().model.name) << "seed " << seed;
+      const verify::Verdict v = testing::verify_answer(sc, r);
+      EXPECT_TRUE(v.ok()) << "seed " << seed << ": " << v.text;
+    }
+  }
+  EXPECT_GE(allocated, test::scaled_threshold(10, n, 10));
 }
 
 /// Every answer of `rule` on small random instances passes the verifier and is never below the
