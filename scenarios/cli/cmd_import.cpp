@@ -1,7 +1,8 @@
-// `tstsim import mrta FILE.json [--out F] [--solution SOL.json]` and
+// `tstsim import mrta FILE.json [--split] [--out F] [--solution SOL.json]` and
 // `tstsim generate mrta --tasks M --robots N --skills S [--multi-skill P] [--precedence K]
-// [--one-skill-per-robot] [--seed S] [--as scenario|instance] [--out F]`: the MRTA benchmark's
-// instances as tstsim scenarios (scenarios/mrta/, docs/mrta.md).
+// [--one-skill-per-robot] [--robot-skills MAX] [--split] [--seed S] [--as scenario|instance]
+// [--out F]`: the MRTA benchmark's instances as tstsim scenarios (scenarios/mrta/,
+// docs/mrta.md); multi-skill tasks are coalition nodes unless --split.
 #include <cstdio>
 #include <iostream>
 #include <memory>
@@ -32,8 +33,10 @@ void emit(const std::string& out, const std::string& text, const std::string& wh
   }
 }
 
-void print_mapping_notes(const mrta::MrtaMapping& m) {
-  if (m.restrictions.empty())
+void print_mapping_notes(const mrta::MrtaMapping& m, bool split) {
+  if (!split)
+    std::cerr << "mapping: exact (multi-skill tasks are coalition nodes)\n";
+  else if (m.restrictions.empty())
     std::cerr << "mapping: exact (no robot holds two skills of one multi-skill task)\n";
   for (const auto& r : m.restrictions) std::cerr << "restriction: " << r << '\n';
   for (const auto& n : m.notes) std::cerr << "note: " << n << '\n';
@@ -53,6 +56,7 @@ void add_generate_mrta_command(CLI::App* gen) {
   auto out = std::make_shared<std::string>();
   auto as = std::make_shared<std::string>("scenario");
   auto seed = std::make_shared<std::optional<std::uint64_t>>();
+  auto split = std::make_shared<bool>(false);
   auto* cmd = gen->add_subcommand(
       "mrta",
       "a random MRTA instance (skills, multi-skill tasks, precedence, Euclidean travel, start and "
@@ -65,11 +69,16 @@ void add_generate_mrta_command(CLI::App* gen) {
   cmd->add_option("--precedence", spec->precedence, "number K of precedence pairs (default 0)");
   cmd->add_flag("--one-skill-per-robot", spec->one_skill_per_robot,
                 "each robot exactly one skill (default: a random non-empty set)");
+  cmd->add_option("--robot-skills", spec->max_robot_skills,
+                  "at most MAX skills per robot (default: no limit)");
+  cmd->add_flag("--split", *split,
+                "map a multi-skill task to one action per skill with equal times (default: one "
+                "coalition node covering its skills)");
   add_seed_option(cmd, *seed, "seed of the instance");
   cmd->add_option("--as", *as, "scenario (default) | instance (the benchmark's JSON)")
       ->check(CLI::IsMember({"scenario", "instance"}));
   cmd->add_option("--out", *out, "output file (default: stdout)");
-  cmd->callback([spec, out, as, seed] {
+  cmd->callback([spec, out, as, seed, split] {
     if (*seed) spec->seed = **seed;
     const mrta::MrtaInstance inst = mrta::generate_mrta(*spec);
     if (*as == "instance") {
@@ -80,9 +89,10 @@ void add_generate_mrta_command(CLI::App* gen) {
                              std::to_string(spec->robots) + "r-" + std::to_string(spec->skills) +
                              "s-seed" + std::to_string(spec->seed);
     const mrta::MrtaMapping m =
-        mrta::mrta_scenario(inst, name, "generated, seed " + std::to_string(spec->seed));
+        mrta::mrta_scenario(inst, name, "generated, seed " + std::to_string(spec->seed),
+                            *split ? mrta::MultiSkill::kSplit : mrta::MultiSkill::kCoalition);
     check_loads(m.scenario);
-    print_mapping_notes(m);
+    print_mapping_notes(m, *split);
     emit(*out, m.scenario.dump(2) + "\n", std::to_string(spec->tasks) + " tasks");
   });
 }
@@ -93,23 +103,29 @@ void add_import_command(CLI::App& app) {
   auto file = std::make_shared<std::string>();
   auto out = std::make_shared<std::string>();
   auto solution = std::make_shared<std::string>();
+  auto split = std::make_shared<bool>(false);
   auto* cmd = imp->add_subcommand("mrta",
                                   "an MRTA benchmark instance (Q, R, T_e, T_t, task_locations, "
                                   "precedence_constraints) as a table-cost scenario");
   cmd->add_option("file", *file, "the instance JSON")->required();
   cmd->add_option("--out", *out, "output scenario file (default: stdout)");
+  cmd->add_flag("--split", *split,
+                "map a multi-skill task to one action per skill with equal times (default: one "
+                "coalition node covering its skills)");
   cmd->add_option("--solution", *solution,
                   "the benchmark's solution JSON (its `makespan`): allocate the scenario with "
                   "the default strategy and print the gap to it");
-  cmd->callback([file, out, solution] {
+  cmd->callback([file, out, solution, split] {
     const mrta::MrtaInstance inst =
         mrta::mrta_from_json(scenarios::read_json_file(*file), *file + "#");
     std::optional<mrta::MrtaSolution> sol;
     if (!solution->empty())
       sol = mrta::mrta_solution_from_json(scenarios::read_json_file(*solution), *solution + "#");
-    const mrta::MrtaMapping m = mrta::mrta_scenario(inst, stem_of(*file), "imported from " + *file);
+    const mrta::MrtaMapping m =
+        mrta::mrta_scenario(inst, stem_of(*file), "imported from " + *file,
+                            *split ? mrta::MultiSkill::kSplit : mrta::MultiSkill::kCoalition);
     check_loads(m.scenario);
-    print_mapping_notes(m);
+    print_mapping_notes(m, *split);
     emit(*out, m.scenario.dump(2) + "\n", std::to_string(inst.tasks) + " tasks");
     if (!sol) return;
     const auto s = scenarios::scenario_from_json(m.scenario, "imported#", ".");

@@ -218,6 +218,14 @@ MrtaInstance generate_mrta(const MrtaGeneratorSpec& spec) {
            "a number of precedence pairs (at most M (M - 1) / 2)");
   if (spec.one_skill_per_robot && spec.robots < spec.skills)
     throw InputError("--robots", "one skill per robot needs at least as many robots as skills");
+  in_range(spec.max_robot_skills, 0, 20, "--robot-skills",
+           "a largest number of skills per robot (0: no limit)");
+  if (spec.max_robot_skills > 0 && spec.robots * spec.max_robot_skills < spec.skills)
+    throw InputError("--robot-skills",
+                     "every skill needs a robot: N x MAX must be at least S, got " +
+                         std::to_string(spec.robots) + " x " +
+                         std::to_string(spec.max_robot_skills) + " < " +
+                         std::to_string(spec.skills));
   TSTSIM_DEMAND(spec.exec_min_s >= 0 && spec.exec_min_s <= spec.exec_max_s);
 
   auto rng = des::RandomStream::derive(spec.seed, "mrta-generator");
@@ -277,16 +285,59 @@ MrtaInstance generate_mrta(const MrtaGeneratorSpec& spec) {
       in.robot_skills[static_cast<std::size_t>(r)][static_cast<std::size_t>(
           r < spec.skills ? r : rng.uniform_int(0, spec.skills - 1))] = true;
   } else {
+    const int cap = spec.max_robot_skills;
+    auto count = [](const std::vector<bool>& row) {
+      return static_cast<int>(std::count(row.begin(), row.end(), true));
+    };
+    // A uniform held skill of `row` (its index among the held ones drawn uniformly).
+    auto drop_one = [&](std::vector<bool>& row, const std::function<bool(std::size_t)>& may) {
+      std::vector<std::size_t> held;
+      for (std::size_t s = 0; s < S; ++s)
+        if (row[s] && may(s)) held.push_back(s);
+      TSTSIM_DEMAND(!held.empty());
+      row[held[static_cast<std::size_t>(
+          rng.uniform_int(0, static_cast<std::int64_t>(held.size()) - 1))]] = false;
+    };
     for (auto& row : in.robot_skills) {
       for (std::size_t s = 0; s < S; ++s) row[s] = rng.bernoulli(0.5);
       if (std::find(row.begin(), row.end(), true) == row.end())
         row[static_cast<std::size_t>(rng.uniform_int(0, spec.skills - 1))] = true;
+      while (cap > 0 && count(row) > cap) drop_one(row, [](std::size_t) { return true; });
     }
     for (std::size_t s = 0; s < S; ++s) {
       bool held = false;
       for (const auto& row : in.robot_skills) held = held || row[s];
-      if (!held)
+      if (held) continue;
+      if (cap == 0) {
         in.robot_skills[static_cast<std::size_t>(rng.uniform_int(0, spec.robots - 1))][s] = true;
+        continue;
+      }
+      // A robot with room, else one giving up a skill another robot also holds (one exists:
+      // N x MAX >= S and skill s is held by nobody).
+      std::vector<std::size_t> room;
+      for (std::size_t r = 0; r < in.robot_skills.size(); ++r)
+        if (count(in.robot_skills[r]) < cap) room.push_back(r);
+      if (room.empty()) {
+        auto shared = [&](std::size_t k) {
+          int holders = 0;
+          for (const auto& row : in.robot_skills) holders += row[k] ? 1 : 0;
+          return holders > 1;
+        };
+        std::vector<std::size_t> can;
+        for (std::size_t r = 0; r < in.robot_skills.size(); ++r)
+          for (std::size_t k = 0; k < S; ++k)
+            if (in.robot_skills[r][k] && shared(k)) {
+              can.push_back(r);
+              break;
+            }
+        TSTSIM_DEMAND(!can.empty());
+        const std::size_t r = can[static_cast<std::size_t>(
+            rng.uniform_int(0, static_cast<std::int64_t>(can.size()) - 1))];
+        drop_one(in.robot_skills[r], shared);
+        room.push_back(r);
+      }
+      in.robot_skills[room[static_cast<std::size_t>(
+          rng.uniform_int(0, static_cast<std::int64_t>(room.size()) - 1))]][s] = true;
     }
   }
   // K distinct pairs (a before b in a random order of the tasks): acyclic by construction.

@@ -68,6 +68,8 @@ struct MrtaGeneratorSpec {
   double multi_skill = 0.0;          ///< P: probability that a task needs several skills.
   int precedence = 0;                ///< K precedence pairs (without cycles).
   bool one_skill_per_robot = false;  ///< Each robot exactly one skill (needs N >= S).
+  /// At most this many skills per robot (0: no limit; needs N * MAX >= S).
+  int max_robot_skills = 0;
   std::uint64_t seed = 1;
   double square_m = 100.0;  ///< Side of the square the places are drawn in (m).
   double speed_mps = 1.0;   ///< Travel speed: T_t = distance / speed, whole seconds.
@@ -78,9 +80,9 @@ struct MrtaGeneratorSpec {
 /// A random instance: task, start and end places uniform in the square, Euclidean travel
 /// (rounded to whole seconds, then closed under shortest routes so it is metric), each task one
 /// uniform skill or with probability P a uniform subset of 2..S skills, each robot a random
-/// non-empty skill set (or one skill), every skill held by some robot, K distinct precedence
-/// pairs consistent with a random order of the tasks. Same spec => same instance.
-/// InputError (where = the option, e.g. "--tasks") on a spec out of range.
+/// non-empty skill set (or one skill; at most max_robot_skills when set), every skill held by some
+/// robot, K distinct precedence pairs consistent with a random order of the tasks. Same spec =>
+/// same instance. InputError (where = the option, e.g. "--tasks") on a spec out of range.
 [[nodiscard]] MrtaInstance generate_mrta(const MrtaGeneratorSpec& spec);
 
 }  // namespace tstsim::mrta

@@ -36,7 +36,8 @@ std::string join(const std::vector<int>& v, const char* prefix) {
 }  // namespace
 
 MrtaMapping mrta_scenario(const MrtaInstance& in, const std::string& name,
-                          const std::string& origin) {
+                          const std::string& origin, MultiSkill mapping) {
+  const bool coalition = mapping == MultiSkill::kCoalition;
   MrtaMapping m;
   const int n = in.tasks + 2;
 
@@ -70,6 +71,7 @@ MrtaMapping mrta_scenario(const MrtaInstance& in, const std::string& name,
   for (int r = 0; r < in.robots; ++r) {
     json caps = json::array();
     for (int s : in.skills_of_robot(r)) caps.push_back(skill_capability(s));
+    if (coalition) caps.push_back(kRobotCapability);
     fleet.push_back({{"name", numbered('R', r + 1)},
                      {"type", "robot"},
                      {"operator", "OP1"},
@@ -106,6 +108,17 @@ MrtaMapping mrta_scenario(const MrtaInstance& in, const std::string& name,
       first_action[static_cast<std::size_t>(i)] = add_work(root, i, need[0], tname);
       continue;
     }
+    if (coalition) {
+      // One node done by robots covering its skills together (minimal covers: a robot holding
+      // two of them may do it alone, as the benchmark allows).
+      const tst::NodeId a = add_work(root, i, need[0], tname);
+      t.node(a).capabilities = {kRobotCapability};
+      tst::Coalition co;
+      for (int s : need) co.covers.push_back(skill_capability(s));
+      t.node(a).coalition = co;
+      first_action[static_cast<std::size_t>(i)] = a;
+      continue;
+    }
     const tst::NodeId c = t.add_node(root, tst::NodeKind::kConcurrent, {}, tname);
     std::vector<tst::NodeId> parts;
     for (int s : need) parts.push_back(add_work(c, i, s, tname + "_s" + std::to_string(s)));
@@ -138,6 +151,7 @@ MrtaMapping mrta_scenario(const MrtaInstance& in, const std::string& name,
   desc << "MRTA instance (" << origin << "): " << in.tasks << " tasks, " << in.robots << " robots, "
        << in.skills << " skills, " << in.precedence.size()
        << " precedence pairs; table cost model, robots start at 'start' and end at 'end'";
+  if (coalition) desc << "; multi-skill tasks are coalition nodes covering their skills";
   if (m.restrictions.empty()) {
     desc << "; the mapping is exact";
   } else {

@@ -6,8 +6,13 @@
 //     place "start" and home place "end" (tstsim's makespan then counts the travel to the end
 //     depot and ignores robots with no task: the benchmark's makespan exactly);
 //   - a task needing one skill is the action node "T<i>" (type "mrta-task" at its place, duration
-//     T_e[i]); a task needing several is the concurrent node "T<i>" over one action per skill
-//     ("T<i>_s<k>") with equal start and equal end times (the robots work together in time);
+//     T_e[i]); a task needing several is, in the coalition mapping (MultiSkill::kCoalition, what
+//     `tstsim import mrta` and `generate mrta` write), the action node "T<i>" with the coalition
+//     requirement covers = its skills (docs/tst-format.md, "Coalition nodes"; every robot holds
+//     the node's own capability "mrta-robot"): exact for every instance, a robot may cover
+//     several of the task's skills alone; in the split mapping (MultiSkill::kSplit, `--split`),
+//     the concurrent node "T<i>" over one action per skill ("T<i>_s<k>") with equal start and
+//     equal end times (the robots work together in time);
 //   - precedence (i, j) is the tree constraint "ti.te <= tj.ts" on the tasks' (first) actions;
 //   - the root is a concurrent node over every task.
 // The split of a multi-skill task into one action per skill needs a different robot per skill
@@ -35,9 +40,21 @@ struct MrtaMapping {
   [[nodiscard]] bool exact() const { return restrictions.empty() && notes.empty(); }
 };
 
-/// Builds the scenario named `name` (description: `origin` plus the restrictions).
+/// How a task needing several skills is mapped (see the file comment).
+enum class MultiSkill {
+  kCoalition,  ///< one coalition node covering the task's skills (exact)
+  kSplit,      ///< one action per skill, equal start and end times (may be a restriction)
+};
+
+/// The capability every robot holds in the coalition mapping, the coalition nodes' own one.
+inline constexpr const char* kRobotCapability = "mrta-robot";
+
+/// Builds the scenario named `name` (description: `origin` plus the restrictions). The default
+/// is the split mapping, which the bench families of issue 12 are measured with; the commands
+/// pass kCoalition unless `--split` is given.
 [[nodiscard]] MrtaMapping mrta_scenario(const MrtaInstance& inst, const std::string& name,
-                                        const std::string& origin);
+                                        const std::string& origin,
+                                        MultiSkill mapping = MultiSkill::kSplit);
 
 /// The capability of skill `s` ("skill0", ...).
 [[nodiscard]] std::string skill_capability(int s);

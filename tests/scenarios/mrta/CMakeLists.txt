@@ -15,6 +15,24 @@ add_test(NAME mrta_cli_import_solution_gap
           --out ${PROJECT_BINARY_DIR}/test-out/mrta/tiny.json)
 set_tests_properties(mrta_cli_import_solution_gap PROPERTIES
   PASS_REGULAR_EXPRESSION "mapping: exact.*allocation \\(auction\\): makespan 33\\.0 s; benchmark makespan 33\\.0 s; gap \\+0\\.00%")
+# Multi-skill tasks: coalition nodes by default (exact, no restriction printed), the split with
+# --split (the restriction named: R1 holds both skills of task 2).
+add_test(NAME mrta_cli_import_coalition_default
+  COMMAND tstsim import mrta ${CMAKE_CURRENT_SOURCE_DIR}/data/two-skill-robot.json
+          --out ${PROJECT_BINARY_DIR}/test-out/mrta/two-skill-robot.json)
+set_tests_properties(mrta_cli_import_coalition_default PROPERTIES
+  PASS_REGULAR_EXPRESSION "mapping: exact \\(multi-skill tasks are coalition nodes\\)"
+  FAIL_REGULAR_EXPRESSION "restriction")
+add_test(NAME mrta_cli_import_split_restriction
+  COMMAND tstsim import mrta ${CMAKE_CURRENT_SOURCE_DIR}/data/two-skill-robot.json --split
+          --out ${PROJECT_BINARY_DIR}/test-out/mrta/two-skill-robot-split.json)
+set_tests_properties(mrta_cli_import_split_restriction PROPERTIES
+  PASS_REGULAR_EXPRESSION "restriction: task 2 needs skills 0, 1; robot R1 holds 0, 1")
+add_test(NAME mrta_cli_generate_bad_robot_skills
+  COMMAND sh -c "\"$0\" generate mrta --tasks 3 --robots 2 --skills 5 --robot-skills 2 2>&1; [ $? -eq 2 ]"
+          $<TARGET_FILE:tstsim>)
+set_tests_properties(mrta_cli_generate_bad_robot_skills PROPERTIES
+  PASS_REGULAR_EXPRESSION "error: --robot-skills: every skill needs a robot: N x MAX must be at least S, got 2 x 2 < 5")
 foreach(bad IN ITEMS missing-q q-not-01 r-short te-negative tt-ragged prec-cycle prec-range
                      prec-end-first task-no-skill)
   add_test(NAME mrta_cli_import_bad_${bad}

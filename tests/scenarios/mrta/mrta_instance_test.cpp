@@ -224,6 +224,52 @@ TEST(MrtaGenerator, RefusesSpecsOutOfRange) {
   refuses([](auto& s) { s.skills = 0; }, "--skills");
   refuses([](auto& s) { s.multi_skill = 1.5; }, "--multi-skill");
   refuses([](auto& s) { s.tasks = 3, s.precedence = 4; }, "--precedence");
+  refuses([](auto& s) { s.max_robot_skills = -1; }, "--robot-skills");
+  refuses([](auto& s) { s.robots = 2, s.skills = 5, s.max_robot_skills = 2; }, "--robot-skills");
+}
+
+// --robot-skills MAX: no robot holds more than MAX skills, every skill is still held, some robots
+// hold MAX (the cap binds, not the draw); without it the instances are those of before (the
+// option draws nothing when unset).
+TEST(MrtaGenerator, RobotSkillsAtMostMax) {
+  int at_max = 0, several = 0;
+  for (std::uint64_t seed = 1; seed <= 40; ++seed) {
+    for (int cap : {1, 2, 3}) {
+      MrtaGeneratorSpec spec;
+      spec.tasks = 8;
+      spec.robots = 3;
+      spec.skills = cap == 1 ? 3 : 4;
+      spec.multi_skill = 0.5;
+      spec.max_robot_skills = cap;
+      spec.seed = seed;
+      const MrtaInstance in = generate_mrta(spec);
+      std::set<int> held;
+      for (int r = 0; r < in.robots; ++r) {
+        const auto mine = in.skills_of_robot(r);
+        ASSERT_FALSE(mine.empty());
+        ASSERT_LE(static_cast<int>(mine.size()), cap) << "seed " << seed;
+        at_max += static_cast<int>(mine.size()) == cap ? 1 : 0;
+        several += mine.size() > 1 ? 1 : 0;
+        held.insert(mine.begin(), mine.end());
+      }
+      EXPECT_EQ(static_cast<int>(held.size()), spec.skills) << "seed " << seed;
+      int multi = 0;
+      for (int i = 1; i <= in.tasks; ++i) multi += in.skills_of_task(i).size() > 1 ? 1 : 0;
+      EXPECT_GT(multi, 0) << "seed " << seed;  // --multi-skill 0.5 over 8 tasks
+    }
+  }
+  EXPECT_GT(at_max, 200);
+  EXPECT_GT(several, 100);
+  // Unset: the same instance as a spec that never had the option.
+  MrtaGeneratorSpec a;
+  a.seed = 5;
+  a.multi_skill = 0.4;
+  MrtaGeneratorSpec b = a;
+  b.max_robot_skills = 0;
+  EXPECT_EQ(mrta_to_json(generate_mrta(a)), mrta_to_json(generate_mrta(b)));
+  // A cap at S changes nothing either.
+  b.max_robot_skills = a.skills;
+  EXPECT_EQ(mrta_to_json(generate_mrta(a)), mrta_to_json(generate_mrta(b)));
 }
 
 }  // namespace

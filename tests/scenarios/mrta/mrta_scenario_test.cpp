@@ -8,6 +8,8 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
+#include <cstdio>
 #include <functional>
 #include <limits>
 
@@ -16,6 +18,7 @@
 #include "scenarios/runner.h"
 #include "scenarios/scenario.h"
 #include "scenarios/verification.h"
+#include "tst/tst_json.h"
 
 namespace tstsim::mrta {
 namespace {
@@ -28,9 +31,9 @@ struct Loaded {
   std::vector<delegation::OperatorSpec> ops;
 };
 
-Loaded load(const MrtaInstance& in) {
+Loaded load(const MrtaInstance& in, MultiSkill mapping = MultiSkill::kSplit) {
   Loaded l;
-  l.s = scenarios::scenario_from_json(mrta_scenario(in, "t", "test").scenario, "t#", ".");
+  l.s = scenarios::scenario_from_json(mrta_scenario(in, "t", "test", mapping).scenario, "t#", ".");
   l.team = scenarios::make_team(*l.s);
   l.ops = scenarios::make_operators(*l.s);
   for (auto& op : l.ops) op.script.clear();
@@ -66,10 +69,12 @@ MrtaInstance instance(std::vector<std::vector<int>> q, std::vector<std::vector<i
 
 // The benchmark's optimum, by brute force over MRTA schedules (independent of tstsim): every
 // choice of one robot per needed skill (distinct robots within a task: the split the mapping
-// makes) x every order of each robot's tasks; the earliest times of that choice by longest path
-// (a task starts when all its robots are there and its predecessors are done); makespan = the
-// latest arrival at the end depot of a robot with a task. Infinity when none is feasible.
-double mrta_optimum_s(const MrtaInstance& in) {
+// makes), or with `any_cover` every set of robots holding the task's skills together (the
+// benchmark's rule, which the coalition mapping keeps), x every order of each robot's tasks; the
+// earliest times of that choice by longest path (a task starts when all its robots are there and
+// its predecessors are done); makespan = the latest arrival at the end depot of a robot with a
+// task. Infinity when none is feasible.
+double mrta_optimum_s(const MrtaInstance& in, bool any_cover = false) {
   const int m = in.tasks;
   std::vector<std::vector<int>> crew(static_cast<std::size_t>(m + 1));  // robots of each task
   double best = std::numeric_limits<double>::infinity();
@@ -124,8 +129,28 @@ double mrta_optimum_s(const MrtaInstance& in) {
       return orders(order, 0);
     }
     const std::vector<int> need = in.skills_of_task(i);
-    if (k == need.size()) return assign(i + 1, 0);
     auto& c = crew[static_cast<std::size_t>(i)];
+    if (any_cover) {
+      // The benchmark's own rule: any set of robots that together hold the task's skills.
+      for (int mask = 1; mask < (1 << in.robots); ++mask) {
+        bool covers = true;
+        for (int sk : need) {
+          bool held = false;
+          for (int r = 0; r < in.robots; ++r)
+            held = held ||
+                   ((mask >> r & 1) &&
+                    in.robot_skills[static_cast<std::size_t>(r)][static_cast<std::size_t>(sk)]);
+          covers = covers && held;
+        }
+        if (!covers) continue;
+        for (int r = 0; r < in.robots; ++r)
+          if (mask >> r & 1) c.push_back(r);
+        assign(i + 1, 0);
+        c.clear();
+      }
+      return;
+    }
+    if (k == need.size()) return assign(i + 1, 0);
     for (int r = 0; r < in.robots; ++r) {
       if (!in.robot_skills[static_cast<std::size_t>(r)][static_cast<std::size_t>(need[k])])
         continue;
@@ -251,6 +276,89 @@ TEST(MrtaScenario, ExhaustiveOptimumIsTheBenchmarkOptimum) {
     }
   }
   EXPECT_GE(multi, 3) << "the instances should hold multi-skill tasks";
+}
+
+// The coalition mapping: a multi-skill task is one action node with the coalition requirement
+// covers = its skills and own capability mrta-robot, which every robot holds; single-skill tasks
+// are as in the split; exact (no restriction) even when a robot holds two of a task's skills;
+// the TST round-trips through its JSON.
+TEST(MrtaScenario, CoalitionMappingMakesCoalitionNodes) {
+  const MrtaInstance in =
+      instance({{1, 1}, {0, 1}}, {{0, 0}, {1, 0}, {1, 1}, {0, 0}}, {0, 8, 5, 0}, kSquare, {{1, 2}});
+  const MrtaMapping m = mrta_scenario(in, "t", "test", MultiSkill::kCoalition);
+  EXPECT_TRUE(m.exact());
+  EXPECT_TRUE(m.restrictions.empty());
+  const std::string desc = m.scenario["description"];
+  EXPECT_NE(desc.find("multi-skill tasks are coalition nodes"), std::string::npos) << desc;
+  EXPECT_NE(desc.find("the mapping is exact"), std::string::npos) << desc;
+  for (const auto& p : m.scenario["fleet"])
+    EXPECT_NE(std::find(p["capabilities"].begin(), p["capabilities"].end(), kRobotCapability),
+              p["capabilities"].end());
+  const Loaded l = load(in, MultiSkill::kCoalition);
+  const tst::Tst& t = l.s->tst;
+  ASSERT_TRUE(t.find("T2").has_value());
+  const tst::Node& t2 = t.node(*t.find("T2"));
+  EXPECT_EQ(t2.kind, tst::NodeKind::kAction);
+  ASSERT_TRUE(t2.coalition.has_value());
+  EXPECT_EQ(t2.coalition->covers, (std::vector<std::string>{"skill0", "skill1"}));
+  EXPECT_EQ(t2.coalition->min_size, 1);
+  EXPECT_EQ(t2.coalition->max_size, 0);
+  EXPECT_EQ(t2.capabilities, std::vector<std::string>{kRobotCapability});
+  EXPECT_FALSE(t.find("T2_s0").has_value());
+  const tst::Node& t1 = t.node(*t.find("T1"));
+  EXPECT_FALSE(t1.coalition.has_value());
+  EXPECT_EQ(t1.capabilities, std::vector<std::string>{"skill0"});
+  EXPECT_TRUE(tst::tst_from_json(tst::tst_to_json(t), "rt#") == t);
+  // The split of the same instance is a restriction (R1 holds both skills of T2).
+  EXPECT_FALSE(mrta_scenario(in, "t", "test", MultiSkill::kSplit).restrictions.empty());
+  // The brute force's optimum on the coalition scenario: R1 does T1 (10..18) and T2 alone
+  // (32..37), home at 47; R2 could join T2 but is never needed (minimal covers).
+  const auto in_force = scenarios::operator_in_force(l.team, l.ops, l.s->mission_operator);
+  const verify::BruteForceResult bf =
+      verify::brute_force(scenarios::allocation_problem(*l.s, l.team, in_force));
+  ASSERT_TRUE(bf.feasible());
+  EXPECT_EQ(bf.best_makespan_ns, 47 * kS);
+  EXPECT_DOUBLE_EQ(mrta_optimum_s(in, true), 47.0);
+}
+
+// On random instances with robots of up to 3 skills and multi-skill tasks: the verifier's brute
+// force on the coalition scenario has the benchmark's optimum (any covering robot set, the brute
+// force over MRTA schedules above) on every instance; the split's optimum is never better, and
+// worse on some.
+TEST(MrtaScenario, CoalitionMappingIsExact) {
+  int multi = 0, split_worse = 0, split_infeasible = 0;
+  const int instances = 30;
+  for (std::uint64_t seed = 1; seed <= static_cast<std::uint64_t>(instances); ++seed) {
+    MrtaGeneratorSpec spec;
+    spec.tasks = 3;
+    spec.robots = 3;
+    spec.skills = 3;
+    spec.multi_skill = 0.6;
+    spec.precedence = 1;
+    spec.max_robot_skills = 3;
+    spec.seed = seed;
+    const MrtaInstance in = generate_mrta(spec);
+    for (int i = 1; i <= in.tasks; ++i) multi += in.skills_of_task(i).size() > 1 ? 1 : 0;
+    const MrtaMapping m = mrta_scenario(in, "t", "test", MultiSkill::kCoalition);
+    ASSERT_TRUE(m.exact()) << "seed " << seed;
+    const Loaded l = load(in, MultiSkill::kCoalition);
+    const auto in_force = scenarios::operator_in_force(l.team, l.ops, l.s->mission_operator);
+    const verify::BruteForceResult bf =
+        verify::brute_force(scenarios::allocation_problem(*l.s, l.team, in_force));
+    const double oracle = mrta_optimum_s(in, true);
+    ASSERT_TRUE(bf.feasible()) << "seed " << seed;
+    EXPECT_EQ(bf.best_makespan_ns, static_cast<std::int64_t>(oracle) * kS) << "seed " << seed;
+    const double split = mrta_optimum_s(in, false);
+    EXPECT_GE(split, oracle) << "seed " << seed;
+    split_worse += split > oracle ? 1 : 0;
+    split_infeasible += std::isinf(split) ? 1 : 0;
+  }
+  std::printf(
+      "coalition mapping: %d instances, %d multi-skill tasks; split worse on %d (no "
+      "allocation on %d)\n",
+      instances, multi, split_worse, split_infeasible);
+  EXPECT_GE(multi, 20);
+  EXPECT_GE(split_worse, 1);
 }
 
 }  // namespace
