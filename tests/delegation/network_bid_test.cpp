@@ -265,7 +265,9 @@ TEST(TrialPositionsTest, RanksByTheMissionMakespanNotTheContractorsOwnCompletion
 // ranking instead of pricing its positions a second time. In the synchronized-pair instance, N
 // is priced on A (its three positions) and on C (its two: N before or after H), and C wins; the
 // real cfp to C then runs one check (N's insertion), not C's two trials again as well (16 checks
-// and 132 constraint messages without the reuse, measured by disabling it).
+// without the reuse, measured by disabling it). The check count is the claim; the constraint
+// messages per check depend on the consistency check's own proofs (anchors), so they are not
+// pinned here.
 TEST(TrialPositionsTest, ReusesThePricedRankingForTheRealCfp) {
   const Scenario sc = sync_pair_scenario();
   const testing::BruteForce bf = testing::brute_force(sc);
@@ -277,7 +279,6 @@ TEST(TrialPositionsTest, ReusesThePricedRankingForTheRealCfp) {
   EXPECT_EQ(trial.result.allocation.at(*sc.tst.find("N")), "C");
   EXPECT_EQ(trial.result.makespan_ns, bf.best);
   EXPECT_EQ(trial.result.consistency_checks, 14u);
-  EXPECT_EQ(trial.result.constraint.messages, 100u);
 }
 
 // A new round after a withdrawal starts with replay hints (the last allocation's positions): a
