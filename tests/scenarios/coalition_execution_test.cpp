@@ -13,8 +13,10 @@
 
 #include "des/random.h"
 #include "scenarios/execution/execute.h"
+#include "scenarios/execution/mission.h"
 #include "scenarios/report/mission_log_writer.h"
 #include "scenarios/runner.h"
+#include "scenarios/verification.h"
 
 namespace tstsim::scenarios::coalition_execution_test {
 namespace {
@@ -22,8 +24,9 @@ using nlohmann::json;
 
 const std::string kData = std::string(TSTSIM_SOURCE_DIR) + "/scenarios/data";
 
-// The case-study world with P1 and P2 (different start places) and one scan of area A2.
-std::unique_ptr<Scenario> scan_scenario() {
+// The case-study world with P1 and P2 (different start places) and one scan of area A2;
+// `coalition`: the scan declares a coalition that needs P1's fly-carrier and P2's relay.
+std::unique_ptr<Scenario> scan_scenario(bool coalition = false) {
   std::ifstream f(kData + "/case-study.json");
   json j = json::parse(f);
   j["name"] = "coalition-scan";
@@ -35,6 +38,9 @@ std::unique_ptr<Scenario> scan_scenario() {
   j["operators"][0]["platforms"] = {"P1", "P2"};
   j["operators"][1]["platforms"] = json::array();
   j["faults"] = json::array();
+  if (coalition)
+    for (auto& p : j["fleet"])
+      if (p["name"] == "P2") p["capabilities"].push_back("relay");
   j["tst"] = {{"format", "tstsim-tst/1"},
               {"nodes",
                {{{"id", 0}, {"name", "N0"}, {"kind", "concurrent"}, {"children", {"N1"}}},
@@ -44,6 +50,7 @@ std::unique_ptr<Scenario> scan_scenario() {
                  {"action", "scan-area"},
                  {"params", {{"area", "A2"}}}}}},
               {"constraints", json::array()}};
+  if (coalition) j["tst"]["nodes"][1]["coalition"] = {{"covers", {"fly-carrier", "relay"}}};
   return scenario_from_json(j, "test.json#", kData);
 }
 
@@ -176,6 +183,26 @@ TEST(CoalitionExecution, AMemberLostDuringTheNodeFailsItForAllAndTheRepairReallo
   ASSERT_EQ(f.result.nodes.size(), 1u);
   EXPECT_TRUE(f.result.nodes[0].members.empty());
   EXPECT_EQ(f.result.nodes[0].platform, "P1");
+}
+
+// The whole `tstsim run` of a TST with a coalition node: the allocator makes the coalition
+// (P1 and P2 together cover fly-carrier and relay), the verifier passes it, the executor flies
+// it as one node on both, and the printed timeline names both members.
+TEST(CoalitionExecution, RunAllocatesAndFliesACoalitionNodeEndToEnd) {
+  const auto s = scan_scenario(true);
+  const RunOutput r = run_mission(*s, {});
+  ASSERT_EQ(r.allocation.status, delegation::AllocationStatus::kAllocated);
+  const tst::NodeId n1 = *s->tst.find("N1");
+  ASSERT_EQ(r.allocation.members.count(n1), 1u);
+  EXPECT_EQ(r.allocation.members.at(n1), (std::vector<std::string>{"P1", "P2"}));
+  const Verification v = check_allocation(*s, r.allocation);
+  EXPECT_TRUE(v.ran && v.verdict.ok()) << v.verdict.text;
+  EXPECT_EQ(r.report["members"], json({{"N1", {"P1", "P2"}}}));
+  EXPECT_TRUE(r.execution.all_succeeded) << r.printed;
+  ASSERT_EQ(r.execution.nodes.size(), 1u);
+  EXPECT_EQ(r.execution.nodes[0].members, (std::vector<std::string>{"P1", "P2"}));
+  EXPECT_NE(r.printed.find("P1+P2 starts N1 scan-area"), std::string::npos) << r.printed;
+  EXPECT_NE(r.printed.find("P1+P2 succeeded N1"), std::string::npos) << r.printed;
 }
 
 }  // namespace
