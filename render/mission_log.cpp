@@ -281,6 +281,12 @@ void Timeline::append(const json& line, const std::string& where, const std::str
     n.start = type == "node_start";
     n.node = get_id(line, "node", at);
     n.platform = get_string(line, "platform", at, false);
+    if (const json* who = get_array(line, "members", at))
+      for (std::size_t i = 0; i < who->size(); ++i) {
+        if (!(*who)[i].is_string())
+          throw InputError(at.key("members").index(i).str(), "expected a platform name");
+        n.members.push_back((*who)[i].get<std::string>());
+      }
     n.status = get_string(line, "status", at, false);
     n.action = get_string(line, "action", at, false);
     n.text = get_string(line, "text", at, false);
@@ -419,7 +425,9 @@ std::string Timeline::current_node(const std::string& platform, std::int64_t t_n
   std::vector<std::string> open;  // nodes started and not ended, in start order
   for (const NodeTransition& n : transitions_) {
     if (n.t_ns > t_ns) break;
-    if (n.platform != platform) continue;
+    if (n.platform != platform &&
+        std::find(n.members.begin(), n.members.end(), platform) == n.members.end())
+      continue;  // neither its platform nor a member of its coalition
     if (n.start) {
       open.push_back(n.node);
     } else {

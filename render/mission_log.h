@@ -99,7 +99,9 @@ struct NodeTransition {
   std::int64_t t_ns = 0;
   bool start = true;
   std::string node;
-  std::string platform;
+  std::string platform;  ///< a coalition node's leader
+  /// A coalition node's members (the leader among them); empty for a node of one platform.
+  std::vector<std::string> members;
   std::string status;  ///< node_end only: succeeded, failed, aborted.
   std::string action;  ///< node_start only (may be "").
   std::string text;    ///< node_end only: why it failed / was aborted.

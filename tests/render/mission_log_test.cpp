@@ -142,6 +142,26 @@ TEST(MissionLog, TracksCustodyNodesEventsAndCarrier) {
   EXPECT_EQ(tl.end_ns(), 17);
 }
 
+// A coalition node's lines name its members: the node is every member's current node (the HUD
+// shows it on each), not only the leader's; a member that is not a string is located bad input.
+TEST(MissionLog, ACoalitionNodeIsTheCurrentNodeOfEveryMember) {
+  const Timeline tl = parse(
+      R"({"t_ns":5,"type":"node_start","node":"N1","platform":"P1","members":["P1","P2"]})"
+      "\n"
+      R"({"t_ns":9,"type":"node_end","node":"N1","platform":"P1","members":["P1","P2"],"status":"succeeded"})");
+  ASSERT_EQ(tl.node_transitions().size(), 2u);
+  EXPECT_EQ(tl.node_transitions()[0].members, (std::vector<std::string>{"P1", "P2"}));
+  for (const char* p : {"P1", "P2"}) {
+    EXPECT_EQ(tl.current_node(p, 4), "") << p;
+    EXPECT_EQ(tl.current_node(p, 5), "N1") << p;
+    EXPECT_EQ(tl.current_node(p, 9), "") << p;
+  }
+  EXPECT_EQ(tl.current_node("P3", 5), "");
+  EXPECT_THROW(
+      (void)parse(R"({"t_ns":5,"type":"node_start","node":"N1","platform":"P1","members":[7]})"),
+      InputError);
+}
+
 TEST(MissionLog, MalformedLinesNameTheirLineNumber) {
   // Line 1 is the header; the body starts at line 2.
   EXPECT_NE(error_of("{not json").find("m.jsonl:2:"), std::string::npos);
