@@ -174,14 +174,7 @@ bool PlatformAgent::try_join(int k, int pos) {
   if (lead) acquire(k);
   check_.clear_label(pb.var_cts(k, pid_));
   check_.clear_label(pb.var_cte(k, pid_));
-  int seen = 0;
-  auto it = tl_.begin();
-  for (; it != tl_.end(); ++it) {
-    if (disc_[*it]) continue;
-    if (seen == pos) break;
-    ++seen;
-  }
-  tl_.insert(it, k);
+  insert_at_position(k, pos);
   if (!rebuild_chain(nullptr)) {
     tl_.erase(std::find(tl_.begin(), tl_.end(), k));
     (void)rebuild_chain(nullptr);

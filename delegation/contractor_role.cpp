@@ -109,15 +109,7 @@ bool PlatformAgent::try_insert(int k, int pos) {
   if (pos >= 0) {
     ChainPath before, after;
     (void)rebuild_chain(&before);
-    // Insert before the pos-th connected entry.
-    int seen = 0;
-    auto it = tl_.begin();
-    for (; it != tl_.end(); ++it) {
-      if (disc_[*it]) continue;
-      if (seen == pos) break;
-      ++seen;
-    }
-    tl_.insert(it, k);
+    insert_at_position(k, pos);
     if (!rebuild_chain(&after)) {
       tl_.erase(std::find(tl_.begin(), tl_.end(), k));
       (void)rebuild_chain(nullptr);

@@ -179,6 +179,9 @@ class PlatformAgent final : public RpcAgent {
   [[nodiscard]] bool capable(int k) const;
 
   // --- timeline
+  /// Inserts k before the pos-th connected (not disconnected) entry of the timeline; at the end
+  /// when there are no more than pos of them.
+  void insert_at_position(int k, int pos);
   bool rebuild_chain(ChainPath* path);
   [[nodiscard]] static bool loosened(const ChainPath& before, const ChainPath& after);
   [[nodiscard]] std::int64_t completion_estimate(int k, int pos, bool* feasible);

@@ -12,6 +12,17 @@ using wire::Msg;
 using wire::Perf;
 using namespace wire::qualifier;  // NOLINT(google-build-using-namespace): Msg::sub codes
 
+void PlatformAgent::insert_at_position(int k, int pos) {
+  int seen = 0;
+  auto it = tl_.begin();
+  for (; it != tl_.end(); ++it) {
+    if (disc_[*it]) continue;
+    if (seen == pos) break;
+    ++seen;
+  }
+  tl_.insert(it, k);
+}
+
 bool PlatformAgent::rebuild_chain(ChainPath* path) {
   const Problem& pb = rt_.pb;
   for (int sid : chain_sids_) store_.kill(sid);
