@@ -277,34 +277,37 @@ void PlatformAgent::on_repair_request(const Msg& m) {
 void PlatformAgent::retry(int k, bool leaf, int failed) {
   const Problem& pb = rt_.pb;
   TSTSIM_DEMAND(pb.decision(k));
-  if (pb.coalition(k)) {
-    coalition_retry(k, leaf, failed);
-    return;
-  }
-  auto it = decisions_.find(k);
-  TSTSIM_DEMAND(it != decisions_.end());
-  const int current = it->second.current;
   bool ok = false;
-  if (current == pid_) {
-    auto ps = prim_.find(k);
-    TSTSIM_DEMAND(ps != prim_.end());
-    undo_insert(k);
-    ok = contract_primitive(k, false, ps->second);
-    if (!ok) prim_.erase(k);
+  if (pb.coalition(k)) {
+    // The next (cover, member positions) tuple of the coalition node, as one decision.
+    ok = coalition_fill(k, true);
+    if (stop_if_lost()) return;
+    if (!ok) coalitions_.erase(k);
   } else {
-    Msg q = with_token(Perf::kRejectProposal, kSubRetry, k);
-    Msg r = call(current, std::move(q));
-    take_token_back(r);
-    ok = r.perf == Perf::kPropose;
+    auto it = decisions_.find(k);
+    TSTSIM_DEMAND(it != decisions_.end());
+    const int current = it->second.current;
+    if (current == pid_) {
+      auto ps = prim_.find(k);
+      TSTSIM_DEMAND(ps != prim_.end());
+      undo_insert(k);
+      ok = contract_primitive(k, false, ps->second);
+      if (!ok) prim_.erase(k);
+    } else {
+      Msg q = with_token(Perf::kRejectProposal, kSubRetry, k);
+      Msg r = call(current, std::move(q));
+      take_token_back(r);
+      ok = r.perf == Perf::kPropose;
+    }
+    if (stop_if_lost()) return;
+    if (!ok) {
+      extend_candidates(k);
+      ok = try_candidates(k);
+    }
+    if (stop_if_lost()) return;
+    if (!ok) decisions_.erase(k);
   }
-  if (stop_if_lost()) return;
   if (!ok) {
-    extend_candidates(k);
-    ok = try_candidates(k);
-  }
-  if (stop_if_lost()) return;
-  if (!ok) {
-    decisions_.erase(k);
     if (leaf)
       dead_end(k);
     else

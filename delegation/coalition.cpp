@@ -241,19 +241,4 @@ void PlatformAgent::kill_member_links(int k, int member) {
   }
 }
 
-void PlatformAgent::coalition_retry(int k, bool leaf, int failed) {
-  const bool ok = coalition_fill(k, true);
-  if (stop_if_lost()) return;
-  if (!ok) {
-    coalitions_.erase(k);
-    if (leaf)
-      dead_end(k);
-    else
-      backtrack_from(k, failed);
-    return;
-  }
-  int next = 0;
-  if (advance(k + 1, rt_.pb.parent[k], &next)) forward(next);
-}
-
 }  // namespace tstsim::delegation::detail

@@ -295,8 +295,6 @@ class PlatformAgent final : public RpcAgent {
   bool coalition_fill(int k, bool step);
   /// Forward search at coalition node k: the auction, then its first consistent tuple.
   bool coalition_forward(int k);
-  /// The next alternative of coalition decision k (see retry()).
-  void coalition_retry(int k, bool leaf, int failed);
   /// An activation's trial of coalition node k: some tuple fits; everything is undone.
   bool coalition_trial(int k);
   /// Member c joins coalition node k (`next`: moves to its next position); a local call when
