@@ -212,6 +212,10 @@ AllocationResult run(des::Simulator& sim, des::Network& net, const tst::Tst& tst
           if (std::find(line.begin(), line.end(), i) != line.end())
             s.members.push_back(team[p].model.name);
         r.members[id] = s.members;
+      } else if (!pb.fixed_members[i].empty()) {
+        // A coalition node pinned in time (done or running): on no timeline, kept by its members.
+        for (int p : pb.fixed_members[i]) s.members.push_back(team[p].model.name);
+        r.members[id] = s.members;
       }
       r.schedule.push_back(s);
     }

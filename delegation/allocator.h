@@ -155,6 +155,11 @@ struct FixedNode {
   /// False: only the platform is pinned (a node a platform out of radio contact will do on its
   /// own); its times are free, not before `now`, and start_ns / end_ns are ignored.
   bool times = true;
+  /// A coalition node: every member (`platform` among them). The node stays with exactly these
+  /// members: pinned in time, it is reported with them (AllocationResult::members, the first in
+  /// fleet order leading); pinned to its platforms only, it is one decision over their timeline
+  /// positions, on every member's timeline. Empty: `platform` alone.
+  std::vector<std::string> members;
 };
 
 /// One node of the instantiated schedule (earliest consistent times, ns since mission start).

@@ -52,6 +52,9 @@ std::vector<std::vector<int>> PlatformAgent::coalition_covers(int k) {
   const tst::Coalition& c = pb.coal[pb.coal_slot[k]];
   std::vector<std::vector<int>> covers =
       minimal_covers(bids, static_cast<int>(c.covers.size()), c.min_size, c.max_size);
+  // Pinned to its members by a repair (FixedNode::members): that cover or none.
+  if (!pb.fixed_members[k].empty())
+    std::erase_if(covers, [&](const std::vector<int>& cv) { return cv != pb.fixed_members[k]; });
   if (rt_.cfg.strategy == Strategy::kRandom) {
     for (std::size_t i = covers.size(); i > 1; --i) {
       const auto j =

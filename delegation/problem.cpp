@@ -37,6 +37,7 @@ Problem make_problem(const tst::Tst& tst, const std::vector<TeamMember>& team,
   pb.blob.assign(pb.n, {});
   pb.fixed_pid.assign(pb.n, -1);
   pb.fixed_times.assign(pb.n, 0);
+  pb.fixed_members.assign(pb.n, {});
   pb.tcs_of.assign(pb.n, {});
   pb.coal_slot.assign(pb.n, -1);
   for (int i = 0; i < pb.n; ++i) {
@@ -106,6 +107,27 @@ Problem make_problem(const tst::Tst& tst, const std::vector<TeamMember>& team,
       throw InputError("reallocate",
                        "fixed node " + pb.name[i] + ": unknown platform '" + f.platform + "'");
     if (pb.primitive[i]) pb.fixed_pid[i] = it->second;
+    if (!f.members.empty()) {
+      // A coalition node kept by its members: fixed_pid is the first in fleet order (the leader).
+      if (!pb.primitive[i] || pb.coal_slot[i] < 0)
+        throw InputError("reallocate", "fixed node " + pb.name[i] +
+                                           ": members given but it is not a coalition node");
+      std::vector<int>& who = pb.fixed_members[i];
+      for (const std::string& m : f.members) {
+        auto w = pid_of.find(m);
+        if (w == pid_of.end())
+          throw InputError("reallocate",
+                           "fixed node " + pb.name[i] + ": unknown member '" + m + "'");
+        who.push_back(w->second);
+      }
+      std::sort(who.begin(), who.end());
+      if (std::adjacent_find(who.begin(), who.end()) != who.end() ||
+          !std::binary_search(who.begin(), who.end(), it->second))
+        throw InputError("reallocate", "fixed node " + pb.name[i] +
+                                           ": members must be distinct and include '" + f.platform +
+                                           "'");
+      pb.fixed_pid[i] = who.front();
+    }
     if (!f.times) continue;  // a decision over its timeline position, not before t0 (below)
     pb.fixed_times[i] = 1;
     add({pb.var_ts(i), kOriginVar, -f.start_ns, i, -1});
@@ -113,9 +135,12 @@ Problem make_problem(const tst::Tst& tst, const std::vector<TeamMember>& team,
     add({pb.var_te(i), kOriginVar, -f.end_ns, i, -1});
     add({kOriginVar, pb.var_te(i), f.end_ns, i, -1});
   }
-  // A coalition node pinned by a re-allocation keeps the platform it is pinned to alone.
+  // A coalition node pinned in time is held by its leader (its members are reported from
+  // fixed_members); one pinned to a platform without members keeps that platform alone. One
+  // pinned to its members only stays a coalition decision over that one cover.
   for (int i = 0; i < pb.n; ++i)
-    if (pb.fixed_pid[i] >= 0) pb.coal_slot[i] = -1;
+    if (pb.fixed_pid[i] >= 0 && (pb.fixed_times[i] || pb.fixed_members[i].empty()))
+      pb.coal_slot[i] = -1;
   if (t0 > 0)
     for (int i = 0; i < pb.n; ++i)
       if (pb.decision(i)) add({pb.var_ts(i), kOriginVar, -t0, i, -1});

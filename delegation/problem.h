@@ -50,11 +50,16 @@ struct Problem {
   // Re-allocation: nodes pinned to a platform (-1: free) and times; mission "now".
   std::vector<int> fixed_pid;
   std::vector<char> fixed_times;  ///< pinned node whose times are pinned too (done / running)
+  /// A pinned coalition node's members (platform ids in fleet order; fixed_pid is the first);
+  /// empty for every other node.
+  std::vector<std::vector<int>> fixed_members;
   std::int64_t t0 = 0;
   // Coalition nodes (docs/delegation.md "Coalition nodes"): a slot per coalition node (-1: an
   // ordinary node) and its requirement. Every member p holds its own copy of the node's ts/te
   // (var_cts / var_cte), which its timeline constrains and which links equal the node's. A
-  // coalition node pinned to a platform by a re-allocation has no slot (that platform alone).
+  // coalition node pinned in time by a re-allocation has no slot (its leader holds its times;
+  // it is on no timeline); one pinned to its members only keeps its slot (its one cover is
+  // fixed_members); one pinned to a platform without members has none (that platform alone).
   std::vector<int> coal_slot;
   std::vector<tst::Coalition> coal;  ///< per slot
 

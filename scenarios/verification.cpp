@@ -88,7 +88,8 @@ verify::Problem repair_problem(const tst::Tst& tst,
   p.tst = &tst;
   p.cost = &cost;
   for (const auto& m : team) p.team.push_back({m.model, m.start, m.available});
-  for (const auto& [n, f] : fixed) p.pinned[n] = {f.platform, f.times, f.start_ns, f.end_ns};
+  for (const auto& [n, f] : fixed)
+    p.pinned[n] = {f.platform, f.times, f.start_ns, f.end_ns, f.members};
   p.now_ns = now_ns;
   return p;
 }

@@ -111,8 +111,11 @@ class Search {
         const Member& mem = p.team[k];
         const bool pinned_here = pin != p.pinned.end() && pin->second.platform == mem.model.name;
         if (pinned_here) pinned_to = static_cast<int>(k);
-        // A pinned node stays on its platform; a coalition node's other members are available.
-        if (pin != p.pinned.end() ? !pinned_here && (!x.coalition || !mem.available)
+        // A pinned node stays on its platform; a coalition node's other members are available
+        // (or, kept by its members, exactly those).
+        const bool pinned_member = pin != p.pinned.end() && pin->second.holds(mem.model.name);
+        if (pin != p.pinned.end() && !pin->second.members.empty() && !pinned_member) continue;
+        if (pin != p.pinned.end() ? !pinned_member && (!x.coalition || !mem.available)
                                   : !mem.available)
           continue;
         if (!has_capabilities(*p.tst, n, mem.model)) continue;
@@ -127,6 +130,9 @@ class Search {
         if (pin != p.pinned.end() &&
             std::find(cover.begin(), cover.end(), pinned_to) == cover.end())
           continue;
+        if (pin != p.pinned.end() && !pin->second.members.empty() &&
+            cover.size() != pin->second.members.size())
+          continue;  // kept by its members: the cover of all of them (capable holds no other)
         choices_[i].push_back(std::move(cover));
       }
     }
@@ -247,6 +253,13 @@ class Search {
           auto& names = out_.best_members_of[nodes_[i]];
           for (int q : *members_[i])
             names.push_back(p_.team[static_cast<std::size_t>(q)].model.name);
+        }
+        // Coalition nodes pinned in time (on no timeline): their pinned members, fleet order.
+        for (const auto& [n, pin] : p_.pinned) {
+          if (!pin.times || pin.members.empty() || !net_.in_scope(n)) continue;
+          auto& names = out_.best_members_of[n];
+          for (const Member& mem : p_.team)
+            if (pin.holds(mem.model.name)) names.push_back(mem.model.name);
         }
       }
     }

@@ -10,6 +10,7 @@
 // model, the platform models and the cost model. Each edge carries what it stands for (Item), so
 // a violated or contradictory constraint can be named in words.
 
+#include <algorithm>
 #include <cstdint>
 #include <map>
 #include <optional>
@@ -41,6 +42,14 @@ struct Pinned {
   bool times = true;
   std::int64_t start_ns = 0;
   std::int64_t end_ns = 0;
+  /// A coalition node kept by its members (`platform` among them): the answer's members must be
+  /// exactly these. Empty: `platform` alone (for a coalition node, among its members).
+  std::vector<std::string> members;
+
+  /// True when `name` is the platform or one of the members it is pinned to.
+  [[nodiscard]] bool holds(const std::string& name) const {
+    return name == platform || std::find(members.begin(), members.end(), name) != members.end();
+  }
 };
 
 /// An operator constraint in force between node time points.

@@ -171,7 +171,7 @@ Verdict verify(const Problem& p, const Answer& a) {
                         p.team[static_cast<std::size_t>(previous)].model.name + ")",
                     n, who);
       previous = w;
-      const bool pinned_here = pin != p.pinned.end() && pin->second.platform == who;
+      const bool pinned_here = pin != p.pinned.end() && pin->second.holds(who);
       if (!pinned_here && !p.team[w].available)
         return fail(K::kBadAllocation,
                     x.name + " is allocated to " + who + ", which is not available", n, who);
@@ -186,6 +186,17 @@ Verdict verify(const Problem& p, const Answer& a) {
       models.push_back(&p.team[w].model);
     }
     if (!x.coalition) continue;
+    if (pin != p.pinned.end() && !pin->second.members.empty()) {
+      // Kept by its members: exactly those (the order is fleet order, checked above).
+      std::vector<std::string> want = pin->second.members, got = doers;
+      std::sort(want.begin(), want.end());
+      std::sort(got.begin(), got.end());
+      if (want != got)
+        return fail(K::kBadCoalition,
+                    x.name + " is pinned to its members " + join(pin->second.members) +
+                        " but its members are " + join(doers),
+                    n, platform);
+    }
     if (doers.front() != platform)
       return fail(K::kBadCoalition,
                   x.name + "'s leader is " + platform + " but its first member is " + doers.front(),

@@ -7,7 +7,8 @@
 //     one it is pinned to) and has the node's capabilities; a composite's owner is in the team;
 //     a coalition node's members (Answer::members_of) are distinct, in fleet order, the leader
 //     first, each in the team, available and holding the node's own capabilities, together
-//     they cover the coalition's `covers`, the cover is minimal and its size within bounds;
+//     they cover the coalition's `covers`, the cover is minimal and its size within bounds,
+//     and they are exactly the members of a pin that names them (Pinned::members);
 //     each timeline holds exactly the primitive nodes allocated to that platform (a coalition
 //     node on every member's timeline and on no other; pinned-in-time nodes on none);
 //  2. the cost model prices every action of every timeline and every return home;

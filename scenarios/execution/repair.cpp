@@ -88,7 +88,7 @@ void Executor::repair(NodeId failed, const std::string& why) {
   for (NodeId n : tst_.preorder())
     if (const auto* e = result_.record.find(n)) actual[n] = {e->actual_ts_ns, e->actual_te_ns};
   RepairPins pins_now = pin_nodes(tst_, status_, actual, owner_, predicted_duration_, rel(now()),
-                                  situation.cut_off, impossible);
+                                  situation.cut_off, impossible, members_);
   const std::map<NodeId, delegation::FixedNode>& fixed = pins_now.fixed;
   const std::vector<NodeId>& todo = pins_now.todo;
   const tst::Tst rt = remaining_tst(tst_, pins_now.dropped);
@@ -123,20 +123,25 @@ void Executor::repair(NodeId failed, const std::string& why) {
     }
     // Platforms that are gone but did nodes that stay pinned (done before the failure) take
     // part as unavailable members, so the pinned nodes keep their platform.
+    // (A pinned coalition node: every member.)
     for (const auto& [n, f] : fixed) {
       (void)n;
-      if (std::find(live.begin(), live.end(), f.platform) != live.end()) continue;
-      if (std::any_of(team.begin(), team.end(),
-                      [&](const delegation::TeamMember& t) { return t.model.name == f.platform; }))
-        continue;
-      const Agent& ag = *agents_[f.platform];
-      delegation::TeamMember m;
-      m.model = *ag.model;
-      m.model.home_place.reset();
-      m.start = ag.nominal;
-      m.operator_name = m.model.operator_name;
-      m.available = false;
-      team.push_back(std::move(m));
+      std::vector<std::string> holders = f.members;
+      if (holders.empty()) holders.push_back(f.platform);
+      for (const std::string& h : holders) {
+        if (std::find(live.begin(), live.end(), h) != live.end()) continue;
+        if (std::any_of(team.begin(), team.end(),
+                        [&](const delegation::TeamMember& t) { return t.model.name == h; }))
+          continue;
+        const Agent& ag = *agents_[h];
+        delegation::TeamMember m;
+        m.model = *ag.model;
+        m.model.home_place.reset();
+        m.start = ag.nominal;
+        m.operator_name = m.model.operator_name;
+        m.available = false;
+        team.push_back(std::move(m));
+      }
     }
     std::vector<delegation::OperatorSpec> ops;
     for (const auto& o : s_.operators) ops.push_back({o.name, {}});
@@ -151,7 +156,7 @@ void Executor::repair(NodeId failed, const std::string& why) {
     // (its times are re-planned); only the failed node and the nodes of lost platforms are
     // auctioned.
     const std::map<NodeId, delegation::FixedNode> kept =
-        in_place_pins(fixed, todo, owner_, contact, failed);
+        in_place_pins(fixed, todo, owner_, contact, failed, members_);
     // One approach on a simulator and network: the operator's deadline first, without it when
     // no allocation meets it; in place falls back to from-scratch when it finds nothing.
     struct Attempt {

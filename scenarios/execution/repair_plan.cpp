@@ -102,10 +102,14 @@ RepairPins pin_nodes(const tst::Tst& tst, const NodeStatuses& status,
                      const std::map<NodeId, std::string>& owner,
                      const std::map<NodeId, std::int64_t>& predicted_ns, std::int64_t now_ns,
                      const std::set<NodeId>& cut_off,
-                     const std::map<NodeId, std::string>& impossible) {
+                     const std::map<NodeId, std::string>& impossible, const NodeMembers& members) {
   auto owner_of = [&](NodeId n) {
     auto it = owner.find(n);
     return it == owner.end() ? std::string() : it->second;
+  };
+  auto members_of = [&](NodeId n) {
+    auto it = members.find(n);
+    return it == members.end() ? std::vector<std::string>() : it->second;
   };
   RepairPins out;
   for (NodeId n : tst.preorder()) {
@@ -114,12 +118,12 @@ RepairPins pin_nodes(const tst::Tst& tst, const NodeStatuses& status,
     const auto a = actual.find(n);
     const bool started = a != actual.end() && a->second.start_ns;
     if (st == NodeStatus::kSucceeded && started && a->second.end_ns) {
-      out.fixed[n] = {owner_of(n), *a->second.start_ns, *a->second.end_ns};
+      out.fixed[n] = {owner_of(n), *a->second.start_ns, *a->second.end_ns, true, members_of(n)};
     } else if (st == NodeStatus::kRunning && started) {
       const auto p = predicted_ns.find(n);
       const std::int64_t predicted = p == predicted_ns.end() ? 0 : p->second;
       const std::int64_t end = std::max(now_ns, *a->second.start_ns + predicted);
-      out.fixed[n] = {owner_of(n), *a->second.start_ns, end};
+      out.fixed[n] = {owner_of(n), *a->second.start_ns, end, true, members_of(n)};
     } else if (st == NodeStatus::kAborted || impossible.count(n)) {
       out.dropped.push_back(n);
     } else if (cut_off.count(n)) {
@@ -158,16 +162,21 @@ tst::Tst remaining_tst(const tst::Tst& tst, const std::vector<NodeId>& dropped) 
 std::map<NodeId, delegation::FixedNode> in_place_pins(
     const std::map<NodeId, delegation::FixedNode>& fixed, const std::vector<NodeId>& todo,
     const std::map<NodeId, std::string>& owner, const std::vector<std::string>& contact,
-    NodeId failed) {
+    NodeId failed, const NodeMembers& members) {
+  auto in_contact = [&](const std::string& p) {
+    return std::find(contact.begin(), contact.end(), p) != contact.end();
+  };
   std::map<NodeId, delegation::FixedNode> kept = fixed;
   for (NodeId n : todo) {
     auto it = owner.find(n);
-    if (n == failed || it == owner.end() ||
-        std::find(contact.begin(), contact.end(), it->second) == contact.end())
-      continue;
+    if (n == failed || it == owner.end() || !in_contact(it->second)) continue;
     delegation::FixedNode f;
     f.platform = it->second;
     f.times = false;
+    if (auto m = members.find(n); m != members.end()) {
+      if (!std::all_of(m->second.begin(), m->second.end(), in_contact)) continue;
+      f.members = m->second;
+    }
     kept[n] = f;
   }
   return kept;

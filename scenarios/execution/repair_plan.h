@@ -64,26 +64,33 @@ struct RepairPins {
   std::vector<tst::NodeId> dropped;
 };
 
+/// Coalition node -> its members in team order (the leader, its owner, first).
+using NodeMembers = std::map<tst::NodeId, std::vector<std::string>>;
+
 /// Sorts the primitive nodes of `tst` for a repair at `now_ns` (since the execution start).
 /// `status` is after the impossible nodes were aborted; `owner` is each node's current platform,
-/// `predicted_ns` the cost model's duration of each running node.
+/// `predicted_ns` the cost model's duration of each running node (a coalition node's: its
+/// slowest member's). A done or running coalition node (in `members`) is pinned with all its
+/// members; a cut-off one to its owner alone.
 [[nodiscard]] RepairPins pin_nodes(const tst::Tst& tst, const NodeStatuses& status,
                                    const std::map<tst::NodeId, ActualTimes>& actual,
                                    const std::map<tst::NodeId, std::string>& owner,
                                    const std::map<tst::NodeId, std::int64_t>& predicted_ns,
                                    std::int64_t now_ns, const std::set<tst::NodeId>& cut_off,
-                                   const std::map<tst::NodeId, std::string>& impossible);
+                                   const std::map<tst::NodeId, std::string>& impossible,
+                                   const NodeMembers& members = {});
 
 /// What is left of `tst` for the re-allocation: without the `dropped` subtrees, and without the
 /// composites that are left with no children (the root is kept).
 [[nodiscard]] tst::Tst remaining_tst(const tst::Tst& tst, const std::vector<tst::NodeId>& dropped);
 
 /// The pins of an in-place repair: `fixed`, plus every node of `todo` but `failed` whose owner
-/// is in `contact` (platform kept, times free). Only the failed node and the nodes of platforms
-/// lost or cut off are auctioned.
+/// is in `contact` (platform kept, times free). A coalition node (in `members`) keeps its
+/// members when every one of them is in contact, and is auctioned otherwise. Only the failed
+/// node and the nodes of platforms lost or cut off are auctioned.
 [[nodiscard]] std::map<tst::NodeId, delegation::FixedNode> in_place_pins(
     const std::map<tst::NodeId, delegation::FixedNode>& fixed, const std::vector<tst::NodeId>& todo,
     const std::map<tst::NodeId, std::string>& owner, const std::vector<std::string>& contact,
-    tst::NodeId failed);
+    tst::NodeId failed, const NodeMembers& members = {});
 
 }  // namespace tstsim::scenarios

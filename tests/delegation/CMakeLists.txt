@@ -50,3 +50,7 @@ tstsim_add_test(delegation_coalition_tests
   SOURCES coalition_test.cpp
   LIBS tstsim::delegation tstsim::verify tstsim::mrta tstsim::tst tstsim::vehicles_cost
        tstsim::des)
+# Backjumping with coalition nodes: hand-built culprits, against the brute force.
+tstsim_add_test(delegation_coalition_search_tests
+  SOURCES coalition_search_test.cpp
+  LIBS tstsim::delegation tstsim::verify tstsim::tst tstsim::vehicles_cost tstsim::des)

@@ -73,7 +73,8 @@ inline verify::Problem problem_of(const Scenario& sc, const InForce& f = {}) {
   for (const auto& m : sc.team) p.team.push_back({m.model, m.start, m.available});
   p.deadline_ns = f.deadline_ns;
   for (const auto& c : f.added) p.added.push_back({c, sc.tst.format_constraint(c)});
-  for (const auto& [n, x] : f.fixed) p.pinned[n] = {x.platform, x.times, x.start_ns, x.end_ns};
+  for (const auto& [n, x] : f.fixed)
+    p.pinned[n] = {x.platform, x.times, x.start_ns, x.end_ns, x.members};
   p.now_ns = f.now_ns;
   return p;
 }

@@ -1,6 +1,6 @@
 tstsim_add_test(scenarios_tests
   SOURCES scenario_test.cpp gantt_test.cpp execution_test.cpp mission_log_test.cpp
-          verification_test.cpp coalition_execution_test.cpp
+          verification_test.cpp coalition_execution_test.cpp coalition_repair_test.cpp
   UNITY_APART execution_test.cpp
   LIBS tstsim::scenarios tstsim::execution)
 

@@ -251,7 +251,7 @@ TEST(VerifierTest, RepairProblemWithPinnedNodesAndNow) {
     f.cost.set_travel("*", "A", x, 15);
     f.cost.set_travel("*", x, "A", 15);
   }
-  f.problem.pinned[f.a] = Pinned{"P1", true, 0, 30 * kS};
+  f.problem.pinned[f.a] = Pinned{"P1", true, 0, 30 * kS, {}};
   f.problem.now_ns = 40 * kS;
   f.problem.team[0].start.place = "A";  // P1 is at A now
   f.problem.team[1].available = false;  // P2 out of contact: takes nothing

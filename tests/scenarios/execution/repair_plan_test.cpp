@@ -229,7 +229,7 @@ TEST(RepairPlanTest, InPlaceKeepsNodesOfPlatformsInContactButTheFailedOne) {
   const NodeId h = t.add_action(root, "fly-to", "H");  // P1, the failed node
   const NodeId u = t.add_action(root, "fly-to", "U");  // no owner yet
   std::map<NodeId, delegation::FixedNode> fixed;
-  fixed[a] = {"P1", 1, 2};
+  fixed[a] = {"P1", 1, 2, true, {}};
   const std::map<NodeId, std::string> owner = {{a, "P1"}, {f, "P1"}, {g, "P2"}, {h, "P1"}};
   const auto kept = in_place_pins(fixed, {f, g, h, u}, owner, {"P1", "P3"}, h);
   ASSERT_EQ(kept.size(), 2u);

@@ -1,0 +1,151 @@
+// Backjumping with coalition nodes (docs/delegation.md "Coalition nodes", "Backjumping"): hand-
+// built instances where a coalition node is the culprit of a later node's dead end (Search
+// Upwards and Downwards find it, and its next (cover, positions) tuple is tried, skipping the
+// decision in between), and where a coalition node itself dead-ends and the search must
+// re-allocate an earlier node. Every answer passes the independent verifier and equals the
+// optimum of the independent brute force; the backjump shows in the counters.
+
+#include <gtest/gtest.h>
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "delegation/allocator.h"
+#include "test_scenarios.h"
+
+namespace tstsim::delegation {
+namespace {
+
+using testing::airborne_member;
+using testing::one_operator;
+using testing::Scenario;
+using testing::test_config;
+
+constexpr std::int64_t kS = 1'000'000'000;
+
+/// Places L0..L3. Platform p starts airborne at start[p] with capabilities fly, carry-box and
+/// caps[p]; its travel from its start to place b is to_s[p][b], 50 s between any two others.
+Scenario hand(const std::vector<std::vector<std::string>>& caps,
+              const std::vector<std::string>& start, const std::vector<std::vector<double>>& to_s) {
+  Scenario sc;
+  const std::vector<std::string> places{"L0", "L1", "L2", "L3"};
+  for (std::size_t p = 0; p < caps.size(); ++p) {
+    const std::string name = "P" + std::to_string(p + 1);
+    std::vector<std::string> c{"fly", "carry-box"};
+    c.insert(c.end(), caps[p].begin(), caps[p].end());
+    sc.team.push_back(airborne_member(name, c, start[p]));
+    for (std::size_t a = 0; a < places.size(); ++a)
+      for (std::size_t b = 0; b < places.size(); ++b) {
+        double t = a == b ? 0 : 50;
+        if (places[a] == start[p] && a != b) t = to_s[p][b];
+        if (places[b] == start[p] && a != b) t = to_s[p][a];
+        sc.cost.set_travel(name, places[a], places[b], t);
+      }
+  }
+  return sc;
+}
+
+/// A deliver-box from and to `place` under `parent`, lasting 10 s on every platform, needing
+/// `caps` (as the node's own capabilities), ending by `te_max_s` when given (> 0).
+tst::NodeId action(Scenario& sc, tst::NodeId parent, const std::string& place,
+                   std::vector<std::string> caps, double te_max_s = 0) {
+  const tst::NodeId id = sc.tst.add_action(parent, "deliver-box");
+  sc.tst.set_param(id, "from", tst::Param::of_text(place));
+  sc.tst.set_param(id, "to", tst::Param::of_text(place));
+  sc.tst.node(id).capabilities = std::move(caps);
+  if (te_max_s > 0) sc.tst.node(id).te.max = static_cast<std::int64_t>(te_max_s * 1e9);
+  for (const auto& m : sc.team)
+    sc.cost.set_duration(m.model.name, "deliver-box@" + place + ">" + place, 10);
+  return id;
+}
+
+/// The same with a coalition requirement covering `covers`.
+tst::NodeId coalition(Scenario& sc, tst::NodeId parent, const std::string& place,
+                      std::vector<std::string> covers, double te_max_s = 0) {
+  const tst::NodeId id = action(sc, parent, place, {"fly", "carry-box"}, te_max_s);
+  sc.tst.node(id).coalition = tst::Coalition{std::move(covers), 1, 0};
+  return id;
+}
+
+AllocationResult run(const Scenario& sc, Strategy s, Backtracking b) {
+  return allocate_mission(sc.tst, sc.team, one_operator(), sc.model(), test_config(s, b, 1));
+}
+
+const std::vector<Strategy> kStrategies{Strategy::kAuction, Strategy::kRandom,
+                                        Strategy::kExhaustive};
+
+/// Every strategy and backtracking mode: allocated, verified, and (but random) the brute
+/// force's optimum. Returns the auction's run with backjumping.
+AllocationResult check_all(const Scenario& sc) {
+  const testing::BruteForce best = testing::brute_force(sc, testing::InForce{});
+  EXPECT_TRUE(best.feasible);
+  AllocationResult auction;
+  for (Strategy s : kStrategies)
+    for (Backtracking b : {Backtracking::kBackjump, Backtracking::kChronological}) {
+      const AllocationResult r = run(sc, s, b);
+      const std::string what = std::string(to_string(s)) + " " + std::string(to_string(b));
+      EXPECT_EQ(r.status, AllocationStatus::kAllocated) << what;
+      if (r.status != AllocationStatus::kAllocated) continue;
+      const verify::Verdict v = testing::verify_answer(sc, r);
+      EXPECT_TRUE(v.ok()) << what << ": " << v.text;
+      if (s != Strategy::kRandom) {
+        EXPECT_EQ(r.makespan_ns, best.best) << what;
+      }
+      if (s == Strategy::kAuction && b == Backtracking::kChronological) {
+        EXPECT_EQ(r.backjumps, 0U);
+        EXPECT_GE(r.backtracks, 2U) << "the decision in between is retried first";
+      }
+      if (s == Strategy::kAuction && b == Backtracking::kBackjump) auction = r;
+    }
+  return auction;
+}
+
+TEST(CoalitionSearchTest, ACoalitionNodeIsTheCulpritOfALaterDeadEndAndStepsItsCover) {
+  // C at L2 needs camera (P1) and relay (P2 or P3), by 20 s; F at L1 needs sonar (P2 only),
+  // by 12 s; D at L3 needs thermal (P4 only) and is independent of both. The auction's first
+  // cover for C is {P1, P2} (P2 is 5 s away, P3 8 s), but then P2 cannot do F in time either
+  // way round: F's dead end is C's doing. Search Upwards disconnects C and D, F fits; Search
+  // Downwards reconnects C and F fails again: C is the culprit, D is skipped, and C's next
+  // tuples lead to the cover {P1, P3}: C 8..18 s, F 0..10 s on P2, D 5..15 s.
+  Scenario sc =
+      hand({{"camera"}, {"relay", "sonar"}, {"relay"}, {"thermal"}}, {"L0", "L1", "L3", "L0"},
+           {{0, 50, 5, 50}, {50, 0, 5, 50}, {50, 50, 8, 0}, {0, 50, 50, 5}});
+  const tst::NodeId root = sc.tst.add_root(tst::NodeKind::kConcurrent);
+  const tst::NodeId c = coalition(sc, root, "L2", {"camera", "relay"}, 20);
+  const tst::NodeId d = action(sc, root, "L3", {"thermal"});
+  const tst::NodeId f = action(sc, root, "L1", {"sonar"}, 12);
+  const AllocationResult r = check_all(sc);
+  ASSERT_EQ(r.status, AllocationStatus::kAllocated);
+  EXPECT_GE(r.backjumps, 1U);
+  EXPECT_GE(r.nodes_skipped, 1U) << "D, between the culprit C and F, is discarded";
+  EXPECT_EQ(r.members.at(c), (std::vector<std::string>{"P1", "P3"}));
+  EXPECT_EQ(r.allocation.at(f), "P2");
+  EXPECT_EQ(r.allocation.at(d), "P4");
+  EXPECT_EQ(r.makespan_ns, 18 * kS);
+}
+
+TEST(CoalitionSearchTest, ACoalitionNodesDeadEndReallocatesAnEarlierNode) {
+  // A at L1 (anyone, by 12 s) goes to P2, which is there (P3 is 1 s away); B at L3 needs
+  // thermal (P4). C at L2 needs camera (P1) and relay (P2 only), by 20 s: with A on P2 no
+  // (cover, positions) tuple of C fits, C dead-ends. Search Upwards disconnects A and B and C
+  // fits; Search Downwards reconnects A and C fails: A is the culprit, B is skipped, A goes to
+  // P3 (1..11 s), and C gets {P1, P2} (5..15 s).
+  Scenario sc = hand({{"camera"}, {"relay"}, {}, {"thermal"}}, {"L0", "L1", "L3", "L0"},
+                     {{0, 50, 5, 50}, {50, 0, 5, 50}, {50, 1, 50, 0}, {0, 50, 50, 5}});
+  const tst::NodeId root = sc.tst.add_root(tst::NodeKind::kConcurrent);
+  const tst::NodeId a = action(sc, root, "L1", {"fly", "carry-box"}, 12);
+  const tst::NodeId b = action(sc, root, "L3", {"thermal"});
+  const tst::NodeId c = coalition(sc, root, "L2", {"camera", "relay"}, 20);
+  const AllocationResult r = check_all(sc);
+  ASSERT_EQ(r.status, AllocationStatus::kAllocated);
+  EXPECT_GE(r.backjumps, 1U);
+  EXPECT_GE(r.nodes_skipped, 1U) << "B, between the culprit A and C, is discarded";
+  EXPECT_EQ(r.allocation.at(a), "P3");
+  EXPECT_EQ(r.allocation.at(b), "P4");
+  EXPECT_EQ(r.members.at(c), (std::vector<std::string>{"P1", "P2"}));
+  EXPECT_EQ(r.makespan_ns, 15 * kS);
+}
+
+}  // namespace
+}  // namespace tstsim::delegation

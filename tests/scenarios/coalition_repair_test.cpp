@@ -1,0 +1,249 @@
+// Repairs with coalition nodes (issue 13): a coalition node done or running when another node
+// fails stays with all its members at its fixed times (FixedNode::members); the allocator
+// reports it with them, the independent verifier and brute force hold it to exactly them, and
+// the flight goes on with the node done once by every member. A coalition node pinned to its
+// platforms only (an in-place repair) stays one decision over the same cover.
+#include <algorithm>
+#include <fstream>
+#include <sstream>
+
+#include <gtest/gtest.h>
+
+#include "delegation/verify/brute_force.h"
+#include "des/random.h"
+#include "scenarios/execution/mission.h"
+#include "scenarios/execution/repair_plan.h"
+#include "scenarios/runner.h"
+#include "scenarios/verification.h"
+
+namespace tstsim::scenarios::coalition_repair_test {
+namespace {
+using nlohmann::json;
+
+const std::string kData = std::string(TSTSIM_SOURCE_DIR) + "/scenarios/data";
+constexpr std::int64_t kS = 1'000'000'000;
+
+// The case-study world with P1, P2 (which gains "relay") and P3, all of OP1. N1 scans A2 as a
+// coalition that needs P1's fly-carrier and P2's relay; N2 scans A1, next to P3's start.
+std::unique_ptr<Scenario> two_scans() {
+  std::ifstream f(kData + "/case-study.json");
+  json j = json::parse(f);
+  j["name"] = "coalition-repair";
+  for (auto& op : j["operators"]) op["script"] = json::array();
+  json fleet = json::array();
+  for (auto p : j["fleet"]) {
+    if (p["name"] == "P4") continue;
+    p["operator"] = "OP1";
+    if (p["name"] == "P2") p["capabilities"].push_back("relay");
+    fleet.push_back(p);
+  }
+  j["fleet"] = fleet;
+  j["operators"][0]["platforms"] = {"P1", "P2", "P3"};
+  j["operators"][1]["platforms"] = json::array();
+  j["faults"] = json::array();
+  j["tst"] = {{"format", "tstsim-tst/1"},
+              {"nodes",
+               {{{"id", 0}, {"name", "N0"}, {"kind", "concurrent"}, {"children", {"N1", "N2"}}},
+                {{"id", 1},
+                 {"name", "N1"},
+                 {"kind", "action"},
+                 {"action", "scan-area"},
+                 {"params", {{"area", "A2"}}},
+                 {"coalition", {{"covers", {"fly-carrier", "relay"}}}}},
+                {{"id", 2},
+                 {"name", "N2"},
+                 {"kind", "action"},
+                 {"action", "scan-area"},
+                 {"params", {{"area", "A1"}}}}}},
+              {"constraints", json::array()}};
+  return scenario_from_json(j, "test.json#", kData);
+}
+
+std::vector<json> log_lines(const RunOutput& r, const std::string& type, const std::string& node) {
+  std::vector<json> out;
+  std::istringstream in(r.mission_log);
+  for (std::string line; std::getline(in, line);) {
+    if (line.empty()) continue;
+    json l = json::parse(line);
+    if (l.value("type", "") == type && l.value("node", "") == node) out.push_back(std::move(l));
+  }
+  return out;
+}
+
+const NodeOutcome* outcome(const RunOutput& r, const std::string& name) {
+  for (const auto& n : r.execution.nodes)
+    if (n.name == name) return &n;
+  return nullptr;
+}
+
+// The end-to-end case: N1 runs on P1+P2 when P3 crashes during N2. The repair keeps N1 on both
+// (verified against the repair's problem), N2 goes to a survivor, and N1 is flown once.
+TEST(CoalitionRepair, ARunningCoalitionNodeKeepsAllItsMembersThroughAnotherNodesRepair) {
+  const auto s = two_scans();
+  const RunOutput plain = run_mission(*s, {});
+  ASSERT_EQ(plain.allocation.status, delegation::AllocationStatus::kAllocated);
+  const tst::NodeId n1 = *s->tst.find("N1"), n2 = *s->tst.find("N2");
+  ASSERT_EQ(plain.allocation.members.at(n1), (std::vector<std::string>{"P1", "P2"}));
+  ASSERT_EQ(plain.allocation.allocation.at(n2), "P3");
+  ASSERT_TRUE(plain.execution.all_succeeded) << plain.printed;
+  const NodeOutcome* a1 = outcome(plain, "N1");
+  const NodeOutcome* a2 = outcome(plain, "N2");
+  ASSERT_TRUE(a1 && a2 && a1->actual_ts_ns && a1->actual_te_ns && a2->actual_ts_ns &&
+              a2->actual_te_ns);
+  // P3 crashes while both scans run.
+  const std::int64_t crash_at = std::max(*a1->actual_ts_ns, *a2->actual_ts_ns) + 30 * kS;
+  ASSERT_LT(crash_at, std::min(*a1->actual_te_ns, *a2->actual_te_ns));
+  FaultSpec crash;
+  crash.kind = FaultKind::kCrash;
+  crash.target = "P3";
+  crash.time_ns = crash_at;
+  RunOptions o;
+  o.faults = std::vector<FaultSpec>{crash};
+  const RunOutput r = run_mission(*s, o);
+  const auto& e = r.execution;
+  ASSERT_EQ(e.repairs.size(), 1u) << r.printed;
+  const RepairOutcome& rep = e.repairs[0];
+  EXPECT_EQ(rep.failed_node, "N2");
+  EXPECT_EQ(rep.status, RepairStatus::kAllocated);
+  // The independent verifier passed the repair: N1 kept by exactly P1 and P2.
+  ASSERT_TRUE(rep.verified.has_value());
+  EXPECT_TRUE(*rep.verified) << rep.verification;
+  EXPECT_EQ(e.verification_failure, "");
+  ASSERT_EQ(rep.reallocated.size(), 1u);
+  EXPECT_EQ(rep.reallocated[0].first, "N2");
+  EXPECT_NE(rep.reallocated[0].second, "P3");
+  // N1 was flown once, by both, and succeeded; N2 was re-done by the survivor.
+  const auto starts = log_lines(r, "node_start", "N1"), ends = log_lines(r, "node_end", "N1");
+  ASSERT_EQ(starts.size(), 1u);
+  ASSERT_EQ(ends.size(), 1u);
+  EXPECT_EQ(ends[0]["status"], "succeeded");
+  EXPECT_EQ(ends[0]["members"], json({"P1", "P2"}));
+  const NodeOutcome* b1 = outcome(r, "N1");
+  const NodeOutcome* b2 = outcome(r, "N2");
+  ASSERT_TRUE(b1 && b2);
+  EXPECT_EQ(b1->status, tst::NodeStatus::kSucceeded);
+  EXPECT_EQ(b1->members, (std::vector<std::string>{"P1", "P2"}));
+  EXPECT_EQ(b1->actual_ts_ns, a1->actual_ts_ns);  // the repair did not move it
+  EXPECT_EQ(b2->status, tst::NodeStatus::kSucceeded);
+  EXPECT_EQ(b2->platform, rep.reallocated[0].second);
+}
+
+// The allocator's side of the pin, on the repair problem of the case above (built by hand):
+// every strategy reports the pinned members; the answer verifies; exhaustive equals the brute
+// force; and the verifier refuses the answer with the leader alone or another member set.
+struct PinnedCase {
+  std::unique_ptr<Scenario> s = two_scans();
+  tst::NodeId n1 = *s->tst.find("N1"), n2 = *s->tst.find("N2");
+  std::vector<delegation::TeamMember> team = make_team(*s);
+  std::map<tst::NodeId, delegation::FixedNode> fixed;
+  std::int64_t now_ns = 600 * kS;
+
+  delegation::AllocationResult allocate(delegation::Strategy strategy) const {
+    delegation::AllocationConfig c = make_config(*s, {});
+    c.strategy = strategy;
+    des::Simulator sim;
+    des::Network net(sim, des::RandomStream::derive(c.seed, "net"), c.link);
+    return delegation::reallocate(sim, net, s->tst, fixed, des::Time::ns(now_ns), team,
+                                  make_operators(*s), *s->cost_model, c);
+  }
+  verify::Problem problem() const {
+    return repair_problem(s->tst, fixed, now_ns, team, *s->cost_model);
+  }
+};
+
+TEST(CoalitionRepair, ANodePinnedInTimeIsReportedWithItsMembersAndVerified) {
+  PinnedCase c;
+  delegation::FixedNode f;
+  f.platform = "P1";
+  f.start_ns = 500 * kS;
+  f.end_ns = 900 * kS;
+  f.members = {"P1", "P2"};
+  c.fixed[c.n1] = f;
+  const verify::BruteForceResult best = verify::brute_force(c.problem());
+  ASSERT_TRUE(best.feasible());
+  EXPECT_EQ(best.best_members_of.at(c.n1), (std::vector<std::string>{"P1", "P2"}));
+  for (const auto strategy : {delegation::Strategy::kAuction, delegation::Strategy::kExhaustive}) {
+    const delegation::AllocationResult r = c.allocate(strategy);
+    ASSERT_EQ(r.status, delegation::AllocationStatus::kAllocated);
+    EXPECT_EQ(r.allocation.at(c.n1), "P1");
+    EXPECT_EQ(r.members.at(c.n1), (std::vector<std::string>{"P1", "P2"}));
+    for (const auto& [p, line] : r.timelines)  // pinned in time: on no timeline
+      EXPECT_EQ(std::count(line.begin(), line.end(), c.n1), 0) << p;
+    const verify::Verdict v = verify::verify(c.problem(), answer_of(r));
+    EXPECT_TRUE(v.ok()) << v.text;
+    if (strategy == delegation::Strategy::kExhaustive) {
+      EXPECT_EQ(r.makespan_ns, best.best_makespan_ns);
+    }
+    // The verifier's rule: exactly the pinned members.
+    verify::Answer leader_alone = answer_of(r);
+    leader_alone.members_of.erase(c.n1);
+    EXPECT_EQ(verify::verify(c.problem(), leader_alone).kind, verify::Verdict::Kind::kBadCoalition);
+    verify::Answer other = answer_of(r);
+    other.members_of[c.n1] = {"P1", "P3"};
+    const verify::Verdict w = verify::verify(c.problem(), other);
+    EXPECT_EQ(w.kind, verify::Verdict::Kind::kBadCoalition);
+    EXPECT_NE(w.text.find("pinned to its members P1, P2"), std::string::npos) << w.text;
+  }
+}
+
+// In place: N1 not started, pinned to its platforms only. It stays one decision over the cover
+// {P1, P2}: on both timelines, at times the search chooses.
+TEST(CoalitionRepair, ANodePinnedToItsMembersOnlyStaysOnEveryMembersTimeline) {
+  PinnedCase c;
+  delegation::FixedNode f;
+  f.platform = "P1";
+  f.times = false;
+  f.members = {"P1", "P2"};
+  c.fixed[c.n1] = f;
+  const verify::BruteForceResult best = verify::brute_force(c.problem());
+  ASSERT_TRUE(best.feasible());
+  EXPECT_EQ(best.best_members_of.at(c.n1), (std::vector<std::string>{"P1", "P2"}));
+  for (const auto strategy : {delegation::Strategy::kAuction, delegation::Strategy::kExhaustive}) {
+    const delegation::AllocationResult r = c.allocate(strategy);
+    ASSERT_EQ(r.status, delegation::AllocationStatus::kAllocated);
+    EXPECT_EQ(r.members.at(c.n1), (std::vector<std::string>{"P1", "P2"}));
+    for (const std::string p : {"P1", "P2"}) {
+      ASSERT_TRUE(r.timelines.count(p)) << p;
+      EXPECT_EQ(std::count(r.timelines.at(p).begin(), r.timelines.at(p).end(), c.n1), 1) << p;
+    }
+    EXPECT_GE(r.schedule.at(1).start_ns, c.now_ns);
+    const verify::Verdict v = verify::verify(c.problem(), answer_of(r));
+    EXPECT_TRUE(v.ok()) << v.text;
+    if (strategy == delegation::Strategy::kExhaustive) {
+      EXPECT_EQ(r.makespan_ns, best.best_makespan_ns);
+    }
+  }
+}
+
+// repair_plan's side: done and running coalition nodes carry their members; an in-place repair
+// keeps a coalition node's members when all are in contact and auctions it otherwise.
+TEST(CoalitionRepair, PinsCarryTheMembersOfCoalitionNodes) {
+  const auto s = two_scans();
+  const tst::NodeId n1 = *s->tst.find("N1"), n2 = *s->tst.find("N2");
+  const NodeMembers members = {{n1, {"P1", "P2"}}};
+  const std::map<tst::NodeId, std::string> owner = {{n1, "P1"}, {n2, "P3"}};
+  NodeStatuses st = {{n1, tst::NodeStatus::kRunning}, {n2, tst::NodeStatus::kFailed}};
+  std::map<tst::NodeId, ActualTimes> actual = {{n1, {100 * kS, std::nullopt}},
+                                               {n2, {50 * kS, std::nullopt}}};
+  RepairPins pins =
+      pin_nodes(s->tst, st, actual, owner, {{n1, 400 * kS}}, 200 * kS, {}, {}, members);
+  ASSERT_EQ(pins.fixed.count(n1), 1u);
+  EXPECT_EQ(pins.fixed.at(n1).members, (std::vector<std::string>{"P1", "P2"}));
+  EXPECT_EQ(pins.fixed.at(n1).end_ns, 500 * kS);
+  EXPECT_EQ(pins.todo, (std::vector<tst::NodeId>{n2}));
+  st[n1] = tst::NodeStatus::kSucceeded;
+  actual[n1].end_ns = 450 * kS;
+  pins = pin_nodes(s->tst, st, actual, owner, {}, 500 * kS, {}, {}, members);
+  EXPECT_EQ(pins.fixed.at(n1).members, (std::vector<std::string>{"P1", "P2"}));
+  // In place, N1 pending: kept with both members when both are in contact, else auctioned.
+  const std::vector<tst::NodeId> todo = {n1, n2};
+  auto kept = in_place_pins({}, todo, owner, {"P1", "P2"}, n2, members);
+  ASSERT_EQ(kept.count(n1), 1u);
+  EXPECT_FALSE(kept.at(n1).times);
+  EXPECT_EQ(kept.at(n1).members, (std::vector<std::string>{"P1", "P2"}));
+  kept = in_place_pins({}, todo, owner, {"P1", "P3"}, n2, members);
+  EXPECT_EQ(kept.count(n1), 0u);
+}
+
+}  // namespace
+}  // namespace tstsim::scenarios::coalition_repair_test
