@@ -2,12 +2,38 @@
 // flies to the node's start place on its own; the node starts when the last member is there and
 // every member may start it (its own knowledge of the predecessors), and ends when every
 // member's part is done (a member done first holds, hovering). The leader (the first member in
-// team order) does the node's cargo operations; the others fly its flights beside it. A member
+// team order) does the node's cargo operations; the others fly its flights beside it (at its
+// speed with the load it carries then, when slower than their own). A member
 // that fails, or is lost during the node, fails the node for all: the others stop where they
 // are and the repair re-allocates, as for a node of one platform.
+#include <algorithm>
+
 #include "scenarios/execution/executor.h"
+#include "vehicles/cost/action_models.h"
 
 namespace tstsim::scenarios::execution {
+
+void Executor::pace_escort(Agent& escort, const Agent& leader, NodeId n) {
+  // The leader's load on the action's flights: the carrier for fly-carrier, the box for the
+  // box actions (picked before the flight, dropped after it).
+  const auto& nd = tst_.node(n);
+  vehicles::PlatformState st = leader.nominal;
+  if (nd.action == action::kFlyCarrier) {
+    st.carrier = text_param(nd, "carrier");
+  } else if (nd.action == action::kLoadBox || nd.action == action::kDeliverBox ||
+             nd.action == action::kUnloadDeliver) {
+    st.box = text_param(nd, "box");
+  }
+  const double lead = profile_for(leader, st, 0.0).cruise_speed_mps;
+  const auto& m = *escort.model;
+  const double own =
+      vehicles::flight_speeds(m, escort.nominal.payload_kg(m), escort.nominal.carrier.has_value(),
+                              escort.nominal.box.has_value())
+          .horizontal_mps;
+  for (Step& s : escort.program)
+    if (s.kind == Step::Kind::kFly && !s.place.empty() && s.speed_override_mps <= 0.0)
+      s.speed_override_mps = std::min(own, lead / escort.speed_factor);  // profile_for scales back
+}
 
 const std::vector<std::string>& Executor::members(NodeId n) const {
   static const std::vector<std::string> kNone;

@@ -212,6 +212,7 @@ void Executor::start_node(Agent& ag, bool lead, bool run) {
     // A coalition member other than the leader flies the action's flights and hovers its
     // waits beside the leader; the cargo operations are the leader's alone.
     std::erase_if(ag.program, [](const Step& st) { return st.kind == Step::Kind::kOp; });
+    if (const Agent* leader = agent(who.front())) pace_escort(ag, *leader, n);
   }
   ++ag.program_id;
   ag.pc = 0;

@@ -171,6 +171,9 @@ class Executor {
   /// A member's part of coalition node `n` ended: holds it until every member is done, ends the
   /// node for all at once, or fails the node for all (the others stop where they are).
   void end_coalition_part(Agent& ag, NodeId n, NodeStatus st, const std::string& why);
+  /// An escort (a member but the leader) of coalition node `n` flies the action's flights to a
+  /// place at the leader's speed with the load it carries then, when slower than its own.
+  void pace_escort(Agent& escort, const Agent& leader, NodeId n);
   void run_program(Agent& ag);
   void step_done(Agent& ag);
   void start_fly(Agent& ag, const Step& st);

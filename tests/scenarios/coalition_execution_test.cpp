@@ -205,5 +205,117 @@ TEST(CoalitionExecution, RunAllocatesAndFliesACoalitionNodeEndToEnd) {
   EXPECT_NE(r.printed.find("P1+P2 succeeded N1"), std::string::npos) << r.printed;
 }
 
+// A coalition carrier action flown end to end: P1 loads B1 into C1, then flies the carrier to
+// carrier-dest with P2 as its escort (a coalition covering fly-carrier and relay), and both
+// deliver B1 to S4 (the same coalition). The leader P1 does every cargo operation; P2 flies its
+// flights beside it: each of P2's flights of a coalition node ends at that node's place.
+TEST(CoalitionExecution, ACoalitionCarrierActionDeliversTheBoxWithTheEscortAlongside) {
+  std::ifstream in(kData + "/case-study.json");
+  json j = json::parse(in);
+  j["name"] = "coalition-cargo";
+  for (auto& op : j["operators"]) op["script"] = json::array();
+  json fleet = json::array();
+  for (auto p : j["fleet"]) {
+    if (p["name"] != "P1" && p["name"] != "P2") continue;
+    if (p["name"] == "P2") p["capabilities"].push_back("relay");
+    fleet.push_back(p);
+  }
+  j["fleet"] = fleet;
+  j["operators"][0]["platforms"] = {"P1", "P2"};
+  j["operators"][1]["platforms"] = json::array();
+  j["faults"] = json::array();
+  const json escorted = {{"covers", {"fly-carrier", "relay"}}};
+  j["tst"] = {
+      {"format", "tstsim-tst/1"},
+      {"nodes",
+       {{{"id", 0}, {"name", "N0"}, {"kind", "sequence"}, {"children", {"N1", "N2", "N3"}}},
+        {{"id", 1},
+         {"name", "N1"},
+         {"kind", "action"},
+         {"action", "load-box"},
+         {"params",
+          {{"from", "depot"}, {"to", "carrier-start"}, {"box", "B1"}, {"carrier", "C1"}}}},
+        {{"id", 2},
+         {"name", "N2"},
+         {"kind", "action"},
+         {"action", "fly-carrier"},
+         {"capabilities", {"fly"}},
+         {"params", {{"from", "carrier-start"}, {"to", "carrier-dest"}, {"carrier", "C1"}}},
+         {"coalition", escorted}},
+        {{"id", 3},
+         {"name", "N3"},
+         {"kind", "action"},
+         {"action", "unload-deliver"},
+         {"params", {{"from", "carrier-dest"}, {"to", "S4"}, {"box", "B1"}, {"carrier", "C1"}}},
+         {"coalition", escorted}}}},
+      {"constraints", json::array()}};
+  const auto s = scenario_from_json(j, "test.json#", kData);
+  const RunOutput r = run_mission(*s, {});
+  ASSERT_EQ(r.allocation.status, delegation::AllocationStatus::kAllocated);
+  const tst::NodeId n2 = *s->tst.find("N2"), n3 = *s->tst.find("N3");
+  EXPECT_EQ(r.allocation.members.at(n2), (std::vector<std::string>{"P1", "P2"}));
+  EXPECT_EQ(r.allocation.members.at(n3), (std::vector<std::string>{"P1", "P2"}));
+  const Verification v = check_allocation(*s, r.allocation);
+  EXPECT_TRUE(v.ran && v.verdict.ok()) << v.verdict.text;
+  const auto& e = r.execution;
+  EXPECT_TRUE(e.all_succeeded) << r.printed;
+  EXPECT_EQ(e.custody_violation, "");
+  EXPECT_EQ(e.boxes_delivered, (std::vector<std::string>{"B1"}));
+  ASSERT_EQ(e.box_final.count("B1"), 1u);
+  EXPECT_EQ(e.box_final.at("B1"), "place:S4");
+  Flown f;
+  std::istringstream lines(r.mission_log);
+  for (std::string line; std::getline(lines, line);)
+    if (!line.empty()) f.lines.push_back(json::parse(line));
+  const std::map<std::string, std::pair<double, double>> place_of = {{"N2", {2250.0, 1750.0}},
+                                                                     {"N3", {1850.0, 1050.0}}};
+  for (const auto& [node, at] : place_of) {
+    const auto starts = of_type(f, "node_start", node), ends = of_type(f, "node_end", node);
+    ASSERT_EQ(starts.size(), 1u) << node;
+    ASSERT_EQ(ends.size(), 1u) << node;
+    EXPECT_EQ(ends[0]["members"], json({"P1", "P2"})) << node;
+    EXPECT_EQ(ends[0]["status"], "succeeded") << node;
+    const std::int64_t ts = starts[0]["t_ns"], te = ends[0]["t_ns"];
+    // The escort flies beside the leader: both get to the node's place at about the same time
+    // (P2 on its own would be there minutes before the carrier, in N2).
+    std::map<std::string, std::int64_t> arrived;
+    for (const auto& l : f.lines) {
+      if (l.value("type", "") != "pose" || l["t_ns"].get<std::int64_t>() < ts) continue;
+      const std::string p = l["platform"];
+      if (!arrived.count(p) && std::hypot(l["pos"][0].get<double>() - at.first,
+                                          l["pos"][1].get<double>() - at.second) < 25.0)
+        arrived[p] = l["t_ns"];
+    }
+    ASSERT_EQ(arrived.size(), 2u) << node;
+    EXPECT_LT(std::abs(arrived["P2"] - arrived["P1"]), 20'000'000'000LL) << node;
+    EXPECT_LE(arrived["P1"], te) << node;
+    // During the node each member flew, and its last flight of the node ended at its place.
+    for (const std::string p : {"P1", "P2"}) {
+      std::optional<json> last;
+      for (const auto& l : of_type(f, "path", node)) {
+        const std::int64_t t = l["t_ns"];
+        if (l["platform"] == p && t >= ts && t <= te) last = l;
+      }
+      ASSERT_TRUE(last.has_value()) << p << " flew no path during " << node;
+      const auto& end = (*last)["points"].back();
+      EXPECT_LT(std::hypot(end[0].get<double>() - at.first, end[1].get<double>() - at.second), 30.0)
+          << p << "'s flight of " << node << " ends at " << end;
+    }
+  }
+  // The cargo operations of N3 are the leader's: during it, B1 is in P1's hands only (N1, a
+  // load-box of one platform, is whoever won it).
+  const auto n3_start = of_type(f, "node_start", "N3"), n3_end = of_type(f, "node_end", "N3");
+  const std::int64_t ts3 = n3_start.at(0)["t_ns"], te3 = n3_end.at(0)["t_ns"];
+  int held = 0;
+  for (const auto& l : f.lines) {
+    if (l.value("type", "") != "custody" || l.value("box", "") != "B1") continue;
+    const std::int64_t t = l["t_ns"];
+    if (t < ts3 || t > te3 || l["kind"] != "platform") continue;
+    EXPECT_EQ(l["where"], "P1") << l;
+    ++held;
+  }
+  EXPECT_EQ(held, 1);
+}
+
 }  // namespace
 }  // namespace tstsim::scenarios::coalition_execution_test
