@@ -43,7 +43,7 @@ void PlatformAgent::dead_end(int k) {
     global_failure(0, 0);
     return;
   }
-  if (rt_.cfg.backtracking == Backtracking::kChronological) {
+  if (!backjumping()) {
     backtrack_from(k, k);
     return;
   }

@@ -215,6 +215,10 @@ class PlatformAgent final : public RpcAgent {
   /// An improve budget's branch and bound is under way (the first proposal has reached the
   /// operator): kTrial prices positions and candidates only before it.
   [[nodiscard]] bool improving() const;
+  /// Dead ends are resolved by backjumping (Search Upwards / Downwards): the configured mode,
+  /// except in an improve budget's branch and bound, which backtracks chronologically (cheaper
+  /// per dead end under a tight makespan bound; docs/delegation.md "Improve").
+  [[nodiscard]] bool backjumping() const;
   /// Positions of primitive node k ranked by trial insertions (BidRule::kTrial).
   struct RankedPositions {
     std::vector<int> order;                     ///< every position of `estimate_order`, best first

@@ -23,6 +23,10 @@ namespace tstsim::delegation::detail {
 
 bool PlatformAgent::improving() const { return rt_.cfg.improve.active() && rt_.improve.started; }
 
+bool PlatformAgent::backjumping() const {
+  return rt_.cfg.backtracking == Backtracking::kBackjump && !improving();
+}
+
 PlatformAgent::RankingKey PlatformAgent::ranking_key(int k) const {
   RankingKey key;
   key.node = k;

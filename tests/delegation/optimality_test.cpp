@@ -220,6 +220,67 @@ TEST(ImproveTest, UnlimitedBudgetAfterTrialBidsReachesTheOptimum) {
   check_unlimited_improve(BidRule::kTrial);
 }
 
+// The branch and bound after the first proposal resolves its dead ends chronologically even
+// when the run is configured to backjump (PlatformAgent::backjumping(), docs/delegation.md
+// "Improve"): every backjump of an improve run is one the first allocation made, the run equals
+// the one configured chronological, and both reach the brute-force optimum.
+TEST(ImproveTest, TheBranchAndBoundBacktracksChronologically) {
+  int compared = 0, backjumped_first = 0, same_first = 0;
+  std::uint64_t backtracks_after = 0;
+  std::uint64_t seed = 0;
+  const std::uint64_t n = test::scaled_count(25);
+  for (const Scenario& sc : instances(n)) {
+    ++seed;
+    if (sc.brute_force_model || sc.model_override) continue;  // metric tables: complete search
+    const testing::BruteForce bf = testing::brute_force(sc, {}, kMaxBruteForceSteps);
+    if (bf.budget_hit || !bf.feasible) continue;
+    if (analyze_guarantee(sc.tst, sc.team, sc.model()).level != Guarantee::Level::kComplete)
+      continue;
+    AllocationConfig c = config(BidRule::kMarginal, seed);
+    c.max_checks = 0;
+    const AllocationResult first =
+        allocate_mission(sc.tst, sc.team, testing::one_operator(), sc.model(), c);
+    ASSERT_EQ(first.status, AllocationStatus::kAllocated);
+    c.improve.kind = ImproveBudget::Kind::kUnlimited;
+    const AllocationResult r =
+        allocate_mission(sc.tst, sc.team, testing::one_operator(), sc.model(), c);
+    c.backtracking = Backtracking::kChronological;
+    AllocationConfig chrono_first = c;
+    chrono_first.improve = ImproveBudget{};
+    const AllocationResult cf =
+        allocate_mission(sc.tst, sc.team, testing::one_operator(), sc.model(), chrono_first);
+    const AllocationResult chrono =
+        allocate_mission(sc.tst, sc.team, testing::one_operator(), sc.model(), c);
+    ASSERT_EQ(r.status, AllocationStatus::kAllocated);
+    ++compared;
+    EXPECT_EQ(r.backjumps, first.backjumps) << "seed " << seed;
+    backjumped_first += first.backjumps > 0 ? 1 : 0;
+    backtracks_after += r.backtracks - first.backtracks;
+    EXPECT_EQ(r.makespan_ns, bf.best) << "seed " << seed;
+    EXPECT_TRUE(r.exhausted);
+    EXPECT_TRUE(testing::verify_answer(sc, r).ok());
+    // When the first allocations are the same, so is everything after them.
+    auto messages = [](const AllocationResult& a) {
+      return a.auction.messages + a.delegation.messages + a.constraint.messages;
+    };
+    if (first.allocation == cf.allocation && messages(first) == messages(cf) &&
+        first.backjumps == 0 && cf.backtracks == first.backtracks) {
+      ++same_first;
+      EXPECT_EQ(r.allocation, chrono.allocation) << "seed " << seed;
+      EXPECT_EQ(r.backtracks, chrono.backtracks) << "seed " << seed;
+      EXPECT_EQ(r.consistency_checks, chrono.consistency_checks) << "seed " << seed;
+    }
+  }
+  std::printf(
+      "improve unlimited under backjump: %d instances at the brute-force optimum, %llu "
+      "backtracks after the first proposal, no backjump (%d first allocations backjumped; %d "
+      "equal to the chronological run)\n",
+      compared, static_cast<unsigned long long>(backtracks_after), backjumped_first, same_first);
+  EXPECT_GT(compared, test::scaled_threshold(10, n, 25));
+  EXPECT_GT(backtracks_after, 0u);
+  EXPECT_GT(same_first, 0);
+}
+
 TEST(ImproveTest, TinyBudgetReturnsTheFirstAllocationVerified) {
   int compared = 0, improved_somewhere = 0;
   std::uint64_t seed = 0;
