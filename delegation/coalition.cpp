@@ -4,6 +4,8 @@
 #include "delegation/coalition.h"
 
 #include <algorithm>
+#include <limits>
+#include <optional>
 #include <utility>
 
 #include "common/error.h"
@@ -60,6 +62,62 @@ std::vector<std::vector<int>> PlatformAgent::coalition_covers(int k) {
     }
   }
   return covers;
+}
+
+bool PlatformAgent::prices_covers() const {
+  // The auction's forward search prices its covers; the exhaustive strategy enumerates every
+  // tuple anyway, random shuffles, and an improve budget's branch and bound keeps the order.
+  return rt_.cfg.strategy == Strategy::kAuction && !improving();
+}
+
+bool PlatformAgent::price_covers(int k, std::vector<std::vector<int>>& covers) {
+  // Each cover's first consistent tuple is joined for real (every member at its first
+  // consistent position, linked, checked over the whole network), the mission makespan read
+  // from every team member's labels, and the tuple undone; the covers are then tried by that
+  // makespan (ties and covers with no consistent tuple, or not priced, keep their order).
+  // Only the last trial can be kept: the others were undone to price the next cover.
+  std::vector<std::pair<std::int64_t, std::size_t>> priced;
+  std::vector<std::size_t> rest;
+  constexpr std::size_t kNone = std::numeric_limits<std::size_t>::max();
+  std::size_t joined = kNone;  // the cover whose tuple is still in place
+  const auto undo_joined = [&] {
+    if (joined == kNone) return;
+    const std::vector<int>& cover = covers[joined];
+    for (auto m = cover.rbegin(); m != cover.rend(); ++m) member_undo_call(*m, k);
+    joined = kNone;
+  };
+  for (std::size_t i = 0; i < covers.size(); ++i) {
+    if (lost() || tok_.limit) {
+      rest.push_back(i);
+      continue;
+    }
+    undo_joined();
+    CoalitionState& s = coalitions_[k];
+    s = CoalitionState{};
+    s.covers = {covers[i]};
+    const bool ok = coalition_fill(k, false);  // waits for replies
+    coalitions_.erase(k);
+    if (!ok) {  // every member has left (or the round is gone: lost() stops the pricing)
+      rest.push_back(i);
+      continue;
+    }
+    joined = i;
+    const std::optional<std::int64_t> makespan = mission_makespan();
+    if (!makespan) {
+      rest.push_back(i);
+      continue;
+    }
+    priced.push_back({*makespan, i});
+  }
+  std::stable_sort(priced.begin(), priced.end());
+  const bool keep =
+      joined != kNone && !lost() && !priced.empty() && priced.front().second == joined;
+  if (!keep) undo_joined();
+  std::vector<std::vector<int>> out;
+  for (const auto& [makespan, i] : priced) out.push_back(std::move(covers[i]));
+  for (std::size_t i : rest) out.push_back(std::move(covers[i]));
+  covers = std::move(out);
+  return keep;
 }
 
 bool PlatformAgent::member_call(int c, int k, bool next) {
@@ -134,16 +192,19 @@ bool PlatformAgent::coalition_fill(int k, bool step) {
   }
 }
 
-bool PlatformAgent::coalition_forward(int k) {
+bool PlatformAgent::coalition_forward(int k, bool priced) {
   std::vector<std::vector<int>> covers = coalition_covers(k);  // waits for bids
+  // The kept trial's tuple is the best cover's first consistent one: it is in place.
+  const bool kept = priced && covers.size() > 1 && prices_covers() && price_covers(k, covers);
   CoalitionState& s = coalitions_[k];
   s = CoalitionState{};
+  s.joined = kept ? covers.front().size() : 0;
   s.covers = std::move(covers);
-  return coalition_fill(k, false);
+  return kept || coalition_fill(k, false);
 }
 
 bool PlatformAgent::coalition_trial(int k) {
-  if (!coalition_forward(k)) {
+  if (!coalition_forward(k, false)) {
     coalitions_.erase(k);
     return false;
   }

@@ -97,6 +97,9 @@ std::optional<std::int64_t> PlatformAgent::mission_makespan() {
   std::set<int> holders;
   for (int i = 0; i < pb.n; ++i)
     if (tok_.owner[i] >= 0 && tok_.owner[i] != pid_) holders.insert(tok_.owner[i]);
+  if (pb.has_coalitions())  // a coalition's members hold the node but own none of it
+    for (const int p : tok_.team)
+      if (p != pid_ && !unreachable(p)) holders.insert(p);
   std::vector<std::uint32_t> convs;
   for (const int p : holders) {
     Msg q;

@@ -293,8 +293,16 @@ class PlatformAgent final : public RpcAgent {
   /// Allocator side: the first consistent (cover, member positions) tuple of coalition node k
   /// from its state in coalitions_ (`step`: after the current tuple); false when none is left.
   bool coalition_fill(int k, bool step);
-  /// Forward search at coalition node k: the auction, then its first consistent tuple.
-  bool coalition_forward(int k);
+  /// Whether the covers of a coalition node are priced by trials (price_covers) here.
+  [[nodiscard]] bool prices_covers() const;
+  /// Allocator side: reorders `covers` of coalition node k by the mission makespan after each
+  /// cover's first consistent tuple, joined, checked and undone (a cover as a whole: the node
+  /// starts when its last member can be there). Returns true when the best cover's trial was
+  /// the last one and is kept (its members hold k at that tuple).
+  bool price_covers(int k, std::vector<std::vector<int>>& covers);
+  /// Forward search at coalition node k: the auction (`priced`: covers priced by trials when
+  /// prices_covers()), then its first consistent tuple.
+  bool coalition_forward(int k, bool priced = true);
   /// An activation's trial of coalition node k: some tuple fits; everything is undone.
   bool coalition_trial(int k);
   /// Member c joins coalition node k (`next`: moves to its next position); a local call when

@@ -208,10 +208,17 @@ tst::Tst coalition_tst(const mrta::MrtaInstance& in) {
 /// gap) and with the split mapping (exhaustive), whose optimum is worse where a robot would
 /// cover two skills of one task alone.
 void bench_coalitions(std::ostream& out, int instances, nlohmann::json& j) {
-  const QualityRun auction{"auction", delegation::Strategy::kAuction, "", 0.0, true};
   const QualityRun exhaustive{"exhaustive", delegation::Strategy::kExhaustive, "", 0.0, true};
-  double cpu_max = 0, gap_sum = 0;
-  int proven = 0, gaps = 0, split_worse = 0, auction_none = 0;
+  // The auction under the default bid rule, and under each rule that prices coalition nodes.
+  const std::vector<QualityRun> auctions = {
+      {"auction", delegation::Strategy::kAuction, "", 0.0, true},
+      {"marginal", delegation::Strategy::kAuction, "marginal", 0.0, true},
+      {"network", delegation::Strategy::kAuction, "network", 0.0, true},
+      {"trial", delegation::Strategy::kAuction, "trial", 0.0, true}};
+  double cpu_max = 0;
+  std::map<std::string, double> gap_sum, messages_sum;
+  std::map<std::string, int> gaps, none;
+  int proven = 0, split_worse = 0;
   for (int k = 0; k < instances; ++k) {
     mrta::MrtaGeneratorSpec spec;
     spec.tasks = 8;
@@ -233,12 +240,16 @@ void bench_coalitions(std::ostream& out, int instances, nlohmann::json& j) {
     if (e.status != delegation::AllocationStatus::kAllocated) continue;
     ++proven;
     const double opt = static_cast<double>(e.makespan_ns);
-    const auto a = run(auction);
-    if (a.status == delegation::AllocationStatus::kAllocated) {
-      gap_sum += opt > 0 ? 100.0 * (static_cast<double>(a.makespan_ns) - opt) / opt : 0.0;
-      ++gaps;
-    } else {
-      ++auction_none;
+    for (const QualityRun& r : auctions) {
+      const auto a = run(r);
+      messages_sum[r.key] += static_cast<double>(messages(a));
+      if (a.status != delegation::AllocationStatus::kAllocated) {
+        ++none[r.key];
+        continue;
+      }
+      const double gap = opt > 0 ? 100.0 * (static_cast<double>(a.makespan_ns) - opt) / opt : 0.0;
+      gap_sum[r.key] += gap;
+      ++gaps[r.key];
     }
     const auto s = allocate(split, exhaustive);
     if (s.status != delegation::AllocationStatus::kAllocated || s.makespan_ns > e.makespan_ns)
@@ -247,14 +258,19 @@ void bench_coalitions(std::ostream& out, int instances, nlohmann::json& j) {
   j["coalition_instances"] = instances;
   j["coalition_optimum_proven"] = proven;
   j["coalition_exhaustive_cpu_s_max"] = cpu_max;
-  j["coalition_auction_gap_mean_pct"] = gaps > 0 ? nlohmann::json(gap_sum / gaps) : nullptr;
-  j["coalition_auction_not_allocated"] = auction_none;
+  for (const QualityRun& r : auctions) {
+    const std::string key = "coalition_" + r.key;
+    j[key + "_gap_mean_pct"] =
+        gaps[r.key] > 0 ? nlohmann::json(gap_sum[r.key] / gaps[r.key]) : nullptr;
+    j[key + "_not_allocated"] = none[r.key];
+    j[key + "_messages_mean"] = proven > 0 ? nlohmann::json(messages_sum[r.key] / proven) : nullptr;
+  }
   j["coalition_split_worse_share"] =
       proven > 0 ? nlohmann::json(static_cast<double>(split_worse) / proven) : nullptr;
   char line[256];
   std::snprintf(line, sizeof line,
                 "coalition  %9d  %6d  %12.2f  split worse %.2f  exh_cpu_max_s %.3f\n", instances,
-                proven, gaps > 0 ? gap_sum / gaps : 0.0,
+                proven, gaps["auction"] > 0 ? gap_sum["auction"] / gaps["auction"] : 0.0,
                 proven > 0 ? static_cast<double>(split_worse) / proven : 0.0, cpu_max);
   out << line;
 }

@@ -277,6 +277,37 @@ TEST(CoalitionTest, TwoCoalitionsShareAMemberInSequence) {
     }
 }
 
+TEST(CoalitionTest, TheCoverIsPricedAsAWholeNotByItsMembersSoloBids) {
+  // Covers of {camera, relay}: {P1, P2} and {P3}. P1 (camera) is 5 s away and takes 50 s (solo
+  // 55 s); P2 (relay) is 50 s away and takes 5 s (solo 55 s); P3 (both) is 40 s away and takes
+  // 20 s (60 s). Ranked by the members' solo bids {P1, P2} comes first (largest bid 55 s < 60 s),
+  // but together its node starts when P2 arrives (50 s) and lasts as P1 does (50 s): 100 s.
+  // Priced as a whole, {P3} wins: 60 s, the optimum.
+  Hand h = hand({{"camera"}, {"relay"}, {"camera", "relay"}}, {"L0", "L1", "L3"},
+                {{0, 50, 5, 50}, {50, 0, 50, 50}, {50, 50, 40, 0}});
+  const tst::NodeId root = h.sc.tst.add_root(tst::NodeKind::kConcurrent);
+  const tst::NodeId n = coalition_action(h.sc, root, "L2", {"camera", "relay"});
+  set_duration(h.sc, "P1", "L2", 50);
+  set_duration(h.sc, "P2", "L2", 5);
+  set_duration(h.sc, "P3", "L2", 20);
+  // The oracle: the exhaustive strategy (equal to brute force in the property test below).
+  const AllocationResult best = run(h.sc, Strategy::kExhaustive);
+  ASSERT_EQ(best.status, AllocationStatus::kAllocated);
+  EXPECT_EQ(best.makespan_ns, 60 * kS);
+  for (const BidRule rule : {BidRule::kMarginal, BidRule::kNetwork, BidRule::kTrial})
+    for (Backtracking b : kBacktracking) {
+      AllocationConfig c = test_config(Strategy::kAuction, b, 1);
+      c.bid = rule;
+      const AllocationResult r =
+          allocate_mission(h.sc.tst, h.sc.team, one_operator(), h.sc.model(), c);
+      ASSERT_EQ(r.status, AllocationStatus::kAllocated) << to_string(rule);
+      EXPECT_TRUE(testing::verify_answer(h.sc, r).ok()) << to_string(rule);
+      EXPECT_EQ(r.members.at(n), (std::vector<std::string>{"P3"})) << to_string(rule);
+      EXPECT_EQ(r.makespan_ns, best.makespan_ns) << to_string(rule);
+      EXPECT_EQ(r.timelines.count("P1"), 0U) << to_string(rule);
+    }
+}
+
 // ---------------------------------------------------------------------------------------------
 // Generated MRTA instances with coalition nodes against a naive enumeration
 
