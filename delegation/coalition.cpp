@@ -70,16 +70,29 @@ bool PlatformAgent::prices_covers() const {
   return rt_.cfg.strategy == Strategy::kAuction && !improving();
 }
 
-bool PlatformAgent::price_covers(int k, std::vector<std::vector<int>>& covers) {
+bool PlatformAgent::price_covers(int k, std::vector<std::vector<int>>& covers,
+                                 std::vector<std::vector<int>>& prefer) {
   // Each cover's first consistent tuple is joined for real (every member at its first
   // consistent position, linked, checked over the whole network), the mission makespan read
   // from every team member's labels, and the tuple undone; the covers are then tried by that
-  // makespan (ties and covers with no consistent tuple, or not priced, keep their order).
-  // Only the last trial can be kept: the others were undone to price the next cover.
-  std::vector<std::pair<std::int64_t, std::size_t>> priced;
+  // makespan (ties and covers with no consistent tuple, or not priced, keep their order). With
+  // kTrial the odometer goes on to the cover's next consistent tuples (up to kTuples in all),
+  // and each member is asked for its position of the cover's best one first.
+  // Only the last trial can be kept (the others were undone to price the next cover), and only
+  // when it is its cover's first tuple (the odometer then resumes from it).
+  constexpr std::size_t kTuples = 4;
+  const std::size_t tuples = prices_positions(rt_.cfg.bid) ? kTuples : 1;
+  struct Price {
+    std::int64_t makespan;
+    std::size_t cover;
+    std::vector<int> at;  // each member's position at the best tuple
+    bool first;           // the cover's first tuple
+  };
+  std::vector<Price> priced;
   std::vector<std::size_t> rest;
   constexpr std::size_t kNone = std::numeric_limits<std::size_t>::max();
   std::size_t joined = kNone;  // the cover whose tuple is still in place
+  bool joined_first = false;
   const auto undo_joined = [&] {
     if (joined == kNone) return;
     const std::vector<int>& cover = covers[joined];
@@ -95,51 +108,77 @@ bool PlatformAgent::price_covers(int k, std::vector<std::vector<int>>& covers) {
     CoalitionState& s = coalitions_[k];
     s = CoalitionState{};
     s.covers = {covers[i]};
-    const bool ok = coalition_fill(k, false);  // waits for replies
+    std::optional<Price> best;
+    for (std::size_t t = 0; t < tuples && !lost() && !tok_.limit; ++t) {
+      const bool ok = coalition_fill(k, t > 0);  // waits for replies
+      if (!ok) {  // every member has left (or the round is gone: lost() stops the pricing)
+        joined = kNone;
+        break;
+      }
+      joined = i;
+      joined_first = t == 0;
+      const std::optional<std::int64_t> makespan = mission_makespan();
+      const auto it = coalitions_.find(k);
+      if (!makespan || it == coalitions_.end()) break;
+      if (!best || *makespan < best->makespan) best = Price{*makespan, i, it->second.at, t == 0};
+    }
     coalitions_.erase(k);
-    if (!ok) {  // every member has left (or the round is gone: lost() stops the pricing)
+    if (best)
+      priced.push_back(std::move(*best));
+    else
       rest.push_back(i);
-      continue;
-    }
-    joined = i;
-    const std::optional<std::int64_t> makespan = mission_makespan();
-    if (!makespan) {
-      rest.push_back(i);
-      continue;
-    }
-    priced.push_back({*makespan, i});
   }
-  std::stable_sort(priced.begin(), priced.end());
-  const bool keep =
-      joined != kNone && !lost() && !priced.empty() && priced.front().second == joined;
+  std::stable_sort(priced.begin(), priced.end(),
+                   [](const Price& x, const Price& y) { return x.makespan < y.makespan; });
+  const bool keep = joined != kNone && joined_first && !lost() && !priced.empty() &&
+                    priced.front().cover == joined && priced.front().first;
   if (!keep) undo_joined();
   std::vector<std::vector<int>> out;
-  for (const auto& [makespan, i] : priced) out.push_back(std::move(covers[i]));
+  prefer.clear();
+  for (Price& p : priced) {
+    out.push_back(std::move(covers[p.cover]));
+    // Always named: an undone trial leaves labels raised, so the members' estimate order
+    // after it need not put the priced tuple first.
+    prefer.push_back(std::move(p.at));
+  }
   for (std::size_t i : rest) out.push_back(std::move(covers[i]));
   covers = std::move(out);
   return keep;
 }
 
-bool PlatformAgent::member_call(int c, int k, bool next) {
+bool PlatformAgent::member_call(int c, int k, bool next, int prefer, int* pos) {
+  const auto joined_at = [&](const PrimState& s) {
+    if (pos) *pos = s.next > 0 ? s.positions[s.next - 1] : -1;
+  };
   if (c == pid_) {
     if (!next) {
       PrimState s;
-      const bool ok = contract_member(k, s);
-      if (ok) prim_[k] = std::move(s);
+      const bool ok = contract_member(k, s, prefer);
+      if (ok) {
+        joined_at(s);
+        prim_[k] = std::move(s);
+      }
       return ok;
     }
     auto ps = prim_.find(k);
     TSTSIM_DEMAND(ps != prim_.end());
     undo_member(k);
     const bool ok = contract_member(k, ps->second);
-    if (!ok) prim_.erase(k);
+    if (ok)
+      joined_at(ps->second);
+    else
+      prim_.erase(k);
     return ok;
   }
   Msg q =
       next ? with_token(Perf::kRejectProposal, kSubRetry, k) : with_token(Perf::kCfp, kSubFresh, k);
-  if (!next) q.blob = rt_.pb.blob[k];
+  if (!next) {
+    q.blob = rt_.pb.blob[k];
+    q.a = prefer + 1;  // 0: no preferred position
+  }
   Msg r = call(c, std::move(q));
   take_token_back(r);
+  if (pos) *pos = r.a - 1;
   return r.perf == Perf::kPropose;
 }
 
@@ -171,22 +210,30 @@ bool PlatformAgent::coalition_fill(int k, bool step) {
         continue;
       }
       if (lost()) return false;
-      const bool ok = member_call(cover[s.joined - 1], k, true);
+      int pos = -1;
+      const bool ok = member_call(cover[s.joined - 1], k, true, -1, &pos);
       it = coalitions_.find(k);
       if (it == coalitions_.end()) return false;
-      if (!ok)
+      if (!ok) {
         --it->second.joined;
-      else
+      } else {
+        it->second.at[it->second.joined - 1] = pos;
         step = false;
+      }
       continue;
     }
     if (s.joined == cover.size()) return true;
     if (lost()) return false;
-    const bool ok = member_call(cover[s.joined], k, false);
+    s.at.resize(cover.size(), -1);
+    const int prefer = s.cover < s.prefer.size() && s.joined < s.prefer[s.cover].size()
+                           ? s.prefer[s.cover][s.joined]
+                           : -1;
+    int pos = -1;
+    const bool ok = member_call(cover[s.joined], k, false, prefer, &pos);
     it = coalitions_.find(k);
     if (it == coalitions_.end()) return false;
     if (ok)
-      ++it->second.joined;
+      it->second.at[it->second.joined++] = pos;
     else
       step = true;
   }
@@ -195,11 +242,15 @@ bool PlatformAgent::coalition_fill(int k, bool step) {
 bool PlatformAgent::coalition_forward(int k, bool priced) {
   std::vector<std::vector<int>> covers = coalition_covers(k);  // waits for bids
   // The kept trial's tuple is the best cover's first consistent one: it is in place.
-  const bool kept = priced && covers.size() > 1 && prices_covers() && price_covers(k, covers);
+  std::vector<std::vector<int>> prefer;
+  const bool kept = priced && (covers.size() > 1 || prices_positions(rt_.cfg.bid)) &&
+                    !covers.empty() && prices_covers() && price_covers(k, covers, prefer);
   CoalitionState& s = coalitions_[k];
   s = CoalitionState{};
   s.joined = kept ? covers.front().size() : 0;
+  s.at.assign(s.joined, -1);
   s.covers = std::move(covers);
+  s.prefer = std::move(prefer);
   return kept || coalition_fill(k, false);
 }
 
@@ -216,10 +267,13 @@ bool PlatformAgent::coalition_trial(int k) {
   return true;
 }
 
-bool PlatformAgent::contract_member(int k, PrimState& s) {
+bool PlatformAgent::contract_member(int k, PrimState& s, int prefer) {
   if (s.positions.empty() && s.next == 0) {
     if (!capable(k)) return false;
     s.positions = order_positions(k, false);
+    // The allocator's priced tuple first; every position stays (the odometer is complete).
+    const auto it = std::find(s.positions.begin(), s.positions.end(), prefer);
+    if (it != s.positions.end()) std::rotate(s.positions.begin(), it, it + 1);
   }
   while (s.next < s.positions.size()) {
     if (lost()) return false;

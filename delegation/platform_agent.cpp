@@ -371,10 +371,12 @@ void PlatformAgent::handle_request(int from, Msg&& m) {
       // Primitive: rpc (a coalition node: this platform joins it, coalition.cpp).
       PrimState s;
       const bool trial = m.sub == kSubTrial;
-      const bool ok = !lost() && (rt_.pb.coalition(k) ? contract_member(k, s)
+      const bool ok = !lost() && (rt_.pb.coalition(k) ? contract_member(k, s, m.a - 1)
                                                       : contract_primitive(k, trial, s));
+      Msg r = with_token(ok ? Perf::kPropose : Perf::kRefuse, 0, k);
+      if (ok && rt_.pb.coalition(k)) r.a = s.positions[s.next - 1] + 1;  // where it joined
       if (ok && !trial) prim_[k] = std::move(s);
-      reply(from, m, with_token(ok ? Perf::kPropose : Perf::kRefuse, 0, k));
+      reply(from, m, r);
       return;
     }
     case Perf::kRejectProposal: {
@@ -388,8 +390,10 @@ void PlatformAgent::handle_request(int from, Msg&& m) {
         }
         const bool ok = !lost() && (rt_.pb.coalition(k) ? contract_member(k, it->second)
                                                         : contract_primitive(k, false, it->second));
+        Msg r = with_token(ok ? Perf::kPropose : Perf::kRefuse, 0, k);
+        if (ok && rt_.pb.coalition(k)) r.a = it->second.positions[it->second.next - 1] + 1;
         if (!ok) prim_.erase(k);
-        reply(from, m, with_token(ok ? Perf::kPropose : Perf::kRefuse, 0, k));
+        reply(from, m, r);
         return;
       }
       if (m.sub == kSubUndo) {  // rpc: leave coalition node k (coalition.cpp)

@@ -79,6 +79,10 @@ class PlatformAgent final : public RpcAgent {
     std::vector<std::vector<int>> covers;
     std::size_t cover = 0;
     std::size_t joined = 0;
+    std::vector<int> at;  ///< the joined members' positions (-1: not known)
+    /// Per cover (in `covers` order; missing or empty: none): each member's position to try
+    /// first, that of the tuple its pricing found best (price_covers).
+    std::vector<std::vector<int>> prefer;
   };
   struct ChainPath {
     std::vector<PathStep> steps;
@@ -299,7 +303,8 @@ class PlatformAgent final : public RpcAgent {
   /// cover's first consistent tuple, joined, checked and undone (a cover as a whole: the node
   /// starts when its last member can be there). Returns true when the best cover's trial was
   /// the last one and is kept (its members hold k at that tuple).
-  bool price_covers(int k, std::vector<std::vector<int>>& covers);
+  bool price_covers(int k, std::vector<std::vector<int>>& covers,
+                    std::vector<std::vector<int>>& prefer);
   /// Forward search at coalition node k: the auction (`priced`: covers priced by trials when
   /// prices_covers()), then its first consistent tuple.
   bool coalition_forward(int k, bool priced = true);
@@ -307,11 +312,13 @@ class PlatformAgent final : public RpcAgent {
   bool coalition_trial(int k);
   /// Member c joins coalition node k (`next`: moves to its next position); a local call when
   /// c is this platform.
-  bool member_call(int c, int k, bool next);
+  /// `prefer`: the position to try first when joining (-1: none); *pos: the position taken.
+  bool member_call(int c, int k, bool next, int prefer = -1, int* pos = nullptr);
   /// Member c leaves coalition node k (an activation's trial is over).
   void member_undo_call(int c, int k);
   /// Member side: tries this platform's positions for coalition node k from `s`.
-  bool contract_member(int k, PrimState& s);
+  /// `prefer`: a position tried first when the iterator starts (-1: none).
+  bool contract_member(int k, PrimState& s, int prefer = -1);
   /// Member side: inserts coalition node k at connected position pos (the first member also
   /// takes the node and posts its TST constraints), links its copies and checks.
   bool try_join(int k, int pos);
