@@ -155,7 +155,7 @@ void PlatformAgent::forward(int k) {
     }
     if (pb.primitive[k] && pb.coalition(k)) {  // coalition.cpp: one decision per tuple
       if (!coalition_forward(k)) {
-        coalitions_.erase(k);
+        coalition_.decisions.erase(k);
         if (stop_if_lost()) return;
         dead_end(k);
         return;
@@ -282,7 +282,7 @@ void PlatformAgent::retry(int k, bool leaf, int failed) {
     // The next (cover, member positions) tuple of the coalition node, as one decision.
     ok = coalition_fill(k, true);
     if (stop_if_lost()) return;
-    if (!ok) coalitions_.erase(k);
+    if (!ok) coalition_.decisions.erase(k);
   } else {
     auto it = decisions_.find(k);
     TSTSIM_DEMAND(it != decisions_.end());

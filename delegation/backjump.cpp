@@ -67,7 +67,7 @@ void PlatformAgent::apply_change(Perf perf, const std::vector<int>& nodes) {
       tok_.owner[i] = -1;
       decisions_.erase(i);
       prim_.erase(i);
-      coalitions_.erase(i);
+      coalition_.decisions.erase(i);
       posted_to_.erase(i);
       if (mine) {
         tl_.erase(std::find(tl_.begin(), tl_.end(), i));

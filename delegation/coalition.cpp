@@ -105,8 +105,8 @@ bool PlatformAgent::price_covers(int k, std::vector<std::vector<int>>& covers,
       continue;
     }
     undo_joined();
-    CoalitionState& s = coalitions_[k];
-    s = CoalitionState{};
+    CoalitionDecision& s = coalition_.decisions[k];
+    s = CoalitionDecision{};
     s.covers = {covers[i]};
     std::optional<Price> best;
     for (std::size_t t = 0; t < tuples && !lost() && !tok_.limit; ++t) {
@@ -118,11 +118,11 @@ bool PlatformAgent::price_covers(int k, std::vector<std::vector<int>>& covers,
       joined = i;
       joined_first = t == 0;
       const std::optional<std::int64_t> makespan = mission_makespan();
-      const auto it = coalitions_.find(k);
-      if (!makespan || it == coalitions_.end()) break;
+      const auto it = coalition_.decisions.find(k);
+      if (!makespan || it == coalition_.decisions.end()) break;
       if (!best || *makespan < best->makespan) best = Price{*makespan, i, it->second.at, t == 0};
     }
-    coalitions_.erase(k);
+    coalition_.decisions.erase(k);
     if (best)
       priced.push_back(std::move(*best));
     else
@@ -198,9 +198,9 @@ bool PlatformAgent::coalition_fill(int k, bool step) {
   // the leader out of positions ends the cover. Calls wait for replies, and messages delivered
   // meanwhile may remove the node: the state is looked up again after every call.
   while (true) {
-    auto it = coalitions_.find(k);
-    if (it == coalitions_.end()) return false;
-    CoalitionState& s = it->second;
+    auto it = coalition_.decisions.find(k);
+    if (it == coalition_.decisions.end()) return false;
+    CoalitionDecision& s = it->second;
     if (s.cover >= s.covers.size()) return false;
     const std::vector<int> cover = s.covers[s.cover];
     if (step) {
@@ -212,8 +212,8 @@ bool PlatformAgent::coalition_fill(int k, bool step) {
       if (lost()) return false;
       int pos = -1;
       const bool ok = member_call(cover[s.joined - 1], k, true, -1, &pos);
-      it = coalitions_.find(k);
-      if (it == coalitions_.end()) return false;
+      it = coalition_.decisions.find(k);
+      if (it == coalition_.decisions.end()) return false;
       if (!ok) {
         --it->second.joined;
       } else {
@@ -230,8 +230,8 @@ bool PlatformAgent::coalition_fill(int k, bool step) {
                            : -1;
     int pos = -1;
     const bool ok = member_call(cover[s.joined], k, false, prefer, &pos);
-    it = coalitions_.find(k);
-    if (it == coalitions_.end()) return false;
+    it = coalition_.decisions.find(k);
+    if (it == coalition_.decisions.end()) return false;
     if (ok)
       it->second.at[it->second.joined++] = pos;
     else
@@ -245,8 +245,8 @@ bool PlatformAgent::coalition_forward(int k, bool priced) {
   std::vector<std::vector<int>> prefer;
   const bool kept = priced && (covers.size() > 1 || prices_positions(rt_.cfg.bid)) &&
                     !covers.empty() && prices_covers() && price_covers(k, covers, prefer);
-  CoalitionState& s = coalitions_[k];
-  s = CoalitionState{};
+  CoalitionDecision& s = coalition_.decisions[k];
+  s = CoalitionDecision{};
   s.joined = kept ? covers.front().size() : 0;
   s.at.assign(s.joined, -1);
   s.covers = std::move(covers);
@@ -256,13 +256,13 @@ bool PlatformAgent::coalition_forward(int k, bool priced) {
 
 bool PlatformAgent::coalition_trial(int k) {
   if (!coalition_forward(k, false)) {
-    coalitions_.erase(k);
+    coalition_.decisions.erase(k);
     return false;
   }
-  const auto it = coalitions_.find(k);
-  TSTSIM_DEMAND(it != coalitions_.end());
+  const auto it = coalition_.decisions.find(k);
+  TSTSIM_DEMAND(it != coalition_.decisions.end());
   const std::vector<int> cover = it->second.covers[it->second.cover];
-  coalitions_.erase(k);
+  coalition_.decisions.erase(k);
   for (auto m = cover.rbegin(); m != cover.rend(); ++m) member_undo_call(*m, k);
   return true;
 }

@@ -1,9 +1,12 @@
 #pragma once
 // Coalition nodes (docs/delegation.md "Coalition nodes"): the covering sets a coalition node's
-// allocator tries, in the order it tries them. The agents' part (bids, joins, the tuple
-// enumeration, undo) is in coalition.cpp, as member functions of PlatformAgent.
+// allocator tries, in the order it tries them, and an agent's coalition state. The agents' part
+// (bids, joins, the tuple enumeration, undo) is in coalition.cpp, as member functions of
+// PlatformAgent.
 
+#include <cstddef>
 #include <cstdint>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -18,6 +21,29 @@ struct CoalitionBid {
   std::int64_t bid = 0;      ///< its marginal cost of joining (ns)
   std::uint64_t skills = 0;  ///< bit i: it holds covers[i]
 };
+
+namespace detail {
+
+/// A coalition node's decision at its allocator: the covers in the order they are tried, the
+/// current one, and how many of its members (in fleet order) hold the node now.
+struct CoalitionDecision {
+  std::vector<std::vector<int>> covers;
+  std::size_t cover = 0;
+  std::size_t joined = 0;
+  std::vector<int> at;  ///< the joined members' positions (-1: not known)
+  /// Per cover (in `covers` order; missing or empty: none): each member's position to try
+  /// first, that of the tuple its pricing found best (PlatformAgent::price_covers).
+  std::vector<std::vector<int>> prefer;
+};
+
+/// A platform agent's coalition state (one member of PlatformAgent): the decisions of the
+/// coalition nodes it allocates, by pre-order index. A member's position iterator for a
+/// coalition node it joined is the primitive one (PlatformAgent::prim_).
+struct CoalitionAgentState {
+  std::map<int, CoalitionDecision> decisions;
+};
+
+}  // namespace detail
 
 /// Bit i set when `model` holds `coalition.covers[i]` (at most 64 covers).
 [[nodiscard]] std::uint64_t cover_skills(const tst::Coalition& coalition,

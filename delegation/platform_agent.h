@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "delegation/allocator.h"
+#include "delegation/coalition.h"
 #include "delegation/constraint_store.h"
 #include "delegation/distributed_check.h"
 #include "delegation/payload.h"
@@ -72,17 +73,6 @@ class PlatformAgent final : public RpcAgent {
     std::uint32_t base = 0;    ///< the check whose starting labels it started from
     bool from_scratch = true;  ///< that check started from scratch
     bool ok = false;           ///< that check was consistent
-  };
-  /// A coalition node's decision at its allocator: the covers in the order they are tried, the
-  /// current one, and how many of its members (in fleet order) hold the node now.
-  struct CoalitionState {
-    std::vector<std::vector<int>> covers;
-    std::size_t cover = 0;
-    std::size_t joined = 0;
-    std::vector<int> at;  ///< the joined members' positions (-1: not known)
-    /// Per cover (in `covers` order; missing or empty: none): each member's position to try
-    /// first, that of the tuple its pricing found best (price_covers).
-    std::vector<std::vector<int>> prefer;
   };
   struct ChainPath {
     std::vector<PathStep> steps;
@@ -295,7 +285,8 @@ class PlatformAgent final : public RpcAgent {
   /// holds) and returns the minimal covers in the order they are tried.
   std::vector<std::vector<int>> coalition_covers(int k);
   /// Allocator side: the first consistent (cover, member positions) tuple of coalition node k
-  /// from its state in coalitions_ (`step`: after the current tuple); false when none is left.
+  /// from its state in coalition_.decisions (`step`: after the current tuple); false when none is
+  /// left.
   bool coalition_fill(int k, bool step);
   /// Whether the covers of a coalition node are priced by trials (price_covers) here.
   [[nodiscard]] bool prices_covers() const;
@@ -370,8 +361,8 @@ class PlatformAgent final : public RpcAgent {
   // Search.
   std::map<int, Decision> decisions_;
   std::map<int, PrimState> prim_;
-  std::map<int, CoalitionState> coalitions_;  // coalition decisions I allocate
-  std::uint32_t alive_from_ = 0;              // rounds below this one were abandoned
+  CoalitionAgentState coalition_;  // coalition.h: the coalition decisions I allocate
+  std::uint32_t alive_from_ = 0;   // rounds below this one were abandoned
   // Look-ahead: primitive -> (platform of the won group bid, the group's composite).
   std::map<int, std::pair<int, int>> picks_;
   // kTrial: the last priced trial's ranking (network bid), for the real cfp that may follow.
