@@ -308,6 +308,45 @@ TEST(CoalitionTest, TheCoverIsPricedAsAWholeNotByItsMembersSoloBids) {
     }
 }
 
+TEST(CoalitionTest, TheTrialRulePricesTheMembersPositionsOfACoverTogether) {
+  // A (camera, at L3, 50 s from P1) is allocated first: P1's timeline is [A], 50..60 s. Then N
+  // at L2 needs camera and relay: P1 is 5 s from L2 and P2 (relay) 100 s. P1's own estimate
+  // puts N before A (its completion 75 s against 120 s), where N waits for P2 until 100 s and
+  // A ends at 170 s. Priced together (--bid trial), N goes after A: N 110..120 s, the optimum.
+  Hand h = hand({{"camera"}, {"relay"}}, {"L0", "L1"}, {{0, 50, 5, 50}, {50, 0, 100, 50}});
+  const tst::NodeId root = h.sc.tst.add_root(tst::NodeKind::kConcurrent);
+  const tst::NodeId a = h.sc.tst.add_action(root, "deliver-box");
+  h.sc.tst.set_param(a, "from", tst::Param::of_text("L3"));
+  h.sc.tst.set_param(a, "to", tst::Param::of_text("L3"));
+  h.sc.tst.node(a).capabilities = {"fly", "carry-box", "camera"};
+  const tst::NodeId n = coalition_action(h.sc, root, "L2", {"camera", "relay"});
+  for (const std::string& p : h.names) {
+    set_duration(h.sc, p, "L2", 10);
+    set_duration(h.sc, p, "L3", 10);
+  }
+  const AllocationResult best = run(h.sc, Strategy::kExhaustive);
+  ASSERT_EQ(best.status, AllocationStatus::kAllocated);
+  EXPECT_EQ(best.makespan_ns, 120 * kS);
+  for (const BidRule rule : {BidRule::kMarginal, BidRule::kTrial})
+    for (Backtracking b : kBacktracking) {
+      AllocationConfig c = test_config(Strategy::kAuction, b, 1);
+      c.bid = rule;
+      const AllocationResult r =
+          allocate_mission(h.sc.tst, h.sc.team, one_operator(), h.sc.model(), c);
+      ASSERT_EQ(r.status, AllocationStatus::kAllocated) << to_string(rule);
+      EXPECT_TRUE(testing::verify_answer(h.sc, r).ok()) << to_string(rule);
+      EXPECT_EQ(r.members.at(n), (std::vector<std::string>{"P1", "P2"}));
+      if (rule == BidRule::kMarginal) {  // the first consistent tuple, by the estimates
+        EXPECT_EQ(r.timelines.at("P1"), (std::vector<tst::NodeId>{n, a}));
+        EXPECT_EQ(r.makespan_ns, 170 * kS);
+      } else {
+        EXPECT_EQ(r.timelines.at("P1"), (std::vector<tst::NodeId>{a, n}));
+        EXPECT_EQ(scheduled(r, n).start_ns, 110 * kS);
+        EXPECT_EQ(r.makespan_ns, best.makespan_ns);
+      }
+    }
+}
+
 // ---------------------------------------------------------------------------------------------
 // Generated MRTA instances with coalition nodes against a naive enumeration
 
