@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "delegation/allocator.h"
+#include "delegation/coalition.h"
 #include "delegation/constraint_store.h"
 #include "delegation/distributed_check.h"
 #include "delegation/payload.h"
@@ -72,13 +73,6 @@ class PlatformAgent final : public RpcAgent {
     std::uint32_t base = 0;    ///< the check whose starting labels it started from
     bool from_scratch = true;  ///< that check started from scratch
     bool ok = false;           ///< that check was consistent
-  };
-  /// A coalition node's decision at its allocator: the covers in the order they are tried, the
-  /// current one, and how many of its members (in fleet order) hold the node now.
-  struct CoalitionState {
-    std::vector<std::vector<int>> covers;
-    std::size_t cover = 0;
-    std::size_t joined = 0;
   };
   struct ChainPath {
     std::vector<PathStep> steps;
@@ -295,19 +289,31 @@ class PlatformAgent final : public RpcAgent {
   /// holds) and returns the minimal covers in the order they are tried.
   std::vector<std::vector<int>> coalition_covers(int k);
   /// Allocator side: the first consistent (cover, member positions) tuple of coalition node k
-  /// from its state in coalitions_ (`step`: after the current tuple); false when none is left.
+  /// from its state in coalition_.decisions (`step`: after the current tuple); false when none is
+  /// left.
   bool coalition_fill(int k, bool step);
-  /// Forward search at coalition node k: the auction, then its first consistent tuple.
-  bool coalition_forward(int k);
+  /// Whether the covers of a coalition node are priced by trials (price_covers) here.
+  [[nodiscard]] bool prices_covers() const;
+  /// Allocator side: reorders `covers` of coalition node k by the mission makespan after each
+  /// cover's first consistent tuple, joined, checked and undone (a cover as a whole: the node
+  /// starts when its last member can be there). Returns true when the best cover's trial was
+  /// the last one and is kept (its members hold k at that tuple).
+  bool price_covers(int k, std::vector<std::vector<int>>& covers,
+                    std::vector<std::vector<int>>& prefer);
+  /// Forward search at coalition node k: the auction (`priced`: covers priced by trials when
+  /// prices_covers()), then its first consistent tuple.
+  bool coalition_forward(int k, bool priced = true);
   /// An activation's trial of coalition node k: some tuple fits; everything is undone.
   bool coalition_trial(int k);
   /// Member c joins coalition node k (`next`: moves to its next position); a local call when
   /// c is this platform.
-  bool member_call(int c, int k, bool next);
+  /// `prefer`: the position to try first when joining (-1: none); *pos: the position taken.
+  bool member_call(int c, int k, bool next, int prefer = -1, int* pos = nullptr);
   /// Member c leaves coalition node k (an activation's trial is over).
   void member_undo_call(int c, int k);
   /// Member side: tries this platform's positions for coalition node k from `s`.
-  bool contract_member(int k, PrimState& s);
+  /// `prefer`: a position tried first when the iterator starts (-1: none).
+  bool contract_member(int k, PrimState& s, int prefer = -1);
   /// Member side: inserts coalition node k at connected position pos (the first member also
   /// takes the node and posts its TST constraints), links its copies and checks.
   bool try_join(int k, int pos);
@@ -359,8 +365,8 @@ class PlatformAgent final : public RpcAgent {
   // Search.
   std::map<int, Decision> decisions_;
   std::map<int, PrimState> prim_;
-  std::map<int, CoalitionState> coalitions_;  // coalition decisions I allocate
-  std::uint32_t alive_from_ = 0;              // rounds below this one were abandoned
+  CoalitionAgentState coalition_;  // coalition.h: the coalition decisions I allocate
+  std::uint32_t alive_from_ = 0;   // rounds below this one were abandoned
   // Look-ahead: primitive -> (platform of the won group bid, the group's composite).
   std::map<int, std::pair<int, int>> picks_;
   // kTrial: the last priced trial's ranking (network bid), for the real cfp that may follow.
