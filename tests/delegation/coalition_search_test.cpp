@@ -147,5 +147,48 @@ TEST(CoalitionSearchTest, ACoalitionNodesDeadEndReallocatesAnEarlierNode) {
   EXPECT_EQ(r.makespan_ns, 15 * kS);
 }
 
+// The operator's in-place repair with a coalition node. G at L1 needs relay and goes first to
+// P2, which is there; C at L2 then takes {P1, P2} (P2's bid, 15 s, beats P3's 18 s): C 15..25 s.
+// The operator adds a 20 s deadline and rejects: the search resumes at C, its next tuples (P2
+// before G, then P1's) miss the deadline, and the cover {P1, P3} makes it: C 8..18 s. The same
+// on links that lose a fifth of the messages: the same proposals, verified.
+TEST(CoalitionSearchTest, TheOperatorsRepairInPlaceStepsACoalitionNodeToItsNextCover) {
+  Scenario sc = hand({{"camera"}, {"relay"}, {"relay"}}, {"L0", "L1", "L3"},
+                     {{0, 50, 5, 50}, {50, 0, 5, 50}, {50, 50, 8, 0}});
+  const tst::NodeId root = sc.tst.add_root(tst::NodeKind::kConcurrent);
+  const tst::NodeId g = action(sc, root, "L1", {"relay"});
+  const tst::NodeId c = coalition(sc, root, "L2", {"camera", "relay"});
+  OperatorScriptStep deadline;
+  deadline.kind = OperatorScriptStep::Kind::kAddDeadline;
+  deadline.deadline_ns = 20 * kS;
+  OperatorScriptStep reject, approve;
+  reject.kind = OperatorScriptStep::Kind::kReject;
+  approve.kind = OperatorScriptStep::Kind::kApprove;
+  const std::vector<OperatorSpec> ops{{"OP1", {deadline, reject, approve}}};
+  testing::InForce in_force;
+  in_force.deadline_ns = 20 * kS;
+  const testing::BruteForce best = testing::brute_force(sc, in_force);
+  ASSERT_TRUE(best.feasible);
+  EXPECT_EQ(best.best, 18 * kS);
+  for (const double loss : {0.0, 0.2}) {
+    AllocationConfig cfg = test_config(Strategy::kAuction, Backtracking::kBackjump, 1);
+    cfg.link.loss = loss;
+    const AllocationResult r = allocate_mission(sc.tst, sc.team, ops, sc.model(), cfg);
+    ASSERT_EQ(r.status, AllocationStatus::kAllocated) << "loss " << loss;
+    ASSERT_EQ(r.proposals.size(), 2U) << "loss " << loss;
+    EXPECT_EQ(r.proposals[0].makespan_ns, 25 * kS);
+    EXPECT_FALSE(r.proposals[0].approved);
+    EXPECT_TRUE(r.proposals[1].approved);
+    EXPECT_EQ(r.makespan_ns, best.best) << "loss " << loss;
+    EXPECT_EQ(r.members.at(c), (std::vector<std::string>{"P1", "P3"}));
+    EXPECT_EQ(r.allocation.at(g), "P2");
+    const verify::Verdict v = testing::verify_answer(sc, r, in_force);
+    EXPECT_TRUE(v.ok()) << "loss " << loss << ": " << v.text;
+    if (loss > 0) {
+      EXPECT_GT(r.transport.retransmissions, 0U) << "the lossy links lost nothing";
+    }
+  }
+}
+
 }  // namespace
 }  // namespace tstsim::delegation

@@ -25,7 +25,8 @@ constexpr std::int64_t kS = 1'000'000'000;
 
 // The case-study world with P1, P2 (which gains "relay") and P3, all of OP1. N1 scans A2 as a
 // coalition that needs P1's fly-carrier and P2's relay; N2 scans A1, next to P3's start.
-std::unique_ptr<Scenario> two_scans() {
+// `p3_relay`: P3 has a relay too ({P1, P3} is another cover of N1, farther from A2).
+std::unique_ptr<Scenario> two_scans(bool p3_relay = false) {
   std::ifstream f(kData + "/case-study.json");
   json j = json::parse(f);
   j["name"] = "coalition-repair";
@@ -34,7 +35,7 @@ std::unique_ptr<Scenario> two_scans() {
   for (auto p : j["fleet"]) {
     if (p["name"] == "P4") continue;
     p["operator"] = "OP1";
-    if (p["name"] == "P2") p["capabilities"].push_back("relay");
+    if (p["name"] == "P2" || (p3_relay && p["name"] == "P3")) p["capabilities"].push_back("relay");
     fleet.push_back(p);
   }
   j["fleet"] = fleet;
@@ -132,7 +133,7 @@ TEST(CoalitionRepair, ARunningCoalitionNodeKeepsAllItsMembersThroughAnotherNodes
 // every strategy reports the pinned members; the answer verifies; exhaustive equals the brute
 // force; and the verifier refuses the answer with the leader alone or another member set.
 struct PinnedCase {
-  std::unique_ptr<Scenario> s = two_scans();
+  std::unique_ptr<Scenario> s = two_scans(true);
   tst::NodeId n1 = *s->tst.find("N1"), n2 = *s->tst.find("N2");
   std::vector<delegation::TeamMember> team = make_team(*s);
   std::map<tst::NodeId, delegation::FixedNode> fixed;
@@ -186,23 +187,28 @@ TEST(CoalitionRepair, ANodePinnedInTimeIsReportedWithItsMembersAndVerified) {
   }
 }
 
-// In place: N1 not started, pinned to its platforms only. It stays one decision over the cover
-// {P1, P2}: on both timelines, at times the search chooses.
+// In place: N1 not started, pinned to its platforms only, P1 and P3 (the cover farther from A2:
+// free, the optimum takes {P1, P2}). It stays one decision over the cover {P1, P3}: on both
+// timelines, at times the search chooses.
 TEST(CoalitionRepair, ANodePinnedToItsMembersOnlyStaysOnEveryMembersTimeline) {
   PinnedCase c;
+  const verify::BruteForceResult free = verify::brute_force(c.problem());
+  ASSERT_TRUE(free.feasible());
+  ASSERT_EQ(free.best_members_of.at(c.n1), (std::vector<std::string>{"P1", "P2"}));
   delegation::FixedNode f;
   f.platform = "P1";
   f.times = false;
-  f.members = {"P1", "P2"};
+  f.members = {"P1", "P3"};
   c.fixed[c.n1] = f;
   const verify::BruteForceResult best = verify::brute_force(c.problem());
   ASSERT_TRUE(best.feasible());
-  EXPECT_EQ(best.best_members_of.at(c.n1), (std::vector<std::string>{"P1", "P2"}));
+  EXPECT_EQ(best.best_members_of.at(c.n1), (std::vector<std::string>{"P1", "P3"}));
+  EXPECT_GT(best.best_makespan_ns, free.best_makespan_ns);
   for (const auto strategy : {delegation::Strategy::kAuction, delegation::Strategy::kExhaustive}) {
     const delegation::AllocationResult r = c.allocate(strategy);
     ASSERT_EQ(r.status, delegation::AllocationStatus::kAllocated);
-    EXPECT_EQ(r.members.at(c.n1), (std::vector<std::string>{"P1", "P2"}));
-    for (const std::string p : {"P1", "P2"}) {
+    EXPECT_EQ(r.members.at(c.n1), (std::vector<std::string>{"P1", "P3"}));
+    for (const std::string p : {"P1", "P3"}) {
       ASSERT_TRUE(r.timelines.count(p)) << p;
       EXPECT_EQ(std::count(r.timelines.at(p).begin(), r.timelines.at(p).end(), c.n1), 1) << p;
     }
