@@ -181,6 +181,8 @@ AllocationResult run(des::Simulator& sim, des::Network& net, const tst::Tst& tst
   r.restored_checks = rt.stats.restored_checks;
   r.replaced_implied = rt.stats.replaced_implied;
   r.replaced_not_implied = rt.stats.replaced_not_implied;
+  r.prerefused_positions = rt.stats.prerefused;
+  for (const auto& p : rt.platforms) r.anchor_proofs += p->anchor_proofs();
   r.trace = std::move(rt.trace);
   r.performative_of_message = std::move(rt.performative_of);
   for (int p : op.team) r.team.push_back(team[p].model.name);
@@ -305,6 +307,8 @@ nlohmann::json to_json(const AllocationResult& r, const tst::Tst& tst) {
       {"consistency_checks", r.consistency_checks},
       {"full_checks", r.full_checks},
       {"restored_checks", r.restored_checks},
+      {"prerefused_positions", r.prerefused_positions},
+      {"anchor_proofs", r.anchor_proofs},
       {"protocol_time_s", r.protocol_time.to_seconds()},
       {"cpu_time_s", r.cpu_time_s},
       {"seed", r.seed},

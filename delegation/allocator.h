@@ -91,6 +91,9 @@ struct CheckObservation {
   const tst::Stn* network = nullptr;
   bool consistent = true;
   std::vector<std::int64_t> earliest;
+  /// With AllocationConfig::audit_prerefusals: the check is of a timeline position that the
+  /// precedence rule refuses without a check (it must be inconsistent).
+  bool prerefused = false;
 };
 
 /// One bid of a node auction, for the test hook (instrumentation, not protocol): the bidder's
@@ -136,6 +139,9 @@ struct AllocationConfig {
   /// Stop after this many consistency checks (0: unlimited); the result then says
   /// search_limit_reached (for exhaustive: the best allocation found so far).
   std::uint64_t max_checks = 0;
+  /// Tests only: positions the precedence rule refuses (docs/delegation.md, consistency
+  /// check) are checked anyway, and on_check is told (CheckObservation::prerefused).
+  bool audit_prerefusals = false;
   /// Keep the protocol trace lines in the result.
   bool record_trace = true;
   /// Called after every distributed consistency check with the global network (tests re-check
@@ -226,6 +232,12 @@ struct AllocationResult {
   /// Insertions into a non-empty timeline whose replaced timeline constraints the new path
   /// implies (the check went on from the labels) and those it does not (from scratch).
   std::uint64_t replaced_implied = 0, replaced_not_implied = 0;
+  /// Timeline positions refused without a check: a TST predecessor of the node would come
+  /// after it (docs/delegation.md, consistency check).
+  std::uint64_t prerefused_positions = 0;
+  /// Checks a platform proved inconsistent by a raise coming back to an anchor of the new
+  /// node, within a lap (docs/delegation.md, consistency check).
+  std::uint64_t anchor_proofs = 0;
   des::Time protocol_time;  ///< when the operator received the final proposal
   double cpu_time_s = 0.0;  ///< thread cpu time of the whole run (not deterministic)
   std::uint64_t seed = 0;

@@ -116,6 +116,16 @@ bool PlatformAgent::try_insert(int k, int pos) {
       tok_.owner[k] = -1;
       return false;
     }
+    if (refused_by_precedence(k, after)) {
+      ++rt_.stats.prerefused;
+      if (!rt_.cfg.audit_prerefusals) {
+        tl_.erase(std::find(tl_.begin(), tl_.end(), k));
+        (void)rebuild_chain(nullptr);
+        tok_.owner[k] = -1;
+        return false;
+      }
+      rt_.audit_prerefused = true;  // the check runs: a test asserts it fails
+    }
     loose = loosened(before, after);
     if (before.steps.size() > 1)
       ++(loose ? rt_.stats.replaced_not_implied : rt_.stats.replaced_implied);

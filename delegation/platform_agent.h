@@ -39,6 +39,8 @@ class PlatformAgent final : public RpcAgent {
   void collect_active(const wire::Token& view, std::vector<Stored>& out) const;
   [[nodiscard]] std::int64_t label(int var) const { return check_.label(var); }
   [[nodiscard]] const TeamMember& member() const { return member_; }
+  /// Checks this platform's part proved inconsistent through an anchor.
+  [[nodiscard]] std::uint64_t anchor_proofs() const { return check_.anchor_proofs(); }
 
  protected:
   void handle_request(int from, wire::Msg&& m) override;
@@ -184,6 +186,12 @@ class PlatformAgent final : public RpcAgent {
   void insert_at_position(int k, int pos);
   bool rebuild_chain(ChainPath* path);
   [[nodiscard]] static bool loosened(const ChainPath& before, const ChainPath& after);
+  /// Whether the timeline `after` (k inserted) closes a positive cycle that needs no check:
+  /// some entry after k must precede k by the TST's own constraints among allocated,
+  /// connected nodes (a path of lower bounds >= 0 into ts(k)), while the new chain puts that
+  /// entry after ts(k) by a positive sum of lower bounds. Every solution would satisfy both,
+  /// so the check would find the network inconsistent (docs/delegation.md, consistency check).
+  [[nodiscard]] bool refused_by_precedence(int k, const ChainPath& after);
   [[nodiscard]] std::int64_t completion_estimate(int k, int pos, bool* feasible);
   /// The smallest completion estimate with primitive node k inserted at a connected timeline
   /// position; nullopt when no position is feasible.
@@ -350,6 +358,11 @@ class PlatformAgent final : public RpcAgent {
   // rebuild_chain's estimates by connected entry (node, estimate), valid for their prefix.
   std::vector<std::pair<int, vehicles::ActionEstimate>> est_prefix_;
   LastInsert last_insert_;
+  // refused_by_precedence: the TST constraints by their `from` variable (built on first use)
+  // and the predecessor marks of the variable search (stamped per search).
+  std::vector<std::vector<int>> tcs_from_;
+  std::vector<std::uint32_t> pred_stamp_;
+  std::uint32_t pred_epoch_ = 0;
   std::optional<vehicles::PlatformState> chain_end_state_;
   std::int64_t chain_home_ = 0;
   // Search.

@@ -134,6 +134,8 @@ void Runtime::run(std::vector<int> team) {
 }
 
 void Runtime::observe_check(const wire::Token& view, bool consistent) {
+  const bool prerefused = audit_prerefused;
+  audit_prerefused = false;
   if (!cfg.on_check) return;
   tst::Stn stn;
   for (int v = 0; v < pb.num_vars(); ++v) (void)stn.add_variable("v" + std::to_string(v));
@@ -147,6 +149,7 @@ void Runtime::observe_check(const wire::Token& view, bool consistent) {
   CheckObservation obs;
   obs.network = &stn;
   obs.consistent = consistent;
+  obs.prerefused = prerefused;
   obs.earliest.assign(stn.num_variables(), 0);
   for (int v = 0; v < pb.num_vars(); ++v) {
     int owner = -1;

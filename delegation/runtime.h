@@ -27,6 +27,7 @@ namespace tstsim::delegation::detail {
 struct Stats {
   std::uint64_t backtracks = 0, backjumps = 0, skipped = 0, checks = 0, full_checks = 0,
                 restored_checks = 0, replaced_implied = 0, replaced_not_implied = 0;
+  std::uint64_t prerefused = 0;  ///< positions refused by precedence, without a check
   std::uint64_t lookahead_groups = 0, lookahead_taken = 0;  ///< sub-TSTs priced / group taken
 };
 
@@ -81,6 +82,9 @@ class Runtime {
   const vehicles::CostModel& cost;
   const AllocationConfig& cfg;
   Stats stats;
+  /// AllocationConfig::audit_prerefusals: the check about to end was of a position the
+  /// precedence rule refuses (reported to on_check, then cleared).
+  bool audit_prerefused = false;
   std::vector<std::string> trace;
   std::map<std::uint64_t, std::string> performative_of;  // network message id -> name (traced)
   std::vector<std::unique_ptr<PlatformAgent>> platforms;

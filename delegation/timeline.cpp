@@ -115,6 +115,53 @@ bool PlatformAgent::loosened(const ChainPath& before, const ChainPath& after) {
   return false;
 }
 
+bool PlatformAgent::refused_by_precedence(int k, const ChainPath& after) {
+  const Problem& pb = rt_.pb;
+  // Coalition copies (tl_ts / tl_te) and members that own no node: not covered here.
+  if (pb.has_coalitions()) return false;
+  if (tcs_from_.empty()) {
+    tcs_from_.assign(pb.num_vars(), {});
+    pred_stamp_.assign(pb.num_vars(), 0);
+    for (std::size_t id = 0; id < pb.tcs.size(); ++id)
+      if (pb.tcs[id].from != kOriginVar) tcs_from_[pb.tcs[id].from].push_back(static_cast<int>(id));
+  }
+  // The variables ts(k) has a lower-bound path from, of weight >= 0 (`to - from <= w` with
+  // w <= 0 is `from >= to + |w|`), along TST constraints in the network: both nodes allocated
+  // and connected (k's own are posted with it), so every solution satisfies them.
+  const auto live = [&](int node) {
+    return node < 0 || node == k || (tok_.owner[node] >= 0 && !tok_.disc[node] && !disc_[node]);
+  };
+  if (++pred_epoch_ == 0) {
+    std::fill(pred_stamp_.begin(), pred_stamp_.end(), 0);
+    pred_epoch_ = 1;
+  }
+  std::vector<int> stack{pb.var_ts(k)};
+  pred_stamp_[pb.var_ts(k)] = pred_epoch_;
+  while (!stack.empty()) {
+    const int v = stack.back();
+    stack.pop_back();
+    for (int id : tcs_from_[v]) {
+      const TConstraint& c = pb.tcs[id];
+      if (c.w > 0 || c.to == kOriginVar || !live(c.n0) || !live(c.n1)) continue;
+      if (pred_stamp_[c.to] == pred_epoch_) continue;
+      pred_stamp_[c.to] = pred_epoch_;
+      stack.push_back(c.to);
+    }
+  }
+  // Along the new chain from ts(k): a predecessor reached with a positive sum of lower bounds
+  // (at least k's duration, or a travel) closes a cycle of positive lower-bound weight.
+  std::size_t i = 0;
+  while (i < after.steps.size() && after.steps[i].var != pb.var_ts(k)) ++i;
+  std::int64_t sum = 0;
+  for (++i; i < after.steps.size(); ++i) {
+    sum += after.steps[i].w;
+    const int v = after.steps[i].var;
+    if (sum > 0 && v != kOriginVar && pb.node_of_var(v) >= 0 && pred_stamp_[v] == pred_epoch_)
+      return true;
+  }
+  return false;
+}
+
 std::int64_t PlatformAgent::completion_estimate(int k, int pos, bool* feasible) {
   // Forward simulation of the timeline with node k inserted at connected position pos (k < 0:
   // as it is): each action starts when the platform got there and its current lower bound

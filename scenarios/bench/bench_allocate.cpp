@@ -132,7 +132,7 @@ nlohmann::json bench_allocate(std::ostream& out, bool quick) {
   out << "\ngrowth (auction, backjumping, 20 platforms" << (quick ? ", quick: up to 400 nodes" : "")
       << ")\n";
   out << "boxes  nodes  platforms  cpu_s    A        D        C        messages  msg/node  kB      "
-         "  checks  scratch  restored\n";
+         "  checks  scratch  restored  prerefused  anchor\n";
   nlohmann::json growth = nlohmann::json::array();
   for (const int boxes : {17, 33, 69, 133, 201, 333}) {
     if (quick && boxes > 133) break;
@@ -144,7 +144,9 @@ nlohmann::json bench_allocate(std::ostream& out, bool quick) {
     const double per_node = static_cast<double>(msgs) / nodes;
     std::snprintf(
         line, sizeof line,
-        "%5d  %5d  %9d  %7.3f  %7llu  %7llu  %7llu  %8llu  %8.1f  %8.1f  %6llu  %7llu  %8llu%s\n",
+        "%5d  %5d  %9d  %7.3f  %7llu  %7llu  %7llu  %8llu  %8.1f  %8.1f  %6llu  %7llu  %8llu  "
+        "%10llu  "
+        "%6llu%s\n",
         boxes, nodes, kPlatforms, r.cpu_time_s, static_cast<unsigned long long>(r.auction.messages),
         static_cast<unsigned long long>(r.delegation.messages),
         static_cast<unsigned long long>(r.constraint.messages),
@@ -152,6 +154,8 @@ nlohmann::json bench_allocate(std::ostream& out, bool quick) {
         static_cast<unsigned long long>(r.consistency_checks),
         static_cast<unsigned long long>(r.full_checks),
         static_cast<unsigned long long>(r.restored_checks),
+        static_cast<unsigned long long>(r.prerefused_positions),
+        static_cast<unsigned long long>(r.anchor_proofs),
         r.status == delegation::AllocationStatus::kAllocated ? "" : "  (not allocated)");
     out << line;
     growth.push_back({{"boxes", boxes},
@@ -167,6 +171,8 @@ nlohmann::json bench_allocate(std::ostream& out, bool quick) {
                       {"checks", r.consistency_checks},
                       {"checks_from_scratch", r.full_checks},
                       {"checks_restored", r.restored_checks},
+                      {"positions_prerefused", r.prerefused_positions},
+                      {"anchor_proofs", r.anchor_proofs},
                       {"allocated", r.status == delegation::AllocationStatus::kAllocated}});
     if (boxes == 333) {  // the "about 1000 nodes on 20 platforms"
       TSTSIM_DEMAND(nodes >= 990 && nodes <= 1010);

@@ -179,6 +179,69 @@ TEST(AllocatorTest, ChecksAfterTimelineInsertionsAgreeWithTheOracle) {
   }
 }
 
+// A timeline position refused without a check (a TST predecessor of the node would come after
+// it, PlatformAgent::refused_by_precedence) is one the check refuses too: with
+// audit_prerefusals every such position is checked anyway, and the centralized oracle (not the
+// distributed check) must find that network inconsistent. Without the audit the answer is the
+// same allocation, schedule and makespan (the refused positions are the ones the check would
+// have refused), with fewer checks. (The number of refusals may differ a little between the
+// two runs: a failed check leaves raised labels behind until the next check, which the
+// completion estimates of another candidate read, so the positions tried can differ.)
+TEST(AllocatorTest, PositionsRefusedByPrecedenceAreOnesTheOracleRejects) {
+  std::uint64_t prerefused = 0, checks = 0, saved = 0;
+  const char* only = std::getenv("TSTSIM_TEST_SEED");
+  const std::uint64_t n = test::scaled_count(120);
+  for (const testing::Family family : {testing::Family::kMetric, testing::Family::kNonMetric}) {
+    for (std::uint64_t seed = 1; seed <= n; ++seed) {
+      if (only && std::to_string(seed) != only) continue;
+      SCOPED_TRACE(std::string(testing::to_string(family)) + " seed " + std::to_string(seed));
+      Scenario sc = testing::rich_scenario(seed, family, 10, 3, seed % 2 == 0);
+      if (seed % 3 == 0) {
+        // Actions of no duration: a cycle of lower bounds through them can weigh 0 (consistent,
+        // every time equal), which the rule must not refuse.
+        for (const TeamMember& m : sc.team)
+          for (int a = 0; a < 10; ++a) {
+            const std::string pa = "L" + std::to_string(a);
+            sc.cost.set_duration(m.model.name, "scan-area@" + pa, 0.0);
+            for (int b = 0; b < 10; ++b) {
+              const std::string pb = "L" + std::to_string(b);
+              sc.cost.set_duration(m.model.name, "load-box@" + pa + ">" + pb, 0.0);
+              sc.cost.set_duration(m.model.name, "deliver-box@" + pa + ">" + pb, 0.0);
+            }
+          }
+      }
+      for (Strategy s : {Strategy::kAuction, Strategy::kExhaustive}) {
+        AllocationConfig cfg = config(s, Backtracking::kBackjump, seed);
+        cfg.audit_prerefusals = true;
+        cfg.on_check = [&](const CheckObservation& obs) {
+          ++checks;
+          if (!obs.prerefused) return;
+          ++prerefused;
+          EXPECT_FALSE(tst::oracle_check(*obs.network).consistent)
+              << "a position refused by precedence is consistent";
+        };
+        const AllocationResult audited =
+            allocate_mission(sc.tst, sc.team, testing::one_operator(), sc.model(), cfg);
+        AllocationConfig plain = config(s, Backtracking::kBackjump, seed);
+        const AllocationResult r =
+            allocate_mission(sc.tst, sc.team, testing::one_operator(), sc.model(), plain);
+        EXPECT_EQ(audited.allocation, r.allocation);
+        EXPECT_EQ(audited.timelines, r.timelines);
+        EXPECT_EQ(audited.makespan_ns, r.makespan_ns);
+        saved += r.prerefused_positions;
+        if (!r.schedule.empty()) expect_valid(sc, r);
+      }
+    }
+  }
+  std::printf(
+      "%llu checks audited, %llu of them of positions refused by precedence; %llu checks "
+      "saved without the audit\n",
+      static_cast<unsigned long long>(checks), static_cast<unsigned long long>(prerefused),
+      static_cast<unsigned long long>(saved));
+  EXPECT_GT(prerefused, 20u);
+  EXPECT_GT(saved, 20u);
+}
+
 // The operator's repair (add a deadline, maybe borrow a platform, reject) on random scenarios:
 // the final verdict is brute force's on the final problem (deadline, grown team), whether the
 // search resumed in place or started a new round; exhaustive still finds the optimum.

@@ -37,7 +37,8 @@ need([r["nodes"] for r in rows] == [50, 98, 206, 398], "growth nodes: %s" % [r["
 for r in rows:
     for key in ("boxes", "nodes", "platforms", "cpu_s", "messages", "messages_auction",
                 "messages_delegation", "messages_constraint", "messages_per_node", "kB", "checks",
-                "checks_from_scratch", "checks_restored", "allocated"):
+                "checks_from_scratch", "checks_restored", "positions_prerefused",
+                "anchor_proofs", "allocated"):
         need(key in r, "growth row %d: missing %s" % (r.get("nodes", -1), key))
     need(r["allocated"] is True and r["platforms"] == 20, "growth row %d" % r["nodes"])
     need(r["messages"] == r["messages_auction"] + r["messages_delegation"] +
