@@ -207,15 +207,18 @@ void PlatformAgent::store_root_deadline() {
   root_deadline_sid_ = store_.add({kOriginVar, rt_.pb.var_te(0), *deadline_, 0, -1}, -1, false);
 }
 
-void PlatformAgent::drop_pending(int node) { check_.drop_posts(node); }
+void PlatformAgent::drop_pending(int node) { (void)check_.drop_posts(node); }
 
 void PlatformAgent::retract(int k) {
   store_.drop_tagged(k);
-  drop_pending(k);
+  // k's posts still waiting for a platform never reached its store (its check failed before
+  // sending them): while improving, no retract goes there (docs/delegation.md, Improve).
+  const std::set<int> unsent = check_.drop_posts(k);
   auto it = posted_to_.find(k);
   if (it == posted_to_.end()) return;
   std::vector<std::uint32_t> convs;
   for (int p : it->second) {
+    if (improving() && unsent.count(p) != 0) continue;
     Msg m;
     m.perf = Perf::kRetract;
     m.node = k;

@@ -309,15 +309,19 @@ void DistributedCheck::maybe_release() {
   if (!ports_.send(cs_.parent, a)) fail();
 }
 
-void DistributedCheck::drop_posts(int node) {
+std::set<int> DistributedCheck::drop_posts(int node) {
+  std::set<int> dropped;
   for (auto it = posts_.begin(); it != posts_.end();) {
     auto& v = it->second;
+    const std::size_t before = v.size();
     v.erase(std::remove_if(
                 v.begin(), v.end(),
                 [node](const PostedConstraint& p) { return p.c.n0 == node || p.c.n1 == node; }),
             v.end());
+    if (v.size() != before) dropped.insert(it->first);
     it = v.empty() ? posts_.erase(it) : std::next(it);
   }
+  return dropped;
 }
 
 }  // namespace tstsim::delegation::detail

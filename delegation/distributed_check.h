@@ -14,6 +14,7 @@
 #include <cstdint>
 #include <functional>
 #include <map>
+#include <set>
 #include <utility>
 #include <vector>
 
@@ -74,8 +75,9 @@ class DistributedCheck {
   /// Queues constraint `c` (`owner`: owner of c.from) to go to platform `pid`'s store with
   /// this platform's next check message to it.
   void post(int pid, const TConstraint& c, int owner) { posts_[pid].push_back({c, owner}); }
-  /// Drops the posts waiting to go out that depend on `node`.
-  void drop_posts(int node);
+  /// Drops the posts waiting to go out that depend on `node`; returns the platforms some were
+  /// dropped for (a flush sends all of a platform's posts at once: those never got any).
+  std::set<int> drop_posts(int node);
 
   [[nodiscard]] std::int64_t label(int var) const { return lb_[var]; }
   /// Lowers a label back to 0 (a variable whose node was taken afresh).
