@@ -10,6 +10,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -279,6 +280,58 @@ TEST(ImproveTest, TheBranchAndBoundBacktracksChronologically) {
   EXPECT_GT(compared, test::scaled_threshold(10, n, 25));
   EXPECT_GT(backtracks_after, 0u);
   EXPECT_GT(same_first, 0);
+}
+
+// While improving, a retract goes only to a platform the node's posts reached (docs/delegation.md
+// "Improve"): posts go out with a check's `values` message only, so in the protocol trace after
+// the first proposal two retracts of a node from one platform to another always have a `values`
+// message between the same two platforms in between. Without the saving the retracts after a
+// check that failed at its initiator come back to back.
+TEST(ImproveTest, NoRetractGoesWhereTheNodesPostsNeverWent) {
+  int runs = 0, pairs = 0;
+  std::uint64_t seed = 0;
+  const std::uint64_t n = test::scaled_count(25);
+  for (const Scenario& sc : instances(n)) {
+    ++seed;
+    AllocationConfig c = config(BidRule::kTrial, seed);
+    c.record_trace = true;
+    c.improve.kind = ImproveBudget::Kind::kMessages;
+    c.improve.count = 2'000;
+    const AllocationResult r =
+        allocate_mission(sc.tst, sc.team, testing::one_operator(), sc.model(), c);
+    if (r.status != AllocationStatus::kAllocated || r.proposals.empty()) continue;
+    ++runs;
+    EXPECT_TRUE(testing::verify_answer(sc, r).ok());
+    const double t0 = r.proposals.front().received.to_seconds() - 1e-6;
+    std::map<std::string, bool> open;   // "a b node" -> a retract was seen
+    for (const std::string& line : r.trace) {
+      double t = 0;
+      char from[16], arrow[4], to[16], perf[32], cat[32], size[16], node[16];
+      if (std::sscanf(line.c_str(), "[ %lfs] %15s %3s %15s %31s %31s %15s %15s", &t, from, arrow,
+                      to, perf, cat, size, node) < 7 ||
+          t < t0)
+        continue;
+      const std::string link = std::string(from) + " " + to;
+      if (std::string(perf) == "values") {
+        for (auto& [key, seen] : open)
+          if (key.rfind(link + " ", 0) == 0) seen = true;
+      } else if (std::string(perf) == "retract") {
+        const std::string key = link + " " + node;
+        auto it = open.find(key);
+        if (it != open.end()) {
+          ++pairs;
+          EXPECT_TRUE(it->second) << "seed " << seed << ": " << line;
+        }
+        open[key] = false;
+      }
+    }
+  }
+  std::printf(
+      "improve: %d runs, %d pairs of retracts of one node on one link after the first "
+      "proposal, each with a values message between them\n",
+      runs, pairs);
+  EXPECT_GT(runs, test::scaled_threshold(20, n, 25));
+  EXPECT_GT(pairs, 0);
 }
 
 TEST(ImproveTest, TinyBudgetReturnsTheFirstAllocationVerified) {
