@@ -147,17 +147,19 @@ TEST(CoalitionSearchTest, ACoalitionNodesDeadEndReallocatesAnEarlierNode) {
   EXPECT_EQ(r.makespan_ns, 15 * kS);
 }
 
-// The operator's in-place repair with a coalition node. G at L1 needs relay and goes first to
-// P2, which is there; C at L2 then takes {P1, P2} (P2's bid, 15 s, beats P3's 18 s): C 15..25 s.
-// The operator adds a 20 s deadline and rejects: the search resumes at C, its next tuples (P2
-// before G, then P1's) miss the deadline, and the cover {P1, P3} makes it: C 8..18 s. The same
-// on links that lose a fifth of the messages: the same proposals, verified.
+// The operator's in-place repair with a coalition node. C at L2 is auctioned first: priced as
+// a whole, {P1, P2} (C 5..15 s) beats {P1, P3} (8..18 s). G at L1 needs relay and goes to P2,
+// which starts there, before C: G 0..10 s, C 15..25 s. The operator adds a 20 s deadline and
+// rejects: G has no position by 20 s while C holds P2 (after C it ends at 30 s, on P3 at 60 s),
+// so the search steps C, the culprit, through its next tuples to the cover {P1, P3}: C 8..18 s
+// and G on P2 0..10 s. The same on links that lose a fifth of the messages: the same proposals,
+// verified.
 TEST(CoalitionSearchTest, TheOperatorsRepairInPlaceStepsACoalitionNodeToItsNextCover) {
   Scenario sc = hand({{"camera"}, {"relay"}, {"relay"}}, {"L0", "L1", "L3"},
                      {{0, 50, 5, 50}, {50, 0, 5, 50}, {50, 50, 8, 0}});
   const tst::NodeId root = sc.tst.add_root(tst::NodeKind::kConcurrent);
-  const tst::NodeId g = action(sc, root, "L1", {"relay"});
   const tst::NodeId c = coalition(sc, root, "L2", {"camera", "relay"});
+  const tst::NodeId g = action(sc, root, "L1", {"relay"});
   OperatorScriptStep deadline;
   deadline.kind = OperatorScriptStep::Kind::kAddDeadline;
   deadline.deadline_ns = 20 * kS;
