@@ -17,6 +17,7 @@
 #include "scenarios/report/mission_log_writer.h"
 #include "scenarios/runner.h"
 #include "scenarios/verification.h"
+#include "tests/scenarios/case_study_team.h"
 
 namespace tstsim::scenarios::coalition_execution_test {
 namespace {
@@ -27,17 +28,7 @@ const std::string kData = std::string(TSTSIM_SOURCE_DIR) + "/scenarios/data";
 // The case-study world with P1 and P2 (different start places) and one scan of area A2;
 // `coalition`: the scan declares a coalition that needs P1's fly-carrier and P2's relay.
 std::unique_ptr<Scenario> scan_scenario(bool coalition = false) {
-  std::ifstream f(kData + "/case-study.json");
-  json j = json::parse(f);
-  j["name"] = "coalition-scan";
-  for (auto& op : j["operators"]) op["script"] = json::array();
-  json fleet = json::array();
-  for (const auto& p : j["fleet"])
-    if (p["name"] == "P1" || p["name"] == "P2") fleet.push_back(p);
-  j["fleet"] = fleet;
-  j["operators"][0]["platforms"] = {"P1", "P2"};
-  j["operators"][1]["platforms"] = json::array();
-  j["faults"] = json::array();
+  json j = testing::case_study_team({"P1", "P2"}, "coalition-scan");
   if (coalition)
     for (auto& p : j["fleet"])
       if (p["name"] == "P2") p["capabilities"].push_back("relay");
@@ -210,20 +201,9 @@ TEST(CoalitionExecution, RunAllocatesAndFliesACoalitionNodeEndToEnd) {
 // deliver B1 to S4 (the same coalition). The leader P1 does every cargo operation; P2 flies its
 // flights beside it: each of P2's flights of a coalition node ends at that node's place.
 TEST(CoalitionExecution, ACoalitionCarrierActionDeliversTheBoxWithTheEscortAlongside) {
-  std::ifstream in(kData + "/case-study.json");
-  json j = json::parse(in);
-  j["name"] = "coalition-cargo";
-  for (auto& op : j["operators"]) op["script"] = json::array();
-  json fleet = json::array();
-  for (auto p : j["fleet"]) {
-    if (p["name"] != "P1" && p["name"] != "P2") continue;
+  json j = testing::case_study_team({"P1", "P2"}, "coalition-cargo", [](json& p) {
     if (p["name"] == "P2") p["capabilities"].push_back("relay");
-    fleet.push_back(p);
-  }
-  j["fleet"] = fleet;
-  j["operators"][0]["platforms"] = {"P1", "P2"};
-  j["operators"][1]["platforms"] = json::array();
-  j["faults"] = json::array();
+  });
   const json escorted = {{"covers", {"fly-carrier", "relay"}}};
   j["tst"] = {
       {"format", "tstsim-tst/1"},

@@ -15,6 +15,7 @@
 #include "scenarios/execution/repair_plan.h"
 #include "scenarios/runner.h"
 #include "scenarios/verification.h"
+#include "tests/scenarios/case_study_team.h"
 
 namespace tstsim::scenarios::coalition_repair_test {
 namespace {
@@ -27,21 +28,9 @@ constexpr std::int64_t kS = 1'000'000'000;
 // coalition that needs P1's fly-carrier and P2's relay; N2 scans A1, next to P3's start.
 // `p3_relay`: P3 has a relay too ({P1, P3} is another cover of N1, farther from A2).
 std::unique_ptr<Scenario> two_scans(bool p3_relay = false) {
-  std::ifstream f(kData + "/case-study.json");
-  json j = json::parse(f);
-  j["name"] = "coalition-repair";
-  for (auto& op : j["operators"]) op["script"] = json::array();
-  json fleet = json::array();
-  for (auto p : j["fleet"]) {
-    if (p["name"] == "P4") continue;
-    p["operator"] = "OP1";
+  json j = testing::case_study_team({"P1", "P2", "P3"}, "coalition-repair", [&](json& p) {
     if (p["name"] == "P2" || (p3_relay && p["name"] == "P3")) p["capabilities"].push_back("relay");
-    fleet.push_back(p);
-  }
-  j["fleet"] = fleet;
-  j["operators"][0]["platforms"] = {"P1", "P2", "P3"};
-  j["operators"][1]["platforms"] = json::array();
-  j["faults"] = json::array();
+  });
   j["tst"] = {{"format", "tstsim-tst/1"},
               {"nodes",
                {{{"id", 0}, {"name", "N0"}, {"kind", "concurrent"}, {"children", {"N1", "N2"}}},

@@ -2,6 +2,7 @@
 // physics-backed DES. The two-box scenario (the case-study world, two deliver-box nodes) keeps the
 // heavy parts short under ASan; the full case study runs once fault-free and once with a crash.
 #include "scenarios/execution/mission.h"
+#include "tests/scenarios/case_study_team.h"
 
 #include <array>
 #include <cmath>
@@ -32,15 +33,7 @@ json case_study_json() {
 
 // Two boxes delivered straight from the depot by P1 and P2 (no operator steps).
 json two_box_json() {
-  json j = case_study_json();
-  j["name"] = "two-box";
-  for (auto& op : j["operators"]) op["script"] = json::array();
-  json fleet = json::array();
-  for (const auto& p : j["fleet"])
-    if (p["name"] == "P1" || p["name"] == "P2") fleet.push_back(p);
-  j["fleet"] = fleet;
-  j["operators"][0]["platforms"] = {"P1", "P2"};
-  j["operators"][1]["platforms"] = json::array();
+  json j = testing::case_study_team({"P1", "P2"}, "two-box");
   j["tst"] = {{"format", "tstsim-tst/1"},
               {"nodes",
                {{{"id", 0}, {"name", "N0"}, {"kind", "concurrent"}, {"children", {"N1", "N2"}}},

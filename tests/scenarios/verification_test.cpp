@@ -2,6 +2,7 @@
 // alone, the verdict on a scenario's allocation (passed, and a doctored answer caught), the
 // report keys, and the reason of a "no allocation".
 #include "scenarios/verification.h"
+#include "tests/scenarios/case_study_team.h"
 
 #include <gtest/gtest.h>
 
@@ -182,15 +183,7 @@ TEST(CheckAllocationTest, NoAllocationComesWithItsReason) {
 // while taking off, so its node is re-allocated. The re-allocation is wrapped to return what a
 // defective allocator might.
 std::unique_ptr<Scenario> two_box() {
-  std::ifstream f(std::string(TSTSIM_SOURCE_DIR) + "/scenarios/data/case-study.json");
-  nlohmann::json j = nlohmann::json::parse(f);
-  for (auto& op : j["operators"]) op["script"] = nlohmann::json::array();
-  nlohmann::json fleet = nlohmann::json::array();
-  for (const auto& p : j["fleet"])
-    if (p["name"] == "P1" || p["name"] == "P2") fleet.push_back(p);
-  j["fleet"] = fleet;
-  j["operators"][0]["platforms"] = {"P1", "P2"};
-  j["operators"][1]["platforms"] = nlohmann::json::array();
+  nlohmann::json j = testing::case_study_team({"P1", "P2"});
   j["tst"] = {{"format", "tstsim-tst/1"},
               {"nodes",
                {{{"id", 0}, {"name", "N0"}, {"kind", "concurrent"}, {"children", {"N1", "N2"}}},
