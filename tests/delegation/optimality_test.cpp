@@ -303,7 +303,7 @@ TEST(ImproveTest, NoRetractGoesWhereTheNodesPostsNeverWent) {
     ++runs;
     EXPECT_TRUE(testing::verify_answer(sc, r).ok());
     const double t0 = r.proposals.front().received.to_seconds() - 1e-6;
-    std::map<std::string, bool> open;   // "a b node" -> a retract was seen
+    std::map<std::string, bool> open;  // "a b node" -> a retract was seen
     for (const std::string& line : r.trace) {
       double t = 0;
       char from[16], arrow[4], to[16], perf[32], cat[32], size[16], node[16];
