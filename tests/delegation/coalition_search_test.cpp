@@ -17,34 +17,12 @@
 namespace tstsim::delegation {
 namespace {
 
-using testing::airborne_member;
+using testing::four_place_scenario;
 using testing::one_operator;
 using testing::Scenario;
 using testing::test_config;
 
 constexpr std::int64_t kS = 1'000'000'000;
-
-/// Places L0..L3. Platform p starts airborne at start[p] with capabilities fly, carry-box and
-/// caps[p]; its travel from its start to place b is to_s[p][b], 50 s between any two others.
-Scenario hand(const std::vector<std::vector<std::string>>& caps,
-              const std::vector<std::string>& start, const std::vector<std::vector<double>>& to_s) {
-  Scenario sc;
-  const std::vector<std::string> places{"L0", "L1", "L2", "L3"};
-  for (std::size_t p = 0; p < caps.size(); ++p) {
-    const std::string name = "P" + std::to_string(p + 1);
-    std::vector<std::string> c{"fly", "carry-box"};
-    c.insert(c.end(), caps[p].begin(), caps[p].end());
-    sc.team.push_back(airborne_member(name, c, start[p]));
-    for (std::size_t a = 0; a < places.size(); ++a)
-      for (std::size_t b = 0; b < places.size(); ++b) {
-        double t = a == b ? 0 : 50;
-        if (places[a] == start[p] && a != b) t = to_s[p][b];
-        if (places[b] == start[p] && a != b) t = to_s[p][a];
-        sc.cost.set_travel(name, places[a], places[b], t);
-      }
-  }
-  return sc;
-}
 
 /// A deliver-box from and to `place` under `parent`, lasting 10 s on every platform, needing
 /// `caps` (as the node's own capabilities), ending by `te_max_s` when given (> 0).
@@ -108,9 +86,9 @@ TEST(CoalitionSearchTest, ACoalitionNodeIsTheCulpritOfALaterDeadEndAndStepsItsCo
   // way round: F's dead end is C's doing. Search Upwards disconnects C and D, F fits; Search
   // Downwards reconnects C and F fails again: C is the culprit, D is skipped, and C's next
   // tuples lead to the cover {P1, P3}: C 8..18 s, F 0..10 s on P2, D 5..15 s.
-  Scenario sc =
-      hand({{"camera"}, {"relay", "sonar"}, {"relay"}, {"thermal"}}, {"L0", "L1", "L3", "L0"},
-           {{0, 50, 5, 50}, {50, 0, 5, 50}, {50, 50, 8, 0}, {0, 50, 50, 5}});
+  Scenario sc = four_place_scenario(
+      {{"camera"}, {"relay", "sonar"}, {"relay"}, {"thermal"}}, {"L0", "L1", "L3", "L0"},
+      {{0, 50, 5, 50}, {50, 0, 5, 50}, {50, 50, 8, 0}, {0, 50, 50, 5}});
   const tst::NodeId root = sc.tst.add_root(tst::NodeKind::kConcurrent);
   const tst::NodeId c = coalition(sc, root, "L2", {"camera", "relay"}, 20);
   const tst::NodeId d = action(sc, root, "L3", {"thermal"});
@@ -131,8 +109,9 @@ TEST(CoalitionSearchTest, ACoalitionNodesDeadEndReallocatesAnEarlierNode) {
   // (cover, positions) tuple of C fits, C dead-ends. Search Upwards disconnects A and B and C
   // fits; Search Downwards reconnects A and C fails: A is the culprit, B is skipped, A goes to
   // P3 (1..11 s), and C gets {P1, P2} (5..15 s).
-  Scenario sc = hand({{"camera"}, {"relay"}, {}, {"thermal"}}, {"L0", "L1", "L3", "L0"},
-                     {{0, 50, 5, 50}, {50, 0, 5, 50}, {50, 1, 50, 0}, {0, 50, 50, 5}});
+  Scenario sc =
+      four_place_scenario({{"camera"}, {"relay"}, {}, {"thermal"}}, {"L0", "L1", "L3", "L0"},
+                          {{0, 50, 5, 50}, {50, 0, 5, 50}, {50, 1, 50, 0}, {0, 50, 50, 5}});
   const tst::NodeId root = sc.tst.add_root(tst::NodeKind::kConcurrent);
   const tst::NodeId a = action(sc, root, "L1", {"fly", "carry-box"}, 12);
   const tst::NodeId b = action(sc, root, "L3", {"thermal"});
@@ -155,8 +134,8 @@ TEST(CoalitionSearchTest, ACoalitionNodesDeadEndReallocatesAnEarlierNode) {
 // and G on P2 0..10 s. The same on links that lose a fifth of the messages: the same proposals,
 // verified.
 TEST(CoalitionSearchTest, TheOperatorsRepairInPlaceStepsACoalitionNodeToItsNextCover) {
-  Scenario sc = hand({{"camera"}, {"relay"}, {"relay"}}, {"L0", "L1", "L3"},
-                     {{0, 50, 5, 50}, {50, 0, 5, 50}, {50, 50, 8, 0}});
+  Scenario sc = four_place_scenario({{"camera"}, {"relay"}, {"relay"}}, {"L0", "L1", "L3"},
+                                    {{0, 50, 5, 50}, {50, 0, 5, 50}, {50, 50, 8, 0}});
   const tst::NodeId root = sc.tst.add_root(tst::NodeKind::kConcurrent);
   const tst::NodeId c = coalition(sc, root, "L2", {"camera", "relay"});
   const tst::NodeId g = action(sc, root, "L1", {"relay"});

@@ -106,22 +106,8 @@ struct Hand {
 
 Hand hand(const std::vector<std::vector<std::string>>& caps, const std::vector<std::string>& start,
           const std::vector<std::vector<double>>& to_s) {
-  Hand h;
-  const std::vector<std::string> places{"L0", "L1", "L2", "L3"};
-  for (std::size_t p = 0; p < caps.size(); ++p) {
-    const std::string name = "P" + std::to_string(p + 1);
-    std::vector<std::string> c{"fly", "carry-box"};
-    c.insert(c.end(), caps[p].begin(), caps[p].end());
-    h.sc.team.push_back(airborne_member(name, c, start[p]));
-    h.names.push_back(name);
-    for (std::size_t a = 0; a < places.size(); ++a)
-      for (std::size_t b = 0; b < places.size(); ++b) {
-        double t = a == b ? 0 : 50;
-        if (places[a] == start[p] && a != b) t = to_s[p][b];
-        if (places[b] == start[p] && a != b) t = to_s[p][a];
-        h.sc.cost.set_travel(name, places[a], places[b], t);
-      }
-  }
+  Hand h{testing::four_place_scenario(caps, start, to_s), {}};
+  for (const TeamMember& m : h.sc.team) h.names.push_back(m.model.name);
   return h;
 }
 

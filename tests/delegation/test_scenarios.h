@@ -504,4 +504,28 @@ inline void two_place_travel(Scenario& sc, const std::string& name) {
     for (const char* b : {"L0", "L1"}) sc.cost.set_travel(name, a, b, std::string(a) == b ? 0 : 10);
 }
 
+/// The coalition tests' hand-built world: places L0..L3; platform P(p+1) starts airborne at
+/// `start[p]` with fly, carry-box and `caps[p]`; its travel from its start to place b is
+/// `to_s[p][b]` (either way), 50 s between any two other places.
+inline Scenario four_place_scenario(const std::vector<std::vector<std::string>>& caps,
+                                    const std::vector<std::string>& start,
+                                    const std::vector<std::vector<double>>& to_s) {
+  Scenario sc;
+  const std::vector<std::string> places{"L0", "L1", "L2", "L3"};
+  for (std::size_t p = 0; p < caps.size(); ++p) {
+    const std::string name = "P" + std::to_string(p + 1);
+    std::vector<std::string> c{"fly", "carry-box"};
+    c.insert(c.end(), caps[p].begin(), caps[p].end());
+    sc.team.push_back(airborne_member(name, c, start[p]));
+    for (std::size_t a = 0; a < places.size(); ++a)
+      for (std::size_t b = 0; b < places.size(); ++b) {
+        double t = a == b ? 0 : 50;
+        if (places[a] == start[p] && a != b) t = to_s[p][b];
+        if (places[b] == start[p] && a != b) t = to_s[p][a];
+        sc.cost.set_travel(name, places[a], places[b], t);
+      }
+  }
+  return sc;
+}
+
 }  // namespace tstsim::delegation::testing
