@@ -10,7 +10,7 @@ build_dir=${1:-build}
 shift || true
 
 packages=(
-  build-essential cmake pkg-config git mold
+  build-essential cmake pkg-config git mold ninja-build
   libode-dev libeigen3-dev
   libompl-dev libboost-serialization-dev libboost-filesystem-dev libboost-system-dev
   liboctomap-dev libassimp-dev libosmesa6-dev
@@ -42,6 +42,13 @@ if ((${#missing[@]})); then
 fi
 
 jobs=${TSTSIM_JOBS:-2}
+if [ ! -f "$build_dir/CMakeCache.txt" ]; then
+  # A new build folder uses the Ninja generator (CMAKE_GENERATOR set by the caller wins): its
+  # objects compile as soon as their sources' dependencies exist, not after every library the
+  # target links is built, so the last objects (the tstsim command's) no longer form a serial
+  # tail (docs/build.md, "The generator"). An existing folder keeps its generator.
+  export CMAKE_GENERATOR=${CMAKE_GENERATOR:-Ninja}
+fi
 if [ ! -f "$build_dir/CMakeCache.txt" ] || [ "$#" -gt 0 ]; then
   # Release by default: -O3 without debug info keeps a clean build within CI's budget.
   cmake -S . -B "$build_dir" -DCMAKE_BUILD_TYPE=Release "$@"
