@@ -146,7 +146,12 @@ AllocationResult run(des::Simulator& sim, des::Network& net, const tst::Tst& tst
       }
     }
 
-  const detail::Problem pb = detail::make_problem(tst, team, operators, fixed, now.count_ns());
+  // Coalition nodes first where the order is free, for the auction that prices them by trials
+  // (coalition.h, allocation_order).
+  const bool coalitions_first =
+      config.strategy == Strategy::kAuction && prices_candidates(config.bid);
+  const detail::Problem pb =
+      detail::make_problem(tst, team, operators, fixed, now.count_ns(), coalitions_first);
   const auto base_a = net.counters("auction");
   const auto base_d = net.counters("delegation");
   const auto base_c = net.counters("constraint");

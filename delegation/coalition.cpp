@@ -83,7 +83,10 @@ bool PlatformAgent::price_covers(int k, std::vector<std::vector<int>>& covers,
   // and each member is asked for its position of the cover's best one first.
   // Only the last trial can be kept (the others were undone to price the next cover), and only
   // when it is its cover's first tuple (the odometer then resumes from it).
-  constexpr std::size_t kTuples = 4;
+  // 2: with the coalition nodes auctioned first (allocation_order) more tuples do not pay on
+  // the bench's coalition family (docs/mrta.md: 4 tuples 7.29 %, 746 messages; 2 tuples
+  // 6.84 %, 565 messages).
+  constexpr std::size_t kTuples = 2;
   const std::size_t tuples = prices_positions(rt_.cfg.bid) ? kTuples : 1;
   struct Price {
     std::int64_t makespan;

@@ -58,4 +58,16 @@ struct CoalitionAgentState {
                                                            int num_covers, int min_size,
                                                            int max_size);
 
+/// The order in which the search allocates the nodes of `tst` (the problem's indices): the
+/// pre-order, except with `coalitions_first` in a mission with coalition nodes, where the
+/// children of every concurrent node are taken with its coalition actions first, those with
+/// more `covers` capabilities first, then the others, each group in the TST's order (stable).
+/// A concurrent node leaves its children's order free, so this changes which node is auctioned
+/// when, not what an allocation is (the search still enumerates every alternative): the most
+/// constrained nodes, several platforms at once, are priced while the timelines are still
+/// open, and the single-skill nodes fill in around them. The allocator asks for it with the
+/// auction strategy under a bid rule that prices by trials (network, trial: priced covers);
+/// sequence nodes and missions without coalition nodes keep the paper's pre-order.
+[[nodiscard]] std::vector<tst::NodeId> allocation_order(const tst::Tst& tst, bool coalitions_first);
+
 }  // namespace tstsim::delegation

@@ -79,4 +79,32 @@ std::vector<std::vector<int>> minimal_covers(const std::vector<CoalitionBid>& bi
   return out;
 }
 
+std::vector<tst::NodeId> allocation_order(const tst::Tst& tst, bool coalitions_first) {
+  std::vector<tst::NodeId> order = tst.preorder();
+  const bool coalitions =
+      coalitions_first && std::any_of(order.begin(), order.end(), [&](tst::NodeId id) {
+        return tst.node(id).coalition.has_value();
+      });
+  if (!coalitions) return order;
+  // 0 for an ordinary child, minus the number of capabilities to cover for a coalition action.
+  const auto rank = [&](tst::NodeId id) {
+    const tst::Node& n = tst.node(id);
+    return n.kind == tst::NodeKind::kAction && n.coalition
+               ? -static_cast<int>(n.coalition->covers.size()) - 1
+               : 0;
+  };
+  order.clear();
+  auto visit = [&](auto&& self, tst::NodeId id) -> void {
+    order.push_back(id);
+    const tst::Node& n = tst.node(id);
+    std::vector<tst::NodeId> children = n.children;
+    if (n.kind == tst::NodeKind::kConcurrent)
+      std::stable_sort(children.begin(), children.end(),
+                       [&](tst::NodeId a, tst::NodeId b) { return rank(a) < rank(b); });
+    for (tst::NodeId c : children) self(self, c);
+  };
+  visit(visit, tst.root());
+  return order;
+}
+
 }  // namespace tstsim::delegation

@@ -4,6 +4,7 @@
 #include <utility>
 
 #include "common/error.h"
+#include "delegation/coalition.h"
 #include "tst/stn.h"
 #include "tst/tst_network.h"
 
@@ -11,7 +12,8 @@ namespace tstsim::delegation::detail {
 
 Problem make_problem(const tst::Tst& tst, const std::vector<TeamMember>& team,
                      const std::vector<OperatorSpec>& operators,
-                     const std::map<tst::NodeId, FixedNode>& fixed, std::int64_t t0) {
+                     const std::map<tst::NodeId, FixedNode>& fixed, std::int64_t t0,
+                     bool coalitions_first) {
   Problem pb;
   pb.tst = &tst;
   for (const TeamMember& m : team) {
@@ -19,7 +21,7 @@ Problem make_problem(const tst::Tst& tst, const std::vector<TeamMember>& team,
     pb.platform_available.push_back(m.available ? 1 : 0);
   }
   for (const OperatorSpec& o : operators) pb.operator_name.push_back(o.name);
-  pb.order = tst.preorder();
+  pb.order = allocation_order(tst, coalitions_first);  // coalition.h
   pb.n = static_cast<int>(pb.order.size());
   pb.num_platforms = static_cast<int>(team.size());
   pb.t0 = t0;
@@ -47,6 +49,7 @@ Problem make_problem(const tst::Tst& tst, const std::vector<TeamMember>& team,
     pb.name[i] = node.name;
     pb.parent[i] = node.parent == tst::kNoNode ? -1 : pb.index_of[node.parent];
     for (auto c : node.children) pb.children[i].push_back(pb.index_of[c]);
+    std::sort(pb.children[i].begin(), pb.children[i].end());  // in allocation order
     pb.primitive[i] = node.kind == tst::NodeKind::kAction ? 1 : 0;
     pb.caps[i] = tst.required_capabilities(node.id);
     if (pb.primitive[i]) pb.request[i] = action_request(node);

@@ -32,7 +32,7 @@ struct Problem {
   const tst::Tst* tst = nullptr;
   int n = 0;                       ///< nodes
   int num_platforms = 0;           ///< team members (all, available or not)
-  std::vector<tst::NodeId> order;  ///< pre-order
+  std::vector<tst::NodeId> order;  ///< allocation order (pre-order; make_problem)
   std::vector<int> index_of;       ///< NodeId -> index (-1)
   std::vector<int> parent, end;    ///< parent index (-1 root), end of subtree (exclusive)
   std::vector<std::vector<int>> children;
@@ -92,9 +92,12 @@ struct Problem {
 };
 
 /// Builds the problem (TST constraints through tst::build_tst_network). Fixed nodes are pinned
-/// to their times; free primitive nodes start at or after t0.
+/// to their times; free primitive nodes start at or after t0. The nodes are indexed in
+/// allocation_order(tst, coalitions_first) (coalition.h: the pre-order, or coalition nodes
+/// first under concurrent nodes).
 [[nodiscard]] Problem make_problem(const tst::Tst& tst, const std::vector<TeamMember>& team,
                                    const std::vector<OperatorSpec>& operators,
-                                   const std::map<tst::NodeId, FixedNode>& fixed, std::int64_t t0);
+                                   const std::map<tst::NodeId, FixedNode>& fixed, std::int64_t t0,
+                                   bool coalitions_first = false);
 
 }  // namespace tstsim::delegation::detail

@@ -299,13 +299,16 @@ TEST(CoalitionTest, TheTrialRulePricesTheMembersPositionsOfACoverTogether) {
   // at L2 needs camera and relay: P1 is 5 s from L2 and P2 (relay) 100 s. P1's own estimate
   // puts N before A (its completion 75 s against 120 s), where N waits for P2 until 100 s and
   // A ends at 170 s. Priced together (--bid trial), N goes after A: N 110..120 s, the optimum.
+  // (N is under a concurrent node of its own, so that A stays first in the allocation order:
+  // a coalition action directly under the root would be auctioned first.)
   Hand h = hand({{"camera"}, {"relay"}}, {"L0", "L1"}, {{0, 50, 5, 50}, {50, 0, 100, 50}});
   const tst::NodeId root = h.sc.tst.add_root(tst::NodeKind::kConcurrent);
   const tst::NodeId a = h.sc.tst.add_action(root, "deliver-box");
   h.sc.tst.set_param(a, "from", tst::Param::of_text("L3"));
   h.sc.tst.set_param(a, "to", tst::Param::of_text("L3"));
   h.sc.tst.node(a).capabilities = {"fly", "carry-box", "camera"};
-  const tst::NodeId n = coalition_action(h.sc, root, "L2", {"camera", "relay"});
+  const tst::NodeId group = h.sc.tst.add_node(root, tst::NodeKind::kConcurrent);
+  const tst::NodeId n = coalition_action(h.sc, group, "L2", {"camera", "relay"});
   for (const std::string& p : h.names) {
     set_duration(h.sc, p, "L2", 10);
     set_duration(h.sc, p, "L3", 10);
@@ -331,6 +334,73 @@ TEST(CoalitionTest, TheTrialRulePricesTheMembersPositionsOfACoverTogether) {
         EXPECT_EQ(r.makespan_ns, best.makespan_ns);
       }
     }
+}
+
+TEST(CoalitionTest, UnderAConcurrentNodeTheCoalitionNodesAreAuctionedFirst) {
+  // S at L3 needs a camera; C at L2 needs camera and relay, which only P1 holds (its one minimal
+  // cover is {P1}). P1 starts 10 s from both, P2 (camera) 20 s from L3; L2-L3 is 50 s. In the
+  // TST's order S is auctioned first and goes to P1, the nearer (S 10..20 s); C then has only
+  // P1, 20 s away from S (through L0, the metric closure): C 40..50 s. Auctioned first
+  // (allocation_order), C takes P1 (10..20 s), and S goes to P2 (20..30 s): 30 s, the brute
+  // force's optimum.
+  Hand h =
+      hand({{"camera", "relay"}, {"camera"}}, {"L0", "L1"}, {{0, 50, 10, 10}, {50, 0, 50, 20}});
+  const tst::NodeId root = h.sc.tst.add_root(tst::NodeKind::kConcurrent);
+  const tst::NodeId s = h.sc.tst.add_action(root, "deliver-box");
+  h.sc.tst.set_param(s, "from", tst::Param::of_text("L3"));
+  h.sc.tst.set_param(s, "to", tst::Param::of_text("L3"));
+  h.sc.tst.node(s).capabilities = {"fly", "carry-box", "camera"};
+  const tst::NodeId c = coalition_action(h.sc, root, "L2", {"camera", "relay"});
+  for (const std::string& p : h.names) {
+    set_duration(h.sc, p, "L2", 10);
+    set_duration(h.sc, p, "L3", 10);
+  }
+  const testing::BruteForce bf = testing::brute_force(h.sc);
+  ASSERT_TRUE(bf.feasible);
+  EXPECT_EQ(bf.best, 30 * kS);
+  // The paper's rule keeps the TST's order (only the rules that price by trials reorder): the
+  // greedy choice of S blocks C.
+  const AllocationResult paper = run(h.sc);
+  ASSERT_EQ(paper.status, AllocationStatus::kAllocated);
+  EXPECT_EQ(paper.allocation.at(s), "P1");
+  EXPECT_EQ(paper.makespan_ns, 50 * kS);
+  for (const BidRule rule : {BidRule::kNetwork, BidRule::kTrial})
+    for (Backtracking b : kBacktracking) {
+      AllocationConfig cfg = test_config(Strategy::kAuction, b, 1);
+      cfg.bid = rule;
+      const AllocationResult r =
+          allocate_mission(h.sc.tst, h.sc.team, one_operator(), h.sc.model(), cfg);
+      ASSERT_EQ(r.status, AllocationStatus::kAllocated) << to_string(rule);
+      const verify::Verdict v = testing::verify_answer(h.sc, r);
+      EXPECT_TRUE(v.ok()) << to_string(rule) << ": " << v.text;
+      EXPECT_EQ(r.members.at(c), (std::vector<std::string>{"P1"})) << to_string(rule);
+      EXPECT_EQ(r.allocation.at(s), "P2") << to_string(rule);
+      EXPECT_EQ(r.makespan_ns, bf.best) << to_string(rule);
+    }
+}
+
+TEST(CoalitionTest, TheAllocationOrderPutsCoalitionNodesFirstOnlyUnderConcurrentNodes) {
+  // root (concurrent): a, q (sequence: b, c2), c1 (3 covers), c3 (2 covers), d. Coalitions
+  // first, more covers first, the rest in the TST's order; a sequence keeps its order.
+  tst::Tst t;
+  const tst::NodeId root = t.add_root(tst::NodeKind::kConcurrent);
+  const tst::NodeId a = t.add_action(root, "deliver-box");
+  const tst::NodeId q = t.add_node(root, tst::NodeKind::kSequence);
+  const tst::NodeId b = t.add_action(q, "deliver-box");
+  const tst::NodeId c2 = t.add_action(q, "deliver-box");
+  t.node(c2).coalition = tst::Coalition{{"camera", "relay"}, 1, 0};
+  const tst::NodeId c1 = t.add_action(root, "deliver-box");
+  t.node(c1).coalition = tst::Coalition{{"camera", "relay", "thermal"}, 1, 0};
+  const tst::NodeId c3 = t.add_action(root, "deliver-box");
+  t.node(c3).coalition = tst::Coalition{{"camera", "relay"}, 1, 0};
+  const tst::NodeId d = t.add_action(root, "deliver-box");
+  EXPECT_EQ(allocation_order(t, false), t.preorder());
+  EXPECT_EQ(allocation_order(t, true), (std::vector<tst::NodeId>{root, c1, c3, a, q, b, c2, d}));
+  // Without coalition nodes: the pre-order.
+  t.node(c1).coalition.reset();
+  t.node(c2).coalition.reset();
+  t.node(c3).coalition.reset();
+  EXPECT_EQ(allocation_order(t, true), t.preorder());
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -524,6 +594,19 @@ TEST(CoalitionPropertyTest, ExhaustiveEqualsBruteForceAndEveryAnswerVerifies) {
         if (opt) {
           ASSERT_GE(a.makespan_ns, *opt) << "seed " << seed << " " << to_string(s);
         }
+      }
+      // The trial rule: covers and positions priced, coalition nodes auctioned first
+      // (allocation_order). Still complete: an allocation exactly when one exists, verified.
+      AllocationConfig trial = test_config(Strategy::kAuction, b, 1);
+      trial.bid = BidRule::kTrial;
+      const AllocationResult t =
+          allocate_mission(sc.tst, sc.team, one_operator(), sc.model(), trial);
+      ASSERT_EQ(t.status == AllocationStatus::kAllocated, opt.has_value())
+          << "seed " << seed << " trial " << to_string(b);
+      if (opt) {
+        ASSERT_GE(t.makespan_ns, *opt) << "seed " << seed << " trial";
+        const verify::Verdict v = testing::verify_answer(sc, t);
+        ASSERT_TRUE(v.ok()) << "seed " << seed << " trial: " << v.text;
       }
       if (b == Backtracking::kBackjump && opt) {
         ++allocated;
