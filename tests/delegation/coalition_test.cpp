@@ -380,8 +380,9 @@ TEST(CoalitionTest, UnderAConcurrentNodeTheCoalitionNodesAreAuctionedFirst) {
 }
 
 TEST(CoalitionTest, TheAllocationOrderPutsCoalitionNodesFirstOnlyUnderConcurrentNodes) {
-  // root (concurrent): a, q (sequence: b, c2), c1 (3 covers), c3 (2 covers), d. Coalitions
-  // first, more covers first, the rest in the TST's order; a sequence keeps its order.
+  // root (concurrent): a, q (sequence: b, c2), c3 (2 covers), c1 (3 covers), d, c4 (2 covers).
+  // Coalitions first, more covers first, equals and the rest in the TST's order; a sequence
+  // keeps its order (c2 stays after b).
   tst::Tst t;
   const tst::NodeId root = t.add_root(tst::NodeKind::kConcurrent);
   const tst::NodeId a = t.add_action(root, "deliver-box");
@@ -389,17 +390,21 @@ TEST(CoalitionTest, TheAllocationOrderPutsCoalitionNodesFirstOnlyUnderConcurrent
   const tst::NodeId b = t.add_action(q, "deliver-box");
   const tst::NodeId c2 = t.add_action(q, "deliver-box");
   t.node(c2).coalition = tst::Coalition{{"camera", "relay"}, 1, 0};
-  const tst::NodeId c1 = t.add_action(root, "deliver-box");
-  t.node(c1).coalition = tst::Coalition{{"camera", "relay", "thermal"}, 1, 0};
   const tst::NodeId c3 = t.add_action(root, "deliver-box");
   t.node(c3).coalition = tst::Coalition{{"camera", "relay"}, 1, 0};
+  const tst::NodeId c1 = t.add_action(root, "deliver-box");
+  t.node(c1).coalition = tst::Coalition{{"camera", "relay", "thermal"}, 1, 0};
   const tst::NodeId d = t.add_action(root, "deliver-box");
+  const tst::NodeId c4 = t.add_action(root, "deliver-box");
+  t.node(c4).coalition = tst::Coalition{{"camera", "thermal"}, 1, 0};
   EXPECT_EQ(allocation_order(t, false), t.preorder());
-  EXPECT_EQ(allocation_order(t, true), (std::vector<tst::NodeId>{root, c1, c3, a, q, b, c2, d}));
+  EXPECT_EQ(allocation_order(t, true),
+            (std::vector<tst::NodeId>{root, c1, c3, c4, a, q, b, c2, d}));
   // Without coalition nodes: the pre-order.
   t.node(c1).coalition.reset();
   t.node(c2).coalition.reset();
   t.node(c3).coalition.reset();
+  t.node(c4).coalition.reset();
   EXPECT_EQ(allocation_order(t, true), t.preorder());
 }
 
