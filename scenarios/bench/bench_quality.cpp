@@ -209,12 +209,15 @@ tst::Tst coalition_tst(const mrta::MrtaInstance& in) {
 /// cover two skills of one task alone.
 void bench_coalitions(std::ostream& out, int instances, nlohmann::json& j) {
   const QualityRun exhaustive{"exhaustive", delegation::Strategy::kExhaustive, "", 0.0, true};
-  // The auction under the default bid rule, and under each rule that prices coalition nodes.
+  // The auction under the default bid rule, and under each rule that prices coalition nodes;
+  // then the trial rule with an improve budget of 10x the trial run's messages on the instance
+  // (as the other families' improve_trial).
   const std::vector<QualityRun> auctions = {
       {"auction", delegation::Strategy::kAuction, "", 0.0, true},
       {"marginal", delegation::Strategy::kAuction, "marginal", 0.0, true},
       {"network", delegation::Strategy::kAuction, "network", 0.0, true},
-      {"trial", delegation::Strategy::kAuction, "trial", 0.0, true}};
+      {"trial", delegation::Strategy::kAuction, "trial", 0.0, true},
+      {"improve_trial", delegation::Strategy::kAuction, "trial", 10.0, true}};
   double cpu_max = 0;
   std::map<std::string, double> gap_sum, messages_sum;
   std::map<std::string, int> gaps, none;
@@ -231,17 +234,20 @@ void bench_coalitions(std::ostream& out, int instances, nlohmann::json& j) {
     Instance split = load("coalition", spec.seed,
                           mrta::mrta_scenario(inst, "coalition-split", "bench").scenario);
     const tst::Tst coalition = coalition_tst(inst);
-    auto run = [&](const QualityRun& r) {
+    auto run = [&](const QualityRun& r, std::uint64_t auction_messages = 0) {
       return delegation::allocate_mission(coalition, split.team, split.ops,
-                                          *split.scenario->cost_model, configure(split, r, 0, 0));
+                                          *split.scenario->cost_model,
+                                          configure(split, r, 0, auction_messages));
     };
     const auto e = run(exhaustive);
     cpu_max = std::max(cpu_max, e.cpu_time_s);
     if (e.status != delegation::AllocationStatus::kAllocated) continue;
     ++proven;
     const double opt = static_cast<double>(e.makespan_ns);
+    std::uint64_t trial_messages = 0;  // the improve budget's unit (auctions: trial before it)
     for (const QualityRun& r : auctions) {
-      const auto a = run(r);
+      const auto a = run(r, trial_messages);
+      if (r.key == "trial") trial_messages = messages(a);
       messages_sum[r.key] += static_cast<double>(messages(a));
       if (a.status != delegation::AllocationStatus::kAllocated) {
         ++none[r.key];
