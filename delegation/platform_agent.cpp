@@ -18,6 +18,7 @@ PlatformAgent::PlatformAgent(Runtime& rt, int pid, const TeamMember& member)
     : RpcAgent(rt, pid, member.model.name),
       pid_(pid),
       member_(member),
+      costs_(rt.cost.for_platform(member_.model, rt.pb.request)),
       rng_(des::RandomStream::derive(rt.cfg.seed, "delegation/" + member.model.name)),
       store_(rt.pb.num_vars(), disc_),
       check_(pid, rt.hop_bound, store_, check_ports()) {

@@ -13,6 +13,7 @@
 
 #include <cstdint>
 #include <map>
+#include <memory>
 #include <optional>
 #include <set>
 #include <string>
@@ -349,6 +350,9 @@ class PlatformAgent final : public RpcAgent {
 
   int pid_;
   TeamMember member_;
+  // member_'s estimates of the problem's requests by node index (the cost model's
+  // for_platform: a table model resolves places and durations once).
+  std::unique_ptr<vehicles::PlatformCosts> costs_;
   des::RandomStream rng_;
   wire::Token tok_;
   std::vector<char> disc_;  // my view of disconnected nodes

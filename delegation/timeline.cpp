@@ -45,7 +45,7 @@ bool PlatformAgent::rebuild_chain(ChainPath* path) {
     same_prefix = same_prefix && idx < est_prefix_.size() && est_prefix_[idx].first == i;
     if (!same_prefix) {
       est_prefix_.resize(idx);
-      est_prefix_.emplace_back(i, rt_.cost.estimate(member_.model, s, pb.request[i]));
+      est_prefix_.emplace_back(i, costs_->estimate(s, i));
     }
     const vehicles::ActionEstimate& est = est_prefix_[idx++].second;
     if (!est.ok()) {
@@ -72,7 +72,7 @@ bool PlatformAgent::rebuild_chain(ChainPath* path) {
     prev = i;
   }
   if (ok && prev >= 0) {
-    const vehicles::TravelEstimate tr = rt_.cost.return_home(member_.model, s);
+    const vehicles::TravelEstimate tr = costs_->return_home(s);
     if (tr.status != vehicles::EstimateStatus::kOk) ok = false;
     const std::int64_t home = tr.duration_ns;
     edges.push_back({pb.var_done(pid_), tl_te(prev), -home, prev, -1});
@@ -180,19 +180,18 @@ std::int64_t PlatformAgent::completion_estimate(int k, int pos, bool* feasible) 
   for (std::size_t i = 0; i <= m; ++i) {
     if (k >= 0 && static_cast<int>(i) == pos) {
       const vehicles::PlatformState& before = i == 0 ? member_.start : chain_info_[i - 1].after;
-      const vehicles::ActionEstimate e = rt_.cost.estimate(member_.model, before, pb.request[k]);
+      const vehicles::ActionEstimate e = costs_->estimate(before, k);
       if (!e.ok()) return 0;
       t += e.travel.duration_ns + e.duration_ns;
       std::int64_t home = 0;
       if (i < m) {
-        const vehicles::ActionEstimate nx =
-            rt_.cost.estimate(member_.model, e.after, pb.request[line[i]]);
+        const vehicles::ActionEstimate nx = costs_->estimate(e.after, line[i]);
         if (!nx.ok()) return 0;
         step(i, nx.travel.duration_ns, nx.duration_ns);
         for (std::size_t j = i + 1; j < m; ++j) step(j, chain_info_[j].travel, chain_info_[j].dur);
         home = chain_home_;
       } else {
-        const vehicles::TravelEstimate tr = rt_.cost.return_home(member_.model, e.after);
+        const vehicles::TravelEstimate tr = costs_->return_home(e.after);
         if (tr.status != vehicles::EstimateStatus::kOk) return 0;
         home = tr.duration_ns;
       }

@@ -4,6 +4,8 @@
 #include <limits>
 #include <stdexcept>
 
+#include "common/error.h"
+
 namespace tstsim::vehicles {
 
 const char* to_string(EstimateStatus s) {
@@ -54,6 +56,20 @@ std::optional<std::string> CostModel::unreachable_reason(const PlatformModel& mo
   const TravelEstimate t = travel(model, from, place);
   if (t.status == EstimateStatus::kOk) return std::nullopt;
   return std::string(to_string(t.status));
+}
+
+ActionEstimate PlatformCosts::estimate(const PlatformState& before, std::size_t request) {
+  TSTSIM_DEMAND(request < requests_.size());
+  return cost_.estimate(model_, before, requests_[request]);
+}
+
+TravelEstimate PlatformCosts::return_home(const PlatformState& from) {
+  return cost_.return_home(model_, from);
+}
+
+std::unique_ptr<PlatformCosts> CostModel::for_platform(
+    const PlatformModel& model, const std::vector<ActionRequest>& requests) const {
+  return std::make_unique<PlatformCosts>(*this, model, requests);
 }
 
 std::int64_t seconds_to_ns_ceil(double seconds) {

@@ -4,7 +4,9 @@
 // vehicles/cost/planned_path_cost_model.h) and TableCostModel (tables given in a scenario,
 // vehicles/cost/table_cost_model.h).
 
+#include <cstddef>
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -92,6 +94,39 @@ struct TravelClosureEntry {
   std::vector<std::string> via;   ///< Places the route passes, in order.
 };
 
+class CostModel;
+
+/// The cost questions one platform asks over and over about a fixed list of action requests
+/// (the allocator's timelines): estimate() and return_home() by request index, with what the
+/// model can resolve ahead of the state (places, tabled durations, capabilities) resolved once.
+/// The answers are the CostModel's own estimate() / return_home() for (model, state,
+/// requests[r]), exactly. Made by CostModel::for_platform; keeps references to the cost model,
+/// the platform model and the requests, which must outlive it unchanged. One user at a time
+/// (it may cache what it resolved).
+class PlatformCosts {
+ public:
+  /// The generic one: forwards every question to `cost`.
+  PlatformCosts(const CostModel& cost, const PlatformModel& model,
+                const std::vector<ActionRequest>& requests)
+      : cost_(cost), model_(model), requests_(requests) {}
+  virtual ~PlatformCosts() = default;
+  PlatformCosts(const PlatformCosts&) = delete;
+  PlatformCosts& operator=(const PlatformCosts&) = delete;
+
+  /// cost.estimate(model, before, requests[request]).
+  [[nodiscard]] virtual ActionEstimate estimate(const PlatformState& before, std::size_t request);
+  /// cost.return_home(model, from).
+  [[nodiscard]] virtual TravelEstimate return_home(const PlatformState& from);
+
+  [[nodiscard]] const PlatformModel& model() const { return model_; }
+  [[nodiscard]] const std::vector<ActionRequest>& requests() const { return requests_; }
+
+ protected:
+  const CostModel& cost_;
+  const PlatformModel& model_;
+  const std::vector<ActionRequest>& requests_;
+};
+
 /// Answers cost questions for any platform; implementations are thread-safe for concurrent
 /// const calls (caches are internally synchronized).
 class CostModel {
@@ -124,6 +159,10 @@ class CostModel {
   /// when it can. The default reports the travel estimate's status.
   [[nodiscard]] virtual std::optional<std::string> unreachable_reason(
       const PlatformModel& model, const PlatformState& from, const std::string& place) const;
+  /// The questions of platform `model` about `requests` by index (PlatformCosts). The default
+  /// forwards to estimate() / return_home(); TableCostModel resolves places and durations once.
+  [[nodiscard]] virtual std::unique_ptr<PlatformCosts> for_platform(
+      const PlatformModel& model, const std::vector<ActionRequest>& requests) const;
 };
 
 /// Seconds -> ns, rounded up (a duration lower bound stays a lower bound).

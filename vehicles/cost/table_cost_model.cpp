@@ -285,41 +285,65 @@ const TableCostModel::Closure* TableCostModel::closure(const Tables& tables,
   return out;
 }
 
-std::optional<std::int64_t> TableCostModel::travel_ns(const PlatformModel& m,
-                                                      const std::string& from,
-                                                      const std::string& to) const {
-  if (from == to) return 0;
-  const int i = place_index(from), j = place_index(to);
+const TableCostModel::Closure* TableCostModel::travel_closure(const PlatformModel& m,
+                                                              ClosureCache& cc) const {
+  if (cc.travel == nullptr) cc.travel = closure(travel_, kTravelTable, m);
+  return cc.travel;
+}
+
+const TableCostModel::Closure* TableCostModel::loaded_closure(const PlatformModel& m,
+                                                              ClosureCache& cc) const {
+  if (cc.loaded == nullptr) cc.loaded = closure(loaded_, kLoadedTable, m);
+  return cc.loaded;
+}
+
+std::optional<std::pair<std::int64_t, double>> TableCostModel::closed_travel(
+    const PlatformModel& m, const std::string& from, int i, const std::string& to, int j,
+    ClosureCache& cc) const {
+  if (from == to) return std::pair<std::int64_t, double>{0, 0.0};
   if (i < 0 || j < 0) return std::nullopt;
-  const Closure* c = closure(travel_, kTravelTable, m);
+  const Closure* c = travel_closure(m, cc);
+  const std::size_t k = static_cast<std::size_t>(i) * c->n + j;
+  if (c->ns[k] < 0) return std::nullopt;
+  return std::pair<std::int64_t, double>{c->ns[k], c->seconds[k]};
+}
+
+std::optional<std::int64_t> TableCostModel::closed_loaded(const PlatformModel& m,
+                                                          const std::string& from, int i,
+                                                          const std::string& to, int j,
+                                                          ClosureCache& cc) const {
+  if (loaded_.empty()) return std::nullopt;
+  if (from == to) return 0;
+  if (i < 0 || j < 0) return std::nullopt;
+  const Closure* c = loaded_closure(m, cc);
+  if (c->key.empty()) return std::nullopt;  // no loaded table for this platform
   const std::int64_t v = c->ns[static_cast<std::size_t>(i) * c->n + j];
   if (v < 0) return std::nullopt;
   return v;
 }
 
+std::optional<std::int64_t> TableCostModel::travel_ns(const PlatformModel& m,
+                                                      const std::string& from,
+                                                      const std::string& to) const {
+  ClosureCache cc;
+  const auto t = closed_travel(m, from, place_index(from), to, place_index(to), cc);
+  if (!t) return std::nullopt;
+  return t->first;
+}
+
 std::optional<double> TableCostModel::travel_s(const PlatformModel& m, const std::string& from,
                                                const std::string& to) const {
-  if (from == to) return 0.0;
-  const int i = place_index(from), j = place_index(to);
-  if (i < 0 || j < 0) return std::nullopt;
-  const Closure* c = closure(travel_, kTravelTable, m);
-  const std::size_t k = static_cast<std::size_t>(i) * c->n + j;
-  if (c->ns[k] < 0) return std::nullopt;
-  return c->seconds[k];
+  ClosureCache cc;
+  const auto t = closed_travel(m, from, place_index(from), to, place_index(to), cc);
+  if (!t) return std::nullopt;
+  return t->second;
 }
 
 std::optional<std::int64_t> TableCostModel::loaded_travel_ns(const PlatformModel& m,
                                                              const std::string& from,
                                                              const std::string& to) const {
-  if (loaded_.empty()) return std::nullopt;
-  if (from == to) return 0;
-  const int i = place_index(from), j = place_index(to);
-  if (i < 0 || j < 0) return std::nullopt;
-  const Closure* c = closure(loaded_, kLoadedTable, m);
-  if (c->key.empty()) return std::nullopt;  // no loaded table for this platform
-  const std::int64_t v = c->ns[static_cast<std::size_t>(i) * c->n + j];
-  if (v < 0) return std::nullopt;
-  return v;
+  ClosureCache cc;
+  return closed_loaded(m, from, place_index(from), to, place_index(to), cc);
 }
 
 std::vector<TravelClosureEntry> TableCostModel::travel_closure(
@@ -367,6 +391,13 @@ std::optional<double> TableCostModel::duration_s(const PlatformModel& m,
 
 TravelEstimate TableCostModel::travel(const PlatformModel& model, const PlatformState& from,
                                       const std::string& place) const {
+  ClosureCache cc;
+  return travel_at(model, from, place, place_index(place), cc);
+}
+
+TravelEstimate TableCostModel::travel_at(const PlatformModel& model, const PlatformState& from,
+                                         const std::string& place, int place_i,
+                                         ClosureCache& cc) const {
   TravelEstimate t;
   t.after = from;
   if (!from.place) {
@@ -376,8 +407,8 @@ TravelEstimate TableCostModel::travel(const PlatformModel& model, const Platform
   std::int64_t ns = 0;
   double s = 0.0;
   if (*from.place != place) {
-    const int i = place_index(*from.place), j = place_index(place);
-    const Closure* c = i >= 0 && j >= 0 ? closure(travel_, kTravelTable, model) : nullptr;
+    const int i = place_index(*from.place), j = place_i;
+    const Closure* c = i >= 0 && j >= 0 ? travel_closure(model, cc) : nullptr;
     const std::size_t k = c ? static_cast<std::size_t>(i) * c->n + j : 0;
     if (c == nullptr || c->ns[k] < 0) {
       t.status = EstimateStatus::kUnknownPlace;
@@ -416,8 +447,69 @@ TravelEstimate TableCostModel::return_home(const PlatformModel& model,
   return travel(model, from, *model.home_place);
 }
 
+// What an estimate of one request by one platform needs besides the state: the capability
+// check, the start and end places (fixed, or where the platform is) with their indices, and the
+// tabled duration.
+struct TableCostModel::Prepared {
+  std::optional<std::string> missing;  // a capability the platform lacks
+  bool known = false;                  // one of the modelled action types
+  bool fly_to = false, scan = false, carries = false;
+  bool start_here = false;    // starts where the platform is (start: "")
+  bool end_at_start = false;  // ends where it starts (end: "")
+  std::string start, end;
+  int start_i = -1, end_i = -1;    // place indices of the fixed start and end (-1: none)
+  std::vector<std::string> keys;   // the duration keys, most specific first
+  std::optional<double> tabled_s;  // the tabled duration under them
+};
+
+TableCostModel::Prepared TableCostModel::prepare(const PlatformModel& model,
+                                                 const ActionRequest& req) const {
+  Prepared p;
+  // A node's own capabilities replace its type's defaults.
+  p.missing = missing_capability(model, req);
+  p.known = is_known_action(req.type);
+  p.fly_to = req.type == action::kFlyTo;
+  p.scan = req.type == action::kScanArea;
+  p.carries = carries_load(req.type);
+  // Start and end places of the action. Known types: fly-to starts here, scan-area covers its
+  // area, the others go from `from` (or here) to `to`. Other types start at `from`, else their
+  // area, else `to`, else here, and end at `to`, else their area, else where they started.
+  if (p.fly_to) {
+    p.start_here = true;
+    p.end = req.to;
+  } else if (p.scan) {
+    p.start = p.end = req.area;
+  } else if (p.known) {
+    p.start = req.from;
+    p.end = req.to;
+  } else {
+    p.start = !req.from.empty() ? req.from : !req.area.empty() ? req.area : req.to;
+    p.end = !req.to.empty() ? req.to : req.area;
+  }
+  if (p.start.empty()) p.start_here = true;
+  if (p.start_here) p.start.clear();
+  if (p.end.empty() && !p.known) p.end_at_start = true;
+  if (!p.start_here) p.start_i = place_index(p.start);
+  if (!p.end_at_start) p.end_i = place_index(p.end);
+  if (!req.from.empty() && !req.to.empty())
+    p.keys.push_back(req.type + "@" + req.from + ">" + req.to);
+  if (!req.area.empty()) p.keys.push_back(req.type + "@" + req.area);
+  if (!req.to.empty()) p.keys.push_back(req.type + "@" + req.to);
+  p.keys.push_back(req.type);
+  p.tabled_s = duration_s(model, p.keys);
+  return p;
+}
+
 ActionEstimate TableCostModel::estimate(const PlatformModel& model, const PlatformState& before,
                                         const ActionRequest& req) const {
+  ClosureCache cc;
+  return estimate_prepared(model, before, req, prepare(model, req), cc);
+}
+
+ActionEstimate TableCostModel::estimate_prepared(const PlatformModel& model,
+                                                 const PlatformState& before,
+                                                 const ActionRequest& req, const Prepared& p,
+                                                 ClosureCache& cc) const {
   ActionEstimate e;
   auto fail = [&](EstimateStatus s, std::string why) {
     ActionEstimate f;
@@ -425,69 +517,49 @@ ActionEstimate TableCostModel::estimate(const PlatformModel& model, const Platfo
     f.reason = std::move(why);
     return f;
   };
-  // A node's own capabilities replace its type's defaults.
-  if (const auto cap = missing_capability(model, req))
+  if (p.missing)
     return fail(EstimateStatus::kIncapable,
-                model.name + " lacks capability '" + *cap + "' for " + req.type);
+                model.name + " lacks capability '" + *p.missing + "' for " + req.type);
   if (!before.place)
     return fail(EstimateStatus::kBadState, "table model: platform not at a named place");
-  const bool known = is_known_action(req.type);
-  // Start and end places of the action. Known types: fly-to starts here, scan-area covers its
-  // area, the others go from `from` (or here) to `to`. Other types start at `from`, else their
-  // area, else `to`, else here, and end at `to`, else their area, else where they started.
-  std::string start, end;
-  if (req.type == action::kFlyTo) {
-    start = *before.place;
-    end = req.to;
-  } else if (req.type == action::kScanArea) {
-    start = end = req.area;
-  } else if (known) {
-    start = req.from;
-    end = req.to;
-  } else {
-    start = !req.from.empty() ? req.from : !req.area.empty() ? req.area : req.to;
-    end = !req.to.empty() ? req.to : req.area;
-  }
-  if (start.empty()) start = *before.place;
-  if (end.empty() && !known) end = start;
+  const std::string& start = p.start_here ? *before.place : p.start;
+  const std::string& end = p.end_at_start ? start : p.end;
   if (end.empty()) return fail(EstimateStatus::kUnknownPlace, req.type + ": needs a destination");
+  const int start_i = p.start_here ? place_index(start) : p.start_i;
+  const int end_i = p.end_at_start ? start_i : p.end_i;
   e.start_place = start;
   e.end_place = end;
-  if (req.type == action::kFlyTo) {
+  if (p.fly_to) {
     e.travel.after = before;
   } else {
-    e.travel = travel(model, before, start);
+    e.travel = travel_at(model, before, start, start_i, cc);
     if (e.travel.status != EstimateStatus::kOk)
       return fail(e.travel.status, req.type + ": no tabled travel (nor a route) from '" +
                                        *before.place + "' to '" + start + "'");
   }
-  std::vector<std::string> keys;
-  if (!req.from.empty() && !req.to.empty())
-    keys.push_back(req.type + "@" + req.from + ">" + req.to);
-  if (!req.area.empty()) keys.push_back(req.type + "@" + req.area);
-  if (!req.to.empty()) keys.push_back(req.type + "@" + req.to);
-  keys.push_back(req.type);
-  std::optional<double> d = duration_s(model, keys);
+  std::optional<double> d = p.tabled_s;
   std::optional<std::int64_t> d_ns;
   if (d) d_ns = seconds_to_ns_ceil(*d);
-  if (!d && known && req.type != action::kScanArea) {
+  if (!d && p.known && !p.scan) {
     // A moving action without a tabled duration lasts its (loaded) closed travel.
-    if (carries_load(req.type)) {
-      d_ns = loaded_travel_ns(model, start, end);
+    if (p.carries) {
+      d_ns = closed_loaded(model, start, start_i, end, end_i, cc);
       if (d_ns) d = static_cast<double>(*d_ns) * 1e-9;
     }
     if (!d_ns) {
-      d_ns = travel_ns(model, start, end);
-      if (d_ns) d = *travel_s(model, start, end);
+      if (const auto t = closed_travel(model, start, start_i, end, end_i, cc)) {
+        d_ns = t->first;
+        d = t->second;
+      }
     }
   }
   if (!d_ns) {
     std::string looked;
-    for (const auto& k : keys) looked += (looked.empty() ? "" : ", ") + k;
+    for (const auto& k : p.keys) looked += (looked.empty() ? "" : ", ") + k;
     return fail(EstimateStatus::kUnknownAction,
                 "no tabled duration of action type '" + req.type + "' for " + model.name +
                     " (looked up " + looked + " under " + model.name + ", " + model.type + ", *" +
-                    (known && req.type != action::kScanArea ? "; no travel either" : "") + ")");
+                    (p.known && !p.scan ? "; no travel either" : "") + ")");
   }
   e.duration_ns = *d_ns;
   e.energy_j = *d * model.power_hover_w;
@@ -498,6 +570,43 @@ ActionEstimate TableCostModel::estimate(const PlatformModel& model, const Platfo
   e.after.carrier.reset();
   e.after.energy_used_j = before.energy_used_j + e.travel.energy_j + e.energy_j;
   return e;
+}
+
+// for_platform's answer: each request prepared on first use, the closed matrices looked up once.
+class TableCostModel::Costs final : public PlatformCosts {
+ public:
+  Costs(const TableCostModel& table, const PlatformModel& model,
+        const std::vector<ActionRequest>& requests)
+      : PlatformCosts(table, model, requests), table_(table), prepared_(requests.size()) {
+    if (model.home_place) home_i_ = table.place_index(*model.home_place);
+  }
+
+  ActionEstimate estimate(const PlatformState& before, std::size_t request) override {
+    TSTSIM_DEMAND(request < requests_.size());
+    std::optional<Prepared>& p = prepared_[request];
+    if (!p) p = table_.prepare(model_, requests_[request]);
+    return table_.estimate_prepared(model_, before, requests_[request], *p, cc_);
+  }
+
+  TravelEstimate return_home(const PlatformState& from) override {
+    if (!model_.home_place) {
+      TravelEstimate t;
+      t.after = from;
+      return t;
+    }
+    return table_.travel_at(model_, from, *model_.home_place, home_i_, cc_);
+  }
+
+ private:
+  const TableCostModel& table_;
+  std::vector<std::optional<Prepared>> prepared_;  // by request
+  ClosureCache cc_;
+  int home_i_ = -1;
+};
+
+std::unique_ptr<PlatformCosts> TableCostModel::for_platform(
+    const PlatformModel& model, const std::vector<ActionRequest>& requests) const {
+  return std::make_unique<Costs>(*this, model, requests);
 }
 
 }  // namespace tstsim::vehicles

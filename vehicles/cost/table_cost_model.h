@@ -20,12 +20,20 @@
 // shortest route through the tabled places (Floyd-Warshall per platform key, computed once on
 // first use), so it obeys the triangle inequality; a missing cell becomes a route when one
 // exists. travel_closure() lists the entries the closure changed.
+//
+// for_platform() answers one platform's estimates by request index: the request's places,
+// tabled duration and capability check are resolved once per (platform, request) and the
+// platform's closed matrices once, so an estimate looks up the state's place and reads the
+// matrices (strings only at the edge). Both paths run the same code after the resolution
+// (estimate_prepared), so they agree exactly; tests/vehicles/cost/table_cost_model_test.cpp
+// compares them.
 
 #include <map>
 #include <memory>
 #include <mutex>
 #include <optional>
 #include <string>
+#include <unordered_map>
 #include <vector>
 
 #include <nlohmann/json_fwd.hpp>
@@ -93,17 +101,50 @@ class TableCostModel final : public CostModel {
   [[nodiscard]] std::optional<std::string> unreachable_reason(
       const PlatformModel& model, const PlatformState& from,
       const std::string& place) const override;
+  /// Estimates by request index with the strings resolved once (above); valid while this
+  /// model is not changed (set_*) and outlives it.
+  [[nodiscard]] std::unique_ptr<PlatformCosts> for_platform(
+      const PlatformModel& model, const std::vector<ActionRequest>& requests) const override;
 
  private:
   // platform key -> (from, to) -> seconds
   using Cells = std::map<std::pair<std::string, std::string>, double>;
   using Tables = std::map<std::string, Cells, std::less<>>;
-  struct Closure;  // one platform key chain's closed matrix
+  struct Closure;   // one platform key chain's closed matrix
+  struct Prepared;  // what an estimate of one request by one platform needs besides the state
+  class Costs;      // for_platform's answer
+  // The closed matrices of one platform, looked up on first use (nullptr: not yet).
+  struct ClosureCache {
+    const Closure* travel = nullptr;
+    const Closure* loaded = nullptr;
+  };
 
   [[nodiscard]] std::optional<double> duration_s(const PlatformModel& m,
                                                  const std::vector<std::string>& keys) const;
   [[nodiscard]] const Closure* closure(const Tables& tables, const std::string& table_name,
                                        const PlatformModel& m) const;
+  [[nodiscard]] const Closure* travel_closure(const PlatformModel& m, ClosureCache& cc) const;
+  [[nodiscard]] const Closure* loaded_closure(const PlatformModel& m, ClosureCache& cc) const;
+  /// Closed travel (ns, and the seconds along the route) between places `from` (index i) and
+  /// `to` (index j; -1: not tabled); 0 for from == to; nullopt when no route exists.
+  [[nodiscard]] std::optional<std::pair<std::int64_t, double>> closed_travel(
+      const PlatformModel& m, const std::string& from, int i, const std::string& to, int j,
+      ClosureCache& cc) const;
+  /// loaded_travel_ns with the places' indices given.
+  [[nodiscard]] std::optional<std::int64_t> closed_loaded(const PlatformModel& m,
+                                                          const std::string& from, int i,
+                                                          const std::string& to, int j,
+                                                          ClosureCache& cc) const;
+  /// travel() with the place's index given (-1: not tabled).
+  [[nodiscard]] TravelEstimate travel_at(const PlatformModel& model, const PlatformState& from,
+                                         const std::string& place, int place_i,
+                                         ClosureCache& cc) const;
+  [[nodiscard]] Prepared prepare(const PlatformModel& model, const ActionRequest& req) const;
+  /// estimate() once `req` is prepared for `model`.
+  [[nodiscard]] ActionEstimate estimate_prepared(const PlatformModel& model,
+                                                 const PlatformState& before,
+                                                 const ActionRequest& req, const Prepared& p,
+                                                 ClosureCache& cc) const;
   [[nodiscard]] int place_index(const std::string& name) const;
   void add_place(const std::string& name);
   void clear_closures();
@@ -113,7 +154,7 @@ class TableCostModel final : public CostModel {
   // platform key -> duration key -> seconds
   std::map<std::string, std::map<std::string, double, std::less<>>, std::less<>> durations_;
   std::vector<std::string> places_;  // every place a cell names, "places" order first
-  std::map<std::string, int, std::less<>> place_index_;
+  std::unordered_map<std::string, int> place_index_;
 
   // Closures by (table, key chain), built on first use; logically const (guarded).
   mutable std::mutex mutex_;
