@@ -6,7 +6,7 @@
 namespace tstsim::delegation::detail {
 
 ConstraintStore::ConstraintStore(int num_vars, const std::vector<char>& disc)
-    : disc_(disc), adj_(num_vars) {}
+    : disc_(disc), adj_(num_vars), dead_into_(num_vars, 0) {}
 
 int ConstraintStore::add(const TConstraint& c, int from_owner, bool chain) {
   Stored s;
@@ -31,38 +31,45 @@ const std::vector<int>& ConstraintStore::live_into(int v) {
   // A timeline rebuild kills and re-adds every chain constraint: without this the index of a
   // busy variable grows by one dead entry per rebuild until compact().
   std::vector<int>& a = adj_[v];
+  if (dead_into_[v] == 0) return a;
   a.erase(std::remove_if(a.begin(), a.end(), [this](int sid) { return store_[sid].dead; }),
           a.end());
+  dead_into_[v] = 0;
   return a;
+}
+
+void ConstraintStore::mark_dead(Stored& c) {
+  c.dead = true;
+  ++dead_count_;
+  if (c.to != kOriginVar) ++dead_into_[c.to];
 }
 
 void ConstraintStore::kill(int sid) {
   if (store_[sid].dead) return;
-  store_[sid].dead = true;
-  ++dead_count_;
+  mark_dead(store_[sid]);
 }
 
 void ConstraintStore::drop_tagged(int node) {
   for (Stored& c : store_) {
     if (c.dead || c.chain) continue;
-    if (c.tag0 == node || c.tag1 == node) {
-      c.dead = true;
-      ++dead_count_;
-    }
+    if (c.tag0 == node || c.tag1 == node) mark_dead(c);
   }
 }
 
 std::vector<int> ConstraintStore::compact() {
   if (dead_count_ < 512 || dead_count_ * 2 < store_.size()) return {};
   std::vector<int> remap(store_.size(), -1);
-  std::vector<Stored> kept;
+  // In place (the store keeps its capacity: a busy store is compacted again and again).
+  std::size_t kept = 0;
   for (std::size_t i = 0; i < store_.size(); ++i) {
     if (store_[i].dead) continue;
-    remap[i] = static_cast<int>(kept.size());
-    kept.push_back(store_[i]);
+    remap[i] = static_cast<int>(kept);
+    if (kept != i) store_[kept] = store_[i];
+    ++kept;
   }
-  store_ = std::move(kept);
+  store_.resize(kept);
   for (auto& a : adj_) a.clear();
+  std::fill(dead_into_.begin(), dead_into_.end(), 0);
   floor_ids_.clear();
   for (std::size_t i = 0; i < store_.size(); ++i) {
     if (store_[i].to == kOriginVar)

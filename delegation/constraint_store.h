@@ -59,9 +59,12 @@ class ConstraintStore {
   void clear_touched() { touched_.clear(); }
 
  private:
+  void mark_dead(Stored& c);
+
   const std::vector<char>& disc_;
   std::vector<Stored> store_;
   std::vector<std::vector<int>> adj_;  // by target var: store ids
+  std::vector<int> dead_into_;         // by target var: dead ids in adj_ (live_into drops them)
   std::vector<int> floor_ids_;
   std::size_t dead_count_ = 0;
   std::vector<int> touched_;  // store ids added since the last propagation

@@ -1,6 +1,7 @@
 #include "delegation/platform_agent.h"
 
 #include <algorithm>
+#include <iterator>
 #include <limits>
 #include <utility>
 
@@ -27,10 +28,10 @@ std::vector<int> PlatformAgent::order_positions(int k, bool priced, bool* kept) 
   if (rt_.cfg.strategy == Strategy::kRandom) {
     for (int p = m; p >= 0; --p) scored.push_back({0, p});
   } else {
+    const std::vector<std::optional<std::int64_t>> est = completion_estimates(k);
     for (int p = 0; p <= m; ++p) {
-      bool feasible = false;
-      const std::int64_t c = completion_estimate(k, p, &feasible);
-      scored.push_back({feasible ? c : std::numeric_limits<std::int64_t>::max(), -p});
+      const std::optional<std::int64_t>& c = est[static_cast<std::size_t>(p)];
+      scored.push_back({c ? *c : std::numeric_limits<std::int64_t>::max(), -p});
     }
     std::sort(scored.begin(), scored.end());
     for (auto& s : scored) s.second = -s.second;
@@ -107,21 +108,35 @@ bool PlatformAgent::try_insert(int k, int pos) {
   acquire(k);
   bool loose = false;
   if (pos >= 0) {
+    // The path of the timeline as it is (rebuild_chain(&after) replaces whatever chain the store
+    // holds, so this one need not be stored first).
     ChainPath before, after;
-    (void)rebuild_chain(&before);
+    (void)chain_path(&before);
+    // k goes in at connected index pos: the estimates from there on are taken out, so that
+    // putting the timeline back without k needs none of them again (an entry's estimate
+    // depends only on the entries before it).
+    const std::size_t cut = std::min(static_cast<std::size_t>(pos), est_prefix_.size());
+    std::vector<std::pair<int, vehicles::ActionEstimate>> tail(
+        std::make_move_iterator(est_prefix_.begin() + static_cast<std::ptrdiff_t>(cut)),
+        std::make_move_iterator(est_prefix_.end()));
+    est_prefix_.resize(cut);
     insert_at_position(k, pos);
-    if (!rebuild_chain(&after)) {
+    const auto put_back = [&] {
       tl_.erase(std::find(tl_.begin(), tl_.end(), k));
+      TSTSIM_DEMAND(est_prefix_.size() >= cut);  // the walk with k kept the entries before it
+      est_prefix_.resize(cut);
+      for (auto& e : tail) est_prefix_.push_back(std::move(e));
       (void)rebuild_chain(nullptr);
       tok_.owner[k] = -1;
+    };
+    if (!rebuild_chain(&after)) {
+      put_back();
       return false;
     }
     if (refused_by_precedence(k, after)) {
       ++rt_.stats.prerefused;
       if (!rt_.cfg.audit_prerefusals) {
-        tl_.erase(std::find(tl_.begin(), tl_.end(), k));
-        (void)rebuild_chain(nullptr);
-        tok_.owner[k] = -1;
+        put_back();
         return false;
       }
       rt_.audit_prerefused = true;  // the check runs: a test asserts it fails

@@ -65,6 +65,14 @@ class PlatformAgent final : public RpcAgent {
     std::int64_t travel = 0, dur = 0;
     vehicles::PlatformState after;
   };
+  /// What walk_chain gives rebuild_chain: the chain's edges, each connected entry's estimate,
+  /// the end state (none for an empty timeline) and the home time.
+  struct ChainWalk {
+    std::vector<TConstraint> edges;
+    std::vector<ChainInfo> info;
+    std::optional<vehicles::PlatformState> end_state;
+    std::int64_t home = 0;
+  };
   struct PathStep {
     int var;
     std::int64_t w;  // lower bound from the previous step
@@ -179,7 +187,15 @@ class PlatformAgent final : public RpcAgent {
   /// Inserts k before the pos-th connected (not disconnected) entry of the timeline; at the end
   /// when there are no more than pos of them.
   void insert_at_position(int k, int pos);
+  /// Replaces the timeline's chain constraints in the store by those of the timeline as it is
+  /// (and chain_info_, chain_end_state_, chain_home_); `path`: its path. False (no chain) when
+  /// an estimate fails.
   bool rebuild_chain(ChainPath* path);
+  /// The path rebuild_chain would give, touching neither the store nor the chain state.
+  bool chain_path(ChainPath* path);
+  /// The walk both run: estimates (the unchanged prefix of est_prefix_ reused), the path and,
+  /// with `walk`, the chain's edges, entries, end state and home time.
+  bool walk_chain(ChainPath* path, ChainWalk* walk);
   [[nodiscard]] static bool loosened(const ChainPath& before, const ChainPath& after);
   /// Whether the timeline `after` (k inserted) closes a positive cycle that needs no check:
   /// some entry after k must precede k by the TST's own constraints among allocated,
@@ -188,6 +204,9 @@ class PlatformAgent final : public RpcAgent {
   /// so the check would find the network inconsistent (docs/delegation.md, consistency check).
   [[nodiscard]] bool refused_by_precedence(int k, const ChainPath& after);
   [[nodiscard]] std::int64_t completion_estimate(int k, int pos, bool* feasible);
+  /// completion_estimate(k, pos) for every connected position pos (0..entries), nullopt where
+  /// infeasible; in time linear in the timeline (k >= 0).
+  [[nodiscard]] std::vector<std::optional<std::int64_t>> completion_estimates(int k);
   /// The smallest completion estimate with primitive node k inserted at a connected timeline
   /// position; nullopt when no position is feasible.
   [[nodiscard]] std::optional<std::int64_t> best_completion(int k);

@@ -1,6 +1,7 @@
 #include "delegation/platform_agent.h"
 
 #include <algorithm>
+#include <iterator>
 #include <limits>
 #include <utility>
 
@@ -23,21 +24,15 @@ void PlatformAgent::insert_at_position(int k, int pos) {
   tl_.insert(it, k);
 }
 
-bool PlatformAgent::rebuild_chain(ChainPath* path) {
+bool PlatformAgent::walk_chain(ChainPath* path, ChainWalk* walk) {
   const Problem& pb = rt_.pb;
-  for (int sid : chain_sids_) store_.kill(sid);
-  chain_sids_.clear();
-  chain_info_.clear();
-  chain_end_state_.reset();
-  chain_home_ = 0;
   if (path) *path = ChainPath{};
   if (path) path->steps.push_back({kOriginVar, 0});
   vehicles::PlatformState s = member_.start;
   int prev = -1;
   bool ok = true;
-  std::vector<TConstraint> edges;
   // The estimate of the idx-th connected entry depends only on the entries up to it (the start
-  // state and the requests are fixed): the unchanged prefix of the last rebuild is reused.
+  // state and the requests are fixed): the unchanged prefix of the last walk is reused.
   std::size_t idx = 0;
   bool same_prefix = true;
   for (int i : tl_) {
@@ -55,19 +50,19 @@ bool PlatformAgent::rebuild_chain(ChainPath* path) {
     const std::int64_t travel = est.travel.duration_ns;
     const std::int64_t dur = est.duration_ns;
     if (prev < 0) {
-      edges.push_back({tl_ts(i), kOriginVar, -(pb.t0 + travel), i, -1});
+      if (walk) walk->edges.push_back({tl_ts(i), kOriginVar, -(pb.t0 + travel), i, -1});
       if (path) path->steps.push_back({tl_ts(i), pb.t0 + travel});
     } else {
-      edges.push_back({tl_ts(i), tl_te(prev), -travel, i, prev});
+      if (walk) walk->edges.push_back({tl_ts(i), tl_te(prev), -travel, i, prev});
       if (path) path->steps.push_back({tl_ts(i), travel});
     }
-    edges.push_back({tl_te(i), tl_ts(i), -dur, i, -1});
+    if (walk) walk->edges.push_back({tl_te(i), tl_ts(i), -dur, i, -1});
     if (path) path->steps.push_back({tl_te(i), dur});
     if (est.max_duration_ns) {
-      edges.push_back({tl_ts(i), tl_te(i), *est.max_duration_ns, i, -1});
+      if (walk) walk->edges.push_back({tl_ts(i), tl_te(i), *est.max_duration_ns, i, -1});
       if (path) path->max_edges.push_back({i, *est.max_duration_ns});
     }
-    chain_info_.push_back({travel, dur, est.after});
+    if (walk) walk->info.push_back({travel, dur, est.after});
     s = est.after;
     prev = i;
   }
@@ -75,17 +70,37 @@ bool PlatformAgent::rebuild_chain(ChainPath* path) {
     const vehicles::TravelEstimate tr = costs_->return_home(s);
     if (tr.status != vehicles::EstimateStatus::kOk) ok = false;
     const std::int64_t home = tr.duration_ns;
-    edges.push_back({pb.var_done(pid_), tl_te(prev), -home, prev, -1});
+    if (walk) walk->edges.push_back({pb.var_done(pid_), tl_te(prev), -home, prev, -1});
     if (path) path->steps.push_back({pb.var_done(pid_), home});
-    chain_end_state_ = s;
-    chain_home_ = home;
+    if (walk) {
+      walk->end_state = s;
+      walk->home = home;
+    }
   }
+  return ok;
+}
+
+bool PlatformAgent::chain_path(ChainPath* path) { return walk_chain(path, nullptr); }
+
+bool PlatformAgent::rebuild_chain(ChainPath* path) {
+  for (int sid : chain_sids_) store_.kill(sid);
+  chain_sids_.clear();
+  ChainWalk walk;
+  walk.info = std::move(chain_info_);  // reuses its capacity
+  walk.info.clear();
+  walk.edges.reserve(3 * tl_.size() + 1);
+  const bool ok = walk_chain(path, &walk);
+  chain_info_ = std::move(walk.info);
+  // A failed walk leaves the chain empty (no estimate, no end state); the home time of a failed
+  // return is kept as it came.
+  chain_home_ = walk.home;
   if (!ok) {
     chain_info_.clear();
     chain_end_state_.reset();
     return false;
   }
-  for (const TConstraint& c : edges) {
+  chain_end_state_ = std::move(walk.end_state);
+  for (const TConstraint& c : walk.edges) {
     chain_sids_.push_back(store_.add(c, pid_, true));
   }
   return true;
@@ -94,17 +109,30 @@ bool PlatformAgent::rebuild_chain(ChainPath* path) {
 bool PlatformAgent::loosened(const ChainPath& before, const ChainPath& after) {
   // Each old consecutive pair (u, v, w) must be implied by the new path: sum of the new lower
   // bounds from u to v >= w (both in the new path, u before v). Max-duration bounds must not grow.
-  std::map<int, std::pair<std::size_t, std::int64_t>> at;  // var -> (position, prefix sum)
+  // var -> (position, prefix sum) of its last step in `after`, sorted by var.
+  struct At {
+    int var;
+    std::size_t pos;
+    std::int64_t sum;
+  };
+  std::vector<At> at;
+  at.reserve(after.steps.size());
   std::int64_t sum = 0;
   for (std::size_t i = 0; i < after.steps.size(); ++i) {
     sum += after.steps[i].w;
-    at[after.steps[i].var] = {i, sum};
+    at.push_back({after.steps[i].var, i, sum});
   }
+  std::stable_sort(at.begin(), at.end(), [](const At& a, const At& b) { return a.var < b.var; });
+  const auto find = [&at](int var) -> const At* {
+    const auto it =
+        std::upper_bound(at.begin(), at.end(), var, [](int v, const At& a) { return v < a.var; });
+    return it == at.begin() || std::prev(it)->var != var ? nullptr : &*std::prev(it);
+  };
   for (std::size_t i = 1; i < before.steps.size(); ++i) {
-    auto u = at.find(before.steps[i - 1].var);
-    auto v = at.find(before.steps[i].var);
-    if (u == at.end() || v == at.end() || u->second.first >= v->second.first) return true;
-    if (v->second.second - u->second.second < before.steps[i].w) return true;
+    const At* u = find(before.steps[i - 1].var);
+    const At* v = find(before.steps[i].var);
+    if (u == nullptr || v == nullptr || u->pos >= v->pos) return true;
+    if (v->sum - u->sum < before.steps[i].w) return true;
   }
   for (const auto& [i, mx] : before.max_edges) {
     bool found = false;
@@ -205,14 +233,59 @@ std::int64_t PlatformAgent::completion_estimate(int k, int pos, bool* feasible) 
   return m == 0 ? pb.t0 : t + chain_home_;
 }
 
+std::vector<std::optional<std::int64_t>> PlatformAgent::completion_estimates(int k) {
+  // completion_estimate(k, pos) for every pos at once. Each step of the forward simulation is
+  // t -> max(max(t + travel, L(ts)) + dur, L(te)) = max(t + a, b) with a = travel + dur and
+  // b = max(L(ts) + dur, L(te)); such maps compose to the same form (exactly, in integers), so
+  // the steps after the inserted entry's successor are one precomputed map per position.
+  const Problem& pb = rt_.pb;
+  const std::vector<int> line = connected_timeline();
+  const std::size_t m = line.size();
+  std::vector<std::optional<std::int64_t>> out(m + 1);
+  if (chain_info_.size() != line.size() && !rebuild_chain(nullptr)) return out;
+  std::vector<std::int64_t> pre(m + 1);  // t before entry i
+  std::int64_t t = pb.t0;
+  for (std::size_t i = 0; i < m; ++i) {
+    pre[i] = t;
+    t = std::max(t + chain_info_[i].travel, check_.label(tl_ts(line[i])));
+    t = std::max(t + chain_info_[i].dur, check_.label(tl_te(line[i])));
+  }
+  pre[m] = t;
+  // Entries j..m-1 as t -> max(t + sa[j], sb[j]) (sb[m]: no lower bound).
+  constexpr std::int64_t kNone = std::numeric_limits<std::int64_t>::min();
+  std::vector<std::int64_t> sa(m + 1, 0), sb(m + 1, kNone);
+  for (std::size_t j = m; j-- > 0;) {
+    const std::int64_t dur = chain_info_[j].dur;
+    const std::int64_t b =
+        std::max(check_.label(tl_ts(line[j])) + dur, check_.label(tl_te(line[j])));
+    sa[j] = chain_info_[j].travel + dur + sa[j + 1];
+    sb[j] = std::max(b + sa[j + 1], sb[j + 1]);
+  }
+  for (std::size_t pos = 0; pos <= m; ++pos) {
+    const vehicles::PlatformState& before = pos == 0 ? member_.start : chain_info_[pos - 1].after;
+    const vehicles::ActionEstimate e = costs_->estimate(before, k);
+    if (!e.ok()) continue;
+    std::int64_t c = pre[pos] + (e.travel.duration_ns + e.duration_ns);
+    if (pos < m) {
+      const vehicles::ActionEstimate nx = costs_->estimate(e.after, line[pos]);
+      if (!nx.ok()) continue;
+      c = std::max(c + nx.travel.duration_ns, check_.label(tl_ts(line[pos])));
+      c = std::max(c + nx.duration_ns, check_.label(tl_te(line[pos])));
+      c = std::max(c + sa[pos + 1], sb[pos + 1]);
+      out[pos] = c + chain_home_;
+    } else {
+      const vehicles::TravelEstimate tr = costs_->return_home(e.after);
+      if (tr.status != vehicles::EstimateStatus::kOk) continue;
+      out[pos] = c + tr.duration_ns;
+    }
+  }
+  return out;
+}
+
 std::optional<std::int64_t> PlatformAgent::best_completion(int k) {
   std::int64_t best = std::numeric_limits<std::int64_t>::max();
-  const int m_entries = static_cast<int>(connected_timeline().size());
-  for (int pos = 0; pos <= m_entries; ++pos) {
-    bool feasible = false;
-    const std::int64_t c = completion_estimate(k, pos, &feasible);
-    if (feasible) best = std::min(best, c);
-  }
+  for (const std::optional<std::int64_t>& c : completion_estimates(k))
+    if (c) best = std::min(best, *c);
   if (best == std::numeric_limits<std::int64_t>::max()) return std::nullopt;
   return best;
 }
