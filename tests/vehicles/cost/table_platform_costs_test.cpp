@@ -224,46 +224,53 @@ TEST(TablePlatformCosts, RefusesWithTheSameErrors) {
   EXPECT_EQ(ch->return_home(at("C")).status, EstimateStatus::kUnknownPlace);
 }
 
-// An independent check of what both answer: moving actions without a tabled duration last the
-// closed travel between their places (the test's own Floyd-Warshall over the "*" cells), plus
-// the closed travel there from the state's place.
+// An independent check of what both answer: fly-to lasts the closed travel between its places
+// (the test's own Floyd-Warshall over the platform's cells: its name's table, else its type's,
+// else "*", a null cell falling through to the next), for platforms keyed by name, type and "*".
 TEST(TablePlatformCosts, MovingActionsLastTheClosedTravel) {
   const nlohmann::json j = nlohmann::json::parse(kTable);
   const TableCostModel t = TableCostModel::parse(j, "x");
   const std::vector<std::string> places = j["places"];
   const std::size_t n = places.size();
-  std::vector<std::optional<std::int64_t>> d(n * n);
-  for (std::size_t a = 0; a < n; ++a)
-    for (std::size_t b = 0; b < n; ++b) {
-      const auto& cell = j["travel_s"]["*"][a][b];
-      if (a == b)
-        d[a * n + b] = 0;
-      else if (!cell.is_null())
-        d[a * n + b] = static_cast<std::int64_t>(std::ceil(cell.get<double>() * 1e9 - 1e-3));
-    }
-  for (std::size_t k = 0; k < n; ++k)
-    for (std::size_t a = 0; a < n; ++a)
-      for (std::size_t b = 0; b < n; ++b)
-        if (d[a * n + k] && d[k * n + b] &&
-            (!d[a * n + b] || *d[a * n + k] + *d[k * n + b] < *d[a * n + b]))
-          d[a * n + b] = *d[a * n + k] + *d[k * n + b];
   std::vector<ActionRequest> rs;
-  std::vector<std::pair<std::size_t, std::size_t>> ends;
-  for (std::size_t a = 0; a < 5; ++a)
-    for (std::size_t b = 0; b < 5; ++b) {
-      rs.push_back(request("fly-to", "", places[b]));
-      ends.push_back({a, b});
-    }
-  const PlatformModel p1 = rmax_model("P1");
-  const auto costs = t.for_platform(p1, rs);
-  for (std::size_t r = 0; r < rs.size(); ++r) {
-    const auto [a, b] = ends[r];
-    const ActionEstimate e = costs->estimate(at(places[a]), r);
-    ASSERT_TRUE(e.ok()) << e.reason;
-    EXPECT_EQ(e.travel.duration_ns, 0);
-    EXPECT_EQ(e.duration_ns, *d[a * n + b]) << places[a] << "->" << places[b];
-    EXPECT_EQ(e.after.place.value_or(""), places[b]);
+  for (std::size_t b = 0; b < n; ++b) rs.push_back(request("fly-to", "", places[b]));
+  int compared = 0;
+  for (const PlatformModel& m : fleet()) {
+    std::vector<std::optional<std::int64_t>> d(n * n);
+    for (std::size_t a = 0; a < n; ++a)
+      for (std::size_t b = 0; b < n; ++b) {
+        if (a == b) {
+          d[a * n + b] = 0;
+          continue;
+        }
+        for (const std::string& key : {m.name, m.type, std::string("*")}) {
+          if (!j["travel_s"].contains(key)) continue;
+          const auto& cell = j["travel_s"][key][a][b];
+          if (cell.is_null()) continue;
+          d[a * n + b] = static_cast<std::int64_t>(std::ceil(cell.get<double>() * 1e9 - 1e-3));
+          break;
+        }
+      }
+    for (std::size_t k = 0; k < n; ++k)
+      for (std::size_t a = 0; a < n; ++a)
+        for (std::size_t b = 0; b < n; ++b)
+          if (d[a * n + k] && d[k * n + b] &&
+              (!d[a * n + b] || *d[a * n + k] + *d[k * n + b] < *d[a * n + b]))
+            d[a * n + b] = *d[a * n + k] + *d[k * n + b];
+    const auto costs = t.for_platform(m, rs);
+    for (std::size_t a = 0; a < n; ++a)
+      for (std::size_t b = 0; b < n; ++b) {
+        const ActionEstimate e = costs->estimate(at(places[a]), b);
+        const std::string what = m.name + " " + places[a] + "->" + places[b];
+        ASSERT_EQ(e.ok(), d[a * n + b].has_value()) << what << ": " << e.reason;
+        if (!e.ok()) continue;
+        EXPECT_EQ(e.travel.duration_ns, 0) << what;
+        EXPECT_EQ(e.duration_ns, *d[a * n + b]) << what;
+        EXPECT_EQ(e.after.place.value_or(""), places[b]) << what;
+        ++compared;
+      }
   }
+  EXPECT_GT(compared, 100);
   // The loaded table's route depot -> C -> S1 (30 + 140 < 400) prices deliver-box for P2.
   const std::vector<ActionRequest> box = {request("unload-deliver", "depot", "S1")};
   const PlatformModel p2 = rmax_model("P2");
