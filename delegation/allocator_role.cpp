@@ -324,9 +324,13 @@ void PlatformAgent::finish() {
   std::set<int> holders;
   for (int i = 0; i < pb.n; ++i)
     if (tok_.owner[i] >= 0) holders.insert(tok_.owner[i]);
-  if (pb.has_coalitions())  // a coalition's members hold the node in their timelines
+  if (pb.has_coalitions()) {  // a coalition's members hold the node in their timelines
     for (int p : tok_.team)
       if (!unreachable(p)) holders.insert(p);
+    for (const std::vector<int>& who : pb.fixed_members)  // pinned, in the team or not
+      for (int p : who)
+        if (!unreachable(p)) holders.insert(p);
+  }
   std::vector<std::uint32_t> convs;
   std::vector<int> asked;
   for (int p : holders) {

@@ -87,7 +87,11 @@ void PlatformAgent::change(Perf perf, const std::vector<int>& nodes) {
   apply_change(perf, nodes);
   tok_.dirty = true;
   std::vector<std::uint32_t> convs;
-  for (int p : tok_.team)
+  std::vector<int> to(tok_.team.begin(), tok_.team.end());
+  for (const std::vector<int>& who : rt_.pb.fixed_members)  // a pinned member outside the team
+    for (int p : who)
+      if (std::find(to.begin(), to.end(), p) == to.end()) to.push_back(p);
+  for (int p : to)
     if (p != pid_) convs.push_back(send_request(p, m));
   (void)wait_replies(convs);
 }

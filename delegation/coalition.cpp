@@ -33,9 +33,15 @@ std::int64_t PlatformAgent::coalition_skills(int k) const {
 std::vector<std::vector<int>> PlatformAgent::coalition_covers(int k) {
   const Problem& pb = rt_.pb;
   std::vector<int> asked;
-  auto replies = ask_team(Perf::kCfpBid, k, tok_.team, true, asked);
+  // Pinned to its members by a repair: they bid, in the team or not (a member out of radio
+  // contact is an unavailable member that keeps the node).
+  std::vector<std::int16_t> bidders = tok_.team;
+  for (int m : pb.fixed_members[k])
+    if (std::find(bidders.begin(), bidders.end(), m) == bidders.end())
+      bidders.push_back(static_cast<std::int16_t>(m));
+  auto replies = ask_team(Perf::kCfpBid, k, bidders, true, asked);
   std::vector<CoalitionBid> bids;
-  for (int p : tok_.team) {
+  for (int p : bidders) {
     if (p == pid_) {
       if (!capable(k)) continue;
       const std::optional<std::int64_t> b = bid(k);

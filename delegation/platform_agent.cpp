@@ -510,9 +510,15 @@ bool PlatformAgent::run_check(const std::vector<int>& anchors) {
       const int p = tok_.owner[i];
       if (p >= 0 && p != pid_) holders.push_back(p);
     }
-  if (reset && rt_.pb.has_coalitions())
+  if (reset && rt_.pb.has_coalitions()) {
     for (int p : tok_.team)
       if (p != pid_ && !unreachable(p)) holders.push_back(p);
+    // A member a repair pinned holds its part whether in the team or not (unavailable: out of
+    // radio contact).
+    for (const std::vector<int>& who : rt_.pb.fixed_members)
+      for (int p : who)
+        if (p != pid_ && !unreachable(p)) holders.push_back(p);
+  }
   check_.initiate(id, reset, restore, holders, anchors);
   rt_.wait_until([this] { return check_.done(); });
   check_.release_watches();

@@ -60,9 +60,23 @@ void Executor::repair(NodeId failed, const std::string& why) {
     if (w && w->kind == carrier::Location::Kind::kLost)
       situation.lost_carriers[c] = lost_reason(c, true);
   }
+  auto is_cut_off = [&](const std::string& p) {
+    return std::find(cut_off.begin(), cut_off.end(), p) != cut_off.end();
+  };
   for (const auto& [n, platform] : owner_)
-    if (std::find(cut_off.begin(), cut_off.end(), platform) != cut_off.end())
+    if (is_cut_off(platform)) situation.cut_off.insert(n);
+  // A coalition node with a member cut off: that member flies on with its plan, which holds the
+  // node with all its members, so the node stays with all of them (pin_nodes) when every one is
+  // alive. One with a member lost cannot be kept: it is auctioned again.
+  for (const auto& [n, who] : members_) {
+    const bool all_live = std::all_of(who.begin(), who.end(), [&](const std::string& m) {
+      return std::find(live.begin(), live.end(), m) != live.end();
+    });
+    if (!all_live)
+      situation.cut_off.erase(n);
+    else if (std::any_of(who.begin(), who.end(), is_cut_off))
       situation.cut_off.insert(n);
+  }
   for (const auto& p : contact) situation.contact.push_back(agents_[p]->model);
   situation.some_out_of_contact = contact.size() < live.size();
   const std::map<NodeId, std::string> impossible = impossible_nodes(tst_, status_, situation);
@@ -292,7 +306,9 @@ void Executor::repair(NodeId failed, const std::string& why) {
   for (const auto& p : cut_off) {
     std::string mine;
     for (const auto& [n, f] : fixed)
-      if (f.platform == p && status(n) == NodeStatus::kPending)
+      if ((f.platform == p ||
+           std::find(f.members.begin(), f.members.end(), p) != f.members.end()) &&
+          status(n) == NodeStatus::kPending)
         mine += (mine.empty() ? "" : " ") + tst_.node(n).name;
     rec.text += p + " out of radio contact" + (mine.empty() ? "" : ", keeps " + mine) + "; ";
   }

@@ -129,9 +129,12 @@ RepairPins pin_nodes(const tst::Tst& tst, const NodeStatuses& status,
     } else if (cut_off.count(n)) {
       // Stays with its platform; when it will happen is for the new schedule to say (it may
       // be waiting, e.g. for news it cannot receive).
+      // A coalition node keeps all its members (one of them is cut off and flies it with the
+      // others): one decision over that cover, on every member's timeline.
       delegation::FixedNode f;
       f.platform = owner_of(n);
       f.times = false;
+      f.members = members_of(n);
       out.fixed[n] = f;
     } else {
       out.todo.push_back(n);

@@ -30,7 +30,8 @@ using NodeStatuses = std::map<tst::NodeId, tst::NodeStatus>;
 struct RepairSituation {
   /// Boxes and carriers lost (with the platform that held them), each with why ("lost with P2").
   std::map<std::string, std::string> lost_boxes, lost_carriers;
-  /// Primitive nodes whose platform is alive but out of radio contact: they stay with it.
+  /// Primitive nodes whose platform (for a coalition node: a member, every member alive) is
+  /// alive but out of radio contact: they stay with it.
   std::set<tst::NodeId> cut_off;
   /// The platforms in radio contact that may take nodes (borrowed, not owned).
   std::vector<const vehicles::PlatformModel*> contact;
@@ -71,7 +72,8 @@ using NodeMembers = std::map<tst::NodeId, std::vector<std::string>>;
 /// `status` is after the impossible nodes were aborted; `owner` is each node's current platform,
 /// `predicted_ns` the cost model's duration of each running node (a coalition node's: its
 /// slowest member's). A done or running coalition node (in `members`) is pinned with all its
-/// members; a cut-off one to its owner alone.
+/// members; a cut-off one (in `cut_off`: a member out of radio contact) to all its members,
+/// times free.
 [[nodiscard]] RepairPins pin_nodes(const tst::Tst& tst, const NodeStatuses& status,
                                    const std::map<tst::NodeId, ActualTimes>& actual,
                                    const std::map<tst::NodeId, std::string>& owner,

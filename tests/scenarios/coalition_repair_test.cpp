@@ -2,7 +2,9 @@
 // fails stays with all its members at its fixed times (FixedNode::members); the allocator
 // reports it with them, the independent verifier and brute force hold it to exactly them, and
 // the flight goes on with the node done once by every member. A coalition node pinned to its
-// platforms only (an in-place repair) stays one decision over the same cover.
+// platforms only (an in-place repair) stays one decision over the same cover. A member out of
+// radio contact at a repair (the leader or another) flies on with its plan: the node keeps all
+// its members, running (pinned in time) or not started (pinned to its members, times free).
 #include <algorithm>
 #include <fstream>
 #include <sstream>
@@ -116,6 +118,143 @@ TEST(CoalitionRepair, ARunningCoalitionNodeKeepsAllItsMembersThroughAnotherNodes
   EXPECT_EQ(b1->actual_ts_ns, a1->actual_ts_ns);  // the repair did not move it
   EXPECT_EQ(b2->status, tst::NodeStatus::kSucceeded);
   EXPECT_EQ(b2->platform, rep.reallocated[0].second);
+}
+
+// A radio fault (`kind` on `target`, `dur_s` long, 0 = to the end) 20 s into the plain run's N1
+// and P3's crash 30 s into both scans: the repair runs with a member of N1 out of contact.
+RunOutput cut_off_during_n1(const Scenario& s, FaultKind kind, const std::string& target,
+                            std::int64_t dur_s, const RunOutput& plain) {
+  const NodeOutcome* a1 = outcome(plain, "N1");
+  const NodeOutcome* a2 = outcome(plain, "N2");
+  FaultSpec radio;
+  radio.kind = kind;
+  radio.target = target;
+  radio.time_ns = *a1->actual_ts_ns + 20 * kS;
+  radio.duration_ns = dur_s * kS;
+  FaultSpec crash;
+  crash.kind = FaultKind::kCrash;
+  crash.target = "P3";
+  crash.time_ns = std::max(*a1->actual_ts_ns, *a2->actual_ts_ns) + 30 * kS;
+  RunOptions o;
+  o.faults = std::vector<FaultSpec>{radio, crash};
+  return run_mission(s, o);
+}
+
+// Radio contact in repairs: N1 runs on P1+P2 when a member of it (the leader P1, or P2) loses
+// its radio, or the two are partitioned, and then P3 crashes during N2. The member cut off
+// cannot hear of the repair and flies on; the repair pins N1 with both members (they are flying
+// it), the independent verifier passes it, N1 is flown once by both, N2 goes to the member in
+// contact.
+TEST(CoalitionRepair, ARunningCoalitionNodeWithAMemberOutOfContactKeepsAllItsMembers) {
+  const auto s = two_scans();
+  const RunOutput plain = run_mission(*s, {});
+  ASSERT_TRUE(plain.execution.all_succeeded) << plain.printed;
+  const NodeOutcome* a1 = outcome(plain, "N1");
+  ASSERT_TRUE(a1 && a1->actual_ts_ns && outcome(plain, "N2")->actual_ts_ns);
+  struct Case {
+    FaultKind kind;
+    std::string target, cut, in_contact;
+  };
+  for (const Case& c : {Case{FaultKind::kRadioLoss, "P1", "P1", "P2"},
+                        Case{FaultKind::kRadioLoss, "P2", "P2", "P1"},
+                        Case{FaultKind::kPartition, "P1-P2", "P2", "P1"}}) {
+    SCOPED_TRACE(std::string(to_string(c.kind)) + " " + c.target);
+    const RunOutput r = cut_off_during_n1(*s, c.kind, c.target, 0, plain);
+    const auto& e = r.execution;
+    ASSERT_EQ(e.repairs.size(), 1u) << r.printed;
+    const RepairOutcome& rep = e.repairs[0];
+    EXPECT_EQ(rep.failed_node, "N2");
+    ASSERT_EQ(rep.status, RepairStatus::kAllocated) << rep.text;
+    EXPECT_NE(rep.text.find(c.cut + " out of radio contact"), std::string::npos) << rep.text;
+    ASSERT_TRUE(rep.verified.has_value());
+    EXPECT_TRUE(*rep.verified) << rep.verification;
+    EXPECT_EQ(e.verification_failure, "");
+    ASSERT_EQ(rep.reallocated.size(), 1u);
+    EXPECT_EQ(rep.reallocated[0], (std::pair<std::string, std::string>{"N2", c.in_contact}));
+    const auto starts = log_lines(r, "node_start", "N1"), ends = log_lines(r, "node_end", "N1");
+    ASSERT_EQ(starts.size(), 1u);
+    ASSERT_EQ(ends.size(), 1u);
+    EXPECT_EQ(ends[0]["status"], "succeeded");
+    EXPECT_EQ(ends[0]["members"], json({"P1", "P2"}));
+    const NodeOutcome* b1 = outcome(r, "N1");
+    const NodeOutcome* b2 = outcome(r, "N2");
+    ASSERT_TRUE(b1 && b2);
+    EXPECT_EQ(b1->members, (std::vector<std::string>{"P1", "P2"}));
+    EXPECT_EQ(b1->actual_ts_ns, a1->actual_ts_ns);
+    EXPECT_EQ(b2->status, tst::NodeStatus::kSucceeded);
+    EXPECT_EQ(b2->platform, c.in_contact);
+  }
+}
+
+// The same with N1 not started: N0 is the sequence N2, N1 (P3 scans A1 first). P3 crashes
+// during N2 while the leader P1 (or P2) has no radio for 10 minutes: the member cut off carries
+// on with its plan, which holds N1 with both, so the repair pins N1 to both members, times
+// free (one decision over that cover, on both timelines), N2 goes to the member in contact, and
+// N1 is flown by both once the one cut off hears N2 is done.
+TEST(CoalitionRepair, APendingCoalitionNodeWithAMemberOutOfContactStaysWithAllItsMembers) {
+  json j = testing::case_study_team({"P1", "P2", "P3"}, "coalition-repair", [&](json& p) {
+    if (p["name"] == "P2") p["capabilities"].push_back("relay");
+  });
+  j["tst"] = {{"format", "tstsim-tst/1"},
+              {"nodes",
+               {{{"id", 0}, {"name", "N0"}, {"kind", "sequence"}, {"children", {"N2", "N1"}}},
+                {{"id", 1},
+                 {"name", "N1"},
+                 {"kind", "action"},
+                 {"action", "scan-area"},
+                 {"params", {{"area", "A2"}}},
+                 {"coalition", {{"covers", {"fly-carrier", "relay"}}}}},
+                {{"id", 2},
+                 {"name", "N2"},
+                 {"kind", "action"},
+                 {"action", "scan-area"},
+                 {"params", {{"area", "A1"}}}}}},
+              {"constraints", json::array()}};
+  const auto s = scenario_from_json(j, "test.json#", kData);
+  const RunOutput plain = run_mission(*s, {});
+  ASSERT_TRUE(plain.execution.all_succeeded) << plain.printed;
+  const tst::NodeId n1 = *s->tst.find("N1"), n2 = *s->tst.find("N2");
+  ASSERT_EQ(plain.allocation.members.at(n1), (std::vector<std::string>{"P1", "P2"}));
+  ASSERT_EQ(plain.allocation.allocation.at(n2), "P3");
+  const NodeOutcome* a2 = outcome(plain, "N2");
+  ASSERT_TRUE(a2 && a2->actual_ts_ns);
+  for (const std::string cut : {"P1", "P2"}) {
+    SCOPED_TRACE(cut + " out of contact");
+    const std::string other = cut == "P1" ? "P2" : "P1";
+    FaultSpec radio;
+    radio.kind = FaultKind::kRadioLoss;
+    radio.target = cut;
+    radio.time_ns = *a2->actual_ts_ns + 10 * kS;
+    radio.duration_ns = 600 * kS;
+    FaultSpec crash;
+    crash.kind = FaultKind::kCrash;
+    crash.target = "P3";
+    crash.time_ns = *a2->actual_ts_ns + 30 * kS;
+    RunOptions o;
+    o.faults = std::vector<FaultSpec>{radio, crash};
+    const RunOutput r = run_mission(*s, o);
+    const auto& e = r.execution;
+    ASSERT_EQ(e.repairs.size(), 1u) << r.printed;
+    const RepairOutcome& rep = e.repairs[0];
+    EXPECT_EQ(rep.failed_node, "N2");
+    ASSERT_EQ(rep.status, RepairStatus::kAllocated) << rep.text;
+    EXPECT_NE(rep.text.find(cut + " out of radio contact, keeps N1"), std::string::npos)
+        << rep.text;
+    ASSERT_TRUE(rep.verified.has_value());
+    EXPECT_TRUE(*rep.verified) << rep.verification;
+    EXPECT_EQ(e.verification_failure, "");
+    EXPECT_EQ(rep.reallocated, (std::vector<std::pair<std::string, std::string>>{{"N2", other}}));
+    EXPECT_TRUE(e.all_succeeded) << r.printed;
+    const auto ends = log_lines(r, "node_end", "N1");
+    ASSERT_EQ(ends.size(), 1u) << r.printed;
+    EXPECT_EQ(ends[0]["status"], "succeeded");
+    EXPECT_EQ(ends[0]["members"], json({"P1", "P2"}));
+    const NodeOutcome* b1 = outcome(r, "N1");
+    const NodeOutcome* b2 = outcome(r, "N2");
+    ASSERT_TRUE(b1 && b2 && b1->actual_ts_ns && b2->actual_te_ns);
+    EXPECT_GE(*b1->actual_ts_ns, *b2->actual_te_ns);
+    EXPECT_EQ(b2->platform, other);
+  }
 }
 
 // The allocator's side of the pin, on the repair problem of the case above (built by hand):
