@@ -3,13 +3,15 @@
 // every member may start it (its own knowledge of the predecessors), and ends when every
 // member's part is done (a member done first holds, hovering). The leader (the first member in
 // team order) does the node's cargo operations; the others fly its flights beside it (at its
-// speed with the load it carries then, when slower than their own). A member
+// speed with the load it carries then, when slower than their own); in a joint scan each flies
+// its own pattern, paced to the slowest member so that all end together. A member
 // that fails, or is lost during the node, fails the node for all: the others stop where they
 // are and the repair re-allocates, as for a node of one platform.
 #include <algorithm>
 
 #include "scenarios/execution/executor.h"
 #include "vehicles/cost/action_models.h"
+#include "vehicles/flight/flight_controller.h"
 
 namespace tstsim::scenarios::execution {
 
@@ -35,6 +37,64 @@ void Executor::pace_escort(Agent& escort, const Agent& leader, NodeId n) {
       s.speed_override_mps = std::min(own, lead / escort.speed_factor);  // profile_for scales back
 }
 
+void Executor::pace_joint_scan(NodeId n) {
+  // Every member's part is one flight along its own lawnmower (its sensor footprint, its scan
+  // speed), which ends a settling hover after its reference path does (fly_stage_done). The
+  // node's end is its slowest member's (the cost model's coalition duration): the others are
+  // slowed, by bisection on the cruise speed of their pattern, so that their reference plus
+  // settle lasts as long as the slowest's. Their sweep is then a slower flight over the same
+  // lines, and every member ends together.
+  struct Part {
+    Agent* ag = nullptr;
+    Step* scan = nullptr;
+    std::vector<Eigen::Vector3d> path;  // as the helicopter will fly it (from where it is)
+    std::int64_t settle_ns = 0;
+  };
+  std::vector<Part> parts;
+  for (const auto& m : members(n)) {
+    Agent* a = agent(m);
+    if (a == nullptr || !a->alive || a->current != n || a->program.size() != 1 ||
+        a->program.front().kind != Step::Kind::kFly || a->program.front().points.size() < 2 ||
+        !a->nominal.airborne)
+      return;  // not a plain joint scan from the air: each flies its own
+    Part p;
+    p.ag = a;
+    p.scan = &a->program.front();
+    for (const auto& q : p.scan->points) p.path.push_back(to_eigen(q));
+    const Eigen::Vector3d here = a->heli->position();
+    if ((p.path.front() - here).norm() < 2.0) {
+      p.path.front() = here;
+    } else {
+      p.path.insert(p.path.begin(), here);
+    }
+    p.settle_ns = vehicles::seconds_to_ns_ceil(a->model->hover_settle_s);
+    parts.push_back(std::move(p));
+  }
+  if (parts.size() < 2) return;
+  auto part_ns = [&](const Part& p, double override_mps) {
+    const vehicles::SpeedProfile prof = profile_for(*p.ag, p.ag->nominal, override_mps);
+    return vehicles::seconds_to_ns_ceil(vehicles::reference_time_s(p.path, prof)) + p.settle_ns;
+  };
+  std::int64_t slowest = 0;
+  for (const Part& p : parts) slowest = std::max(slowest, part_ns(p, p.scan->speed_override_mps));
+  for (Part& p : parts) {
+    const double own = p.scan->speed_override_mps;
+    if (part_ns(p, own) >= slowest) continue;
+    // The largest speed whose part lasts at least the slowest's (the duration falls as the
+    // speed grows).
+    double lo = own / 1000.0, hi = own;
+    if (part_ns(p, lo) < slowest) {
+      p.scan->speed_override_mps = lo;
+      continue;
+    }
+    for (int i = 0; i < 80 && part_ns(p, lo) != slowest; ++i) {
+      const double mid = 0.5 * (lo + hi);
+      (part_ns(p, mid) >= slowest ? lo : hi) = mid;
+    }
+    p.scan->speed_override_mps = lo;
+  }
+}
+
 const std::vector<std::string>& Executor::members(NodeId n) const {
   static const std::vector<std::string> kNone;
   auto it = members_.find(n);
@@ -56,6 +116,8 @@ void Executor::try_start_coalition(Agent& ag, NodeId n) {
     start_node(*agent(m), lead, false);
     lead = false;
   }
+  part_end_.erase(n);
+  if (tst_.node(n).action == action::kScanArea) pace_joint_scan(n);
   for (const auto& m : who) {
     Agent& a = *agent(m);
     if (a.alive && a.current == n && a.phase == Phase::kAction) run_program(a);
@@ -67,6 +129,7 @@ void Executor::end_coalition_part(Agent& ag, NodeId n, NodeStatus st, const std:
   if (st == NodeStatus::kSucceeded) {
     auto& done = coalition_done_[n];
     done.insert(ag.name);
+    part_end_[n][ag.name] = rel(now());
     if (done.size() < who.size()) {
       // Done first: hold at the node (hovering) until the others are.
       ag.program.clear();

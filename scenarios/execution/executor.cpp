@@ -226,6 +226,7 @@ void Executor::finish() {
     o.action = nd.action;
     o.platform = owner_.count(n) ? owner_[n] : std::string();
     o.members = members(n);
+    if (auto pe = part_end_.find(n); pe != part_end_.end()) o.part_end_ns = pe->second;
     o.status = status(n);
     if (o.status == NodeStatus::kPending || o.status == NodeStatus::kRunning) {
       reasons_.try_emplace(n, "mission stopped");

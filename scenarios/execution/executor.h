@@ -174,6 +174,10 @@ class Executor {
   /// An escort (a member but the leader) of coalition node `n` flies the action's flights to a
   /// place at the leader's speed with the load it carries then, when slower than its own.
   void pace_escort(Agent& escort, const Agent& leader, NodeId n);
+  /// A joint scan (coalition node `n`, every member started, none flying yet): each member flies
+  /// its own pattern; all but the slowest are slowed so that every member's part ends when the
+  /// slowest's does (same reference duration plus settle, to the nanosecond but for rounding).
+  void pace_joint_scan(NodeId n);
   void run_program(Agent& ag);
   void step_done(Agent& ag);
   void start_fly(Agent& ag, const Step& st);
@@ -234,6 +238,7 @@ class Executor {
   std::map<NodeId, std::vector<Condition>> conditions_;
   std::map<NodeId, std::string> owner_;  // current platform of each primitive (coalition: leader)
   std::map<NodeId, std::vector<std::string>> members_;               // coalition nodes' members
+  std::map<NodeId, std::map<std::string, std::int64_t>> part_end_;   // each member's part end
   std::map<NodeId, std::set<std::string>> coalition_done_;           // members whose part is done
   std::map<NodeId, std::pair<std::int64_t, std::int64_t>> planned_;  // absolute
   std::map<NodeId, std::int64_t> predicted_duration_;

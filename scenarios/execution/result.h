@@ -27,6 +27,9 @@ struct NodeOutcome {
   std::string name, action, platform;  ///< platform: a coalition node's leader
   /// A coalition node's members in team order (the leader first); empty for other nodes.
   std::vector<std::string> members;
+  /// A coalition node: when each member's part of its last attempt ended (ns since the
+  /// execution start; the node ends with the last). Not in report.json.
+  std::map<std::string, std::int64_t> part_end_ns;
   tst::NodeStatus status = tst::NodeStatus::kPending;
   std::optional<std::int64_t> planned_ts_ns, planned_te_ns, actual_ts_ns, actual_te_ns;
   std::string reason;  ///< Why it failed or was aborted.

@@ -1,6 +1,7 @@
 // Coalition nodes in execution (scenarios/execution/coalition.cpp): one node in several members'
 // timelines. Every member flies to the node on its own, the node starts once the last member is
-// there and ends when every member's part is done; a member lost during the node fails it for
+// there and ends when every member's part is done (a joint scan paced so that all parts end
+// together); a member lost during the node fails it for
 // all and the repair re-allocates it. The allocation here is a one-platform allocation turned
 // into a coalition by putting the node into the other member's timeline too, which is what an
 // allocation with members hands the executor (allocator.h: the node in every member's timeline,
@@ -127,7 +128,7 @@ TEST(CoalitionExecution, StartsWhenTheLastMemberIsThereAndEndsTogether) {
   EXPECT_GE(ts, *a2);
   EXPECT_LE(ts, *a2 + 30'000'000'000LL);
   // Both scanned the whole area: each reached the last point of its scan before the node's end
-  // (the slower P2 well after P1, which held there), and both swept A2 (x 2800..3700,
+  // (together: P1 is paced to the slower P2), and both swept A2 (x 2800..3700,
   // y 500..900) between start and end.
   std::map<std::string, std::int64_t> finished;
   for (const std::string p : {"P1", "P2"}) {
@@ -146,7 +147,10 @@ TEST(CoalitionExecution, StartsWhenTheLastMemberIsThereAndEndsTogether) {
     EXPECT_GT(inside, 100) << p;
     EXPECT_TRUE(finished.count(p)) << p << " did not finish its scan before the node ended";
   }
-  EXPECT_GT(finished["P2"] - finished["P1"], 60'000'000'000LL);
+  // The joint scan is paced to the slower P2 (pace_joint_scan): P1 gets to its last point with
+  // it, not a minute before.
+  EXPECT_LT(std::llabs(finished["P2"] - finished["P1"]), 5'000'000'000LL)
+      << "P1 " << finished["P1"] << " P2 " << finished["P2"];
 }
 
 TEST(CoalitionExecution, AMemberLostDuringTheNodeFailsItForAllAndTheRepairReallocatesIt) {
@@ -174,6 +178,63 @@ TEST(CoalitionExecution, AMemberLostDuringTheNodeFailsItForAllAndTheRepairReallo
   ASSERT_EQ(f.result.nodes.size(), 1u);
   EXPECT_TRUE(f.result.nodes[0].members.empty());
   EXPECT_EQ(f.result.nodes[0].platform, "P1");
+}
+
+// A joint scan is paced to its slowest member (coalition.cpp, pace_joint_scan): every member
+// flies its own pattern, the others slowed so that all parts end together. P2 scans at half
+// P1's scan speed with a narrower sensor (more lines): alone it would end minutes after P1.
+// Every member's part ends within a physics step (the executor's tick) of the others', and the
+// node lasts what the cost model planned for it (the slowest member's duration) within the
+// executor's lateness rule (monitor.cpp: a tenth of the planned duration).
+TEST(CoalitionExecution, AJointScanIsPacedSoEveryMemberEndsTogether) {
+  json j = testing::case_study_team({"P1", "P2"}, "coalition-paced-scan", [](json& p) {
+    if (p["name"] != "P2") return;
+    p["capabilities"].push_back("relay");
+    p["scan_speed_mps"] = 3.0;
+    p["sensor_footprint_m"] = 45.0;
+  });
+  j["tst"] = {{"format", "tstsim-tst/1"},
+              {"nodes",
+               {{{"id", 0}, {"name", "N0"}, {"kind", "concurrent"}, {"children", {"N1"}}},
+                {{"id", 1},
+                 {"name", "N1"},
+                 {"kind", "action"},
+                 {"action", "scan-area"},
+                 {"params", {{"area", "A2"}}},
+                 {"coalition", {{"covers", {"fly-carrier", "relay"}}}}}}},
+              {"constraints", json::array()}};
+  const auto s = scenario_from_json(j, "test.json#", kData);
+  const RunOutput r = run_mission(*s, {});
+  ASSERT_EQ(r.allocation.status, delegation::AllocationStatus::kAllocated);
+  const tst::NodeId n1 = *s->tst.find("N1");
+  ASSERT_EQ(r.allocation.members.at(n1), (std::vector<std::string>{"P1", "P2"}));
+  ASSERT_TRUE(r.execution.all_succeeded) << r.printed;
+  const NodeOutcome& o = r.execution.nodes.at(0);
+  ASSERT_EQ(o.part_end_ns.size(), 2u);
+  ASSERT_TRUE(o.actual_ts_ns && o.actual_te_ns && o.planned_ts_ns && o.planned_te_ns);
+  const auto tick = static_cast<std::int64_t>(std::llround(s->execution.physics_step_s * 1e9));
+  EXPECT_LE(std::abs(o.part_end_ns.at("P1") - o.part_end_ns.at("P2")), tick)
+      << "P1 " << o.part_end_ns.at("P1") << " P2 " << o.part_end_ns.at("P2");
+  EXPECT_EQ(*o.actual_te_ns, std::max(o.part_end_ns.at("P1"), o.part_end_ns.at("P2")));
+  // The cost model's duration of the node: its slowest member's (the plan's te - ts).
+  const std::int64_t planned = *o.planned_te_ns - *o.planned_ts_ns;
+  const std::int64_t flown = *o.actual_te_ns - *o.actual_ts_ns;
+  std::printf("joint scan: planned %.3f s, flown %.3f s, part ends P1 %.3f s P2 %.3f s\n",
+              planned / 1e9, flown / 1e9, o.part_end_ns.at("P1") / 1e9,
+              o.part_end_ns.at("P2") / 1e9);
+  EXPECT_LE(std::abs(flown - planned), planned / 10);
+  // Both swept the area at their own spacing: P2's pattern has more lines than P1's.
+  std::map<std::string, std::size_t> points;
+  std::istringstream in(r.mission_log);
+  for (std::string line; std::getline(in, line);) {
+    if (line.empty()) continue;
+    const json l = json::parse(line);
+    if (l.value("type", "") == "path" && l.value("node", "") == "N1" &&
+        l["t_ns"].get<std::int64_t>() >= r.execution.start_ns + *o.actual_ts_ns)
+      points[l["platform"]] = l["points"].size();
+  }
+  ASSERT_EQ(points.size(), 2u);
+  EXPECT_GT(points["P2"], points["P1"]);
 }
 
 // The whole `tstsim run` of a TST with a coalition node: the allocator makes the coalition
