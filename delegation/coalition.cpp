@@ -319,7 +319,7 @@ bool PlatformAgent::try_join(int k, int pos) {
     (void)store_.add(to_copy, leader, false);
   }
   last_insert_ = LastInsert{};
-  tok_.dirty = true;  // run_check: every check of a mission with coalitions is from scratch
+  tok_.dirty = true;  // a join is not tested by loosened(): its check is from scratch
   if (run_check()) return true;
   undo_member(k);
   return false;

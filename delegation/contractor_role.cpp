@@ -84,6 +84,9 @@ void PlatformAgent::acquire(int k) {
   // undone while I was not part of a check from scratch): start them at 0, a valid bound.
   bool holder = false;
   for (int i = 0; i < rt_.pb.n; ++i) holder |= tok_.owner[i] == pid_;
+  // A coalition member holds its copies of the node's ts/te without owning the node (and every
+  // team platform takes part in every check from scratch of a mission with coalitions).
+  for (int j : tl_) holder |= rt_.pb.coalition(j);
   if (!holder) check_.clear_labels();
   check_.clear_label(rt_.pb.var_ts(k));
   check_.clear_label(rt_.pb.var_te(k));

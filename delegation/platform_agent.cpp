@@ -494,9 +494,6 @@ std::vector<int> PlatformAgent::anchors_of(int k) const {
 bool PlatformAgent::run_check(const std::vector<int>& anchors) {
   ++rt_.stats.checks;
   compact();
-  // A coalition's members own no node of it, so a check's participants are not known from the
-  // owners: with coalition nodes every check is from scratch, with every team member.
-  if (rt_.pb.has_coalitions()) tok_.dirty = true;
   const bool reset = tok_.dirty;
   const std::uint32_t restore = reset ? 0 : tok_.restore;
   tok_.restore = 0;
@@ -510,11 +507,14 @@ bool PlatformAgent::run_check(const std::vector<int>& anchors) {
       const int p = tok_.owner[i];
       if (p >= 0 && p != pid_) holders.push_back(p);
     }
-  if (reset && rt_.pb.has_coalitions()) {
+  // A coalition's members own no node of it (only their copies of its ts/te and their
+  // completion), so the holders are not known from the owners: a check from scratch or a
+  // restore goes to every team platform and to every member a repair pinned (in the team or
+  // not: unavailable, out of radio contact). An incremental check reaches its holders by its
+  // values, as without coalitions.
+  if ((reset || restore != 0) && rt_.pb.has_coalitions()) {
     for (int p : tok_.team)
       if (p != pid_ && !unreachable(p)) holders.push_back(p);
-    // A member a repair pinned holds its part whether in the team or not (unavailable: out of
-    // radio contact).
     for (const std::vector<int>& who : rt_.pb.fixed_members)
       for (int p : who)
         if (p != pid_ && !unreachable(p)) holders.push_back(p);

@@ -117,8 +117,6 @@ bool PlatformAgent::loosened(const ChainPath& before, const ChainPath& after) {
 
 bool PlatformAgent::refused_by_precedence(int k, const ChainPath& after) {
   const Problem& pb = rt_.pb;
-  // Coalition copies (tl_ts / tl_te) and members that own no node: not covered here.
-  if (pb.has_coalitions()) return false;
   if (tcs_from_.empty()) {
     tcs_from_.assign(pb.num_vars(), {});
     pred_stamp_.assign(pb.num_vars(), 0);
@@ -148,6 +146,17 @@ bool PlatformAgent::refused_by_precedence(int k, const ChainPath& after) {
       stack.push_back(c.to);
     }
   }
+  // A coalition node j on this timeline is in the chain as this member's copies of its ts/te,
+  // which the member's links make equal to ts(j) / te(j) in every solution (both directions
+  // posted when it joined): the walk reads a copy as the node's own variable while j is in the
+  // network (allocated, connected). The TST constraints are on the node's variables.
+  const auto shared = [&](int v) {
+    if (v == kOriginVar || pb.node_of_var(v) >= 0) return v;
+    for (int j : tl_)
+      if (pb.coalition(j) && live(j) && (v == pb.var_cts(j, pid_) || v == pb.var_cte(j, pid_)))
+        return v == pb.var_cts(j, pid_) ? pb.var_ts(j) : pb.var_te(j);
+    return v;
+  };
   // Along the new chain from ts(k): a predecessor reached with a positive sum of lower bounds
   // (at least k's duration, or a travel) closes a cycle of positive lower-bound weight.
   std::size_t i = 0;
@@ -155,7 +164,7 @@ bool PlatformAgent::refused_by_precedence(int k, const ChainPath& after) {
   std::int64_t sum = 0;
   for (++i; i < after.steps.size(); ++i) {
     sum += after.steps[i].w;
-    const int v = after.steps[i].var;
+    const int v = shared(after.steps[i].var);
     if (sum > 0 && v != kOriginVar && pb.node_of_var(v) >= 0 && pred_stamp_[v] == pred_epoch_)
       return true;
   }

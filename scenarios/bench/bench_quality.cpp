@@ -216,7 +216,7 @@ void bench_coalitions(std::ostream& out, int instances, nlohmann::json& j) {
       {"network", delegation::Strategy::kAuction, "network", 0.0, true},
       {"trial", delegation::Strategy::kAuction, "trial", 0.0, true}};
   double cpu_max = 0;
-  std::map<std::string, double> gap_sum, messages_sum;
+  std::map<std::string, double> gap_sum, messages_sum, checks_sum, full_checks_sum;
   std::map<std::string, int> gaps, none;
   int proven = 0, split_worse = 0;
   for (int k = 0; k < instances; ++k) {
@@ -239,10 +239,14 @@ void bench_coalitions(std::ostream& out, int instances, nlohmann::json& j) {
     cpu_max = std::max(cpu_max, e.cpu_time_s);
     if (e.status != delegation::AllocationStatus::kAllocated) continue;
     ++proven;
+    checks_sum["exhaustive"] += static_cast<double>(e.consistency_checks);
+    full_checks_sum["exhaustive"] += static_cast<double>(e.full_checks);
     const double opt = static_cast<double>(e.makespan_ns);
     for (const QualityRun& r : auctions) {
       const auto a = run(r);
       messages_sum[r.key] += static_cast<double>(messages(a));
+      checks_sum[r.key] += static_cast<double>(a.consistency_checks);
+      full_checks_sum[r.key] += static_cast<double>(a.full_checks);
       if (a.status != delegation::AllocationStatus::kAllocated) {
         ++none[r.key];
         continue;
@@ -258,6 +262,13 @@ void bench_coalitions(std::ostream& out, int instances, nlohmann::json& j) {
   j["coalition_instances"] = instances;
   j["coalition_optimum_proven"] = proven;
   j["coalition_exhaustive_cpu_s_max"] = cpu_max;
+  // Consistency checks per proven instance, and those of them from scratch.
+  for (const std::string key : {"exhaustive", "auction", "marginal", "network", "trial"}) {
+    j["coalition_" + key + "_checks_mean"] =
+        proven > 0 ? nlohmann::json(checks_sum[key] / proven) : nullptr;
+    j["coalition_" + key + "_full_checks_mean"] =
+        proven > 0 ? nlohmann::json(full_checks_sum[key] / proven) : nullptr;
+  }
   for (const QualityRun& r : auctions) {
     const std::string key = "coalition_" + r.key;
     j[key + "_gap_mean_pct"] =

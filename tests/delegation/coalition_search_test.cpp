@@ -8,11 +8,15 @@
 #include <gtest/gtest.h>
 
 #include <cstdint>
+#include <cstdio>
+#include <cstdlib>
 #include <string>
 #include <vector>
 
 #include "delegation/allocator.h"
 #include "test_scenarios.h"
+#include "tests/delegation/check_oracle.h"
+#include "tests/test_scale.h"
 
 namespace tstsim::delegation {
 namespace {
@@ -169,6 +173,103 @@ TEST(CoalitionSearchTest, TheOperatorsRepairInPlaceStepsACoalitionNodeToItsNextC
       EXPECT_GT(r.transport.retransmissions, 0U) << "the lossy links lost nothing";
     }
   }
+}
+
+/// A rich scenario (test_scenarios.h: precedences, synchronizations, time bounds, deadlines)
+/// whose deliver-box actions of one parity of their pre-order index are coalition nodes
+/// covering x and y (the platforms' random extra capabilities).
+Scenario coalition_rich_scenario(std::uint64_t seed) {
+  Scenario sc = testing::rich_scenario(seed, testing::Family::kMetric, 6, 3, true);
+  int index = 0;
+  for (tst::NodeId id : sc.tst.preorder()) {
+    tst::Node& nd = sc.tst.node(id);
+    if (nd.is_composite() || nd.action != "deliver-box") continue;
+    if (index++ % 2 != static_cast<int>(seed % 2)) continue;
+    nd.capabilities = {"fly", "carry-box"};
+    nd.coalition = tst::Coalition{{"x", "y"}, 1, 0};
+  }
+  return sc;
+}
+
+// Checks in coalition missions (docs/delegation.md, "Coalition nodes", "The check"): a check
+// after an insertion goes on from the labels, or restores them after an undone insertion, as
+// without coalitions (the holders of a reset or restore include every member), and a timeline
+// position whose chain passes a TST predecessor of the node (through a coalition node's shared
+// ts/te too) is refused without a check. On 300 rich scenarios with coalition nodes, auction
+// and exhaustive: every check's verdict and earliest times equal the centralized oracle's on
+// the network the platforms hold; with audit_prerefusals every refused position is checked
+// anyway and the oracle finds it inconsistent, and the run without the audit gives the same
+// allocation, members and makespan; the verdict is the brute force's, exhaustive its optimum,
+// and every answer passes the verifier. TSTSIM_TEST_SEED runs one seed.
+TEST(CoalitionCheckTest, ChecksGoOnFromTheLabelsAndRefusePrecedenceAsTheOracleSays) {
+  constexpr std::uint64_t kFull = 300;
+  const std::uint64_t n = test::scaled_count(kFull);
+  const char* only = std::getenv("TSTSIM_TEST_SEED");
+  std::uint64_t checks = 0, full = 0, restored = 0, prerefused = 0, audited = 0;
+  std::uint64_t observed = 0, joint = 0, feasible = 0, infeasible = 0, messages = 0;
+  for (std::uint64_t seed = 1; seed <= n; ++seed) {
+    if (only && std::to_string(seed) != only) continue;
+    SCOPED_TRACE("seed " + std::to_string(seed));
+    const Scenario sc = coalition_rich_scenario(seed);
+    bool any = false;
+    for (tst::NodeId id : sc.tst.preorder()) any = any || sc.tst.node(id).coalition.has_value();
+    if (!any) continue;
+    const testing::BruteForce bf = testing::brute_force(sc, testing::InForce{});
+    ASSERT_FALSE(bf.budget_hit);
+    (bf.feasible ? feasible : infeasible) += 1;
+    for (Strategy s : {Strategy::kAuction, Strategy::kExhaustive}) {
+      SCOPED_TRACE(std::string(to_string(s)));
+      AllocationConfig cfg = test_config(s, Backtracking::kBackjump, seed);
+      cfg.audit_prerefusals = true;
+      const auto oracle = testing::oracle_observer(observed);
+      cfg.on_check = [&](const CheckObservation& obs) {
+        if (!obs.prerefused) return oracle(obs);
+        ++audited;
+        EXPECT_FALSE(tst::oracle_check(*obs.network).consistent)
+            << "a position refused by precedence is consistent";
+      };
+      const AllocationResult a = allocate_mission(sc.tst, sc.team, one_operator(), sc.model(), cfg);
+      const AllocationResult r = allocate_mission(sc.tst, sc.team, one_operator(), sc.model(),
+                                                  test_config(s, Backtracking::kBackjump, seed));
+      EXPECT_EQ(a.allocation, r.allocation);
+      EXPECT_EQ(a.members, r.members);
+      EXPECT_EQ(a.makespan_ns, r.makespan_ns);
+      ASSERT_EQ(r.status == AllocationStatus::kAllocated, bf.feasible);
+      if (bf.feasible) {
+        if (s == Strategy::kExhaustive) {
+          EXPECT_EQ(r.makespan_ns, bf.best);
+        } else {
+          EXPECT_GE(r.makespan_ns, bf.best);
+        }
+        const verify::Verdict v = testing::verify_answer(sc, r);
+        EXPECT_TRUE(v.ok()) << "verifier: " << v.text;
+        for (const auto& [node, who] : r.members) joint += who.size() >= 2 ? 1 : 0;
+      }
+      checks += r.consistency_checks;
+      full += r.full_checks;
+      restored += r.restored_checks;
+      prerefused += r.prerefused_positions;
+      messages += r.constraint.messages;
+    }
+  }
+  std::printf(
+      "coalition checks: %llu instances (%llu feasible), %llu coalition nodes of 2+ members; "
+      "%llu checks (%llu from scratch, %llu restored, %llu incremental), %llu positions refused "
+      "by precedence (%llu audited), %llu constraint messages; %llu checks seen by the oracle\n",
+      static_cast<unsigned long long>(feasible + infeasible),
+      static_cast<unsigned long long>(feasible), static_cast<unsigned long long>(joint),
+      static_cast<unsigned long long>(checks), static_cast<unsigned long long>(full),
+      static_cast<unsigned long long>(restored),
+      static_cast<unsigned long long>(checks - full - restored),
+      static_cast<unsigned long long>(prerefused), static_cast<unsigned long long>(audited),
+      static_cast<unsigned long long>(messages), static_cast<unsigned long long>(observed));
+  if (only) return;
+  EXPECT_GT(feasible, test::scaled_threshold(std::uint64_t{50}, n, kFull));
+  EXPECT_GT(joint, test::scaled_threshold(std::uint64_t{50}, n, kFull));
+  EXPECT_GT(checks - full - restored, test::scaled_threshold(std::uint64_t{200}, n, kFull));
+  EXPECT_GT(restored, test::scaled_threshold(std::uint64_t{50}, n, kFull));
+  EXPECT_GT(prerefused, test::scaled_threshold(std::uint64_t{20}, n, kFull));
+  EXPECT_GT(audited, test::scaled_threshold(std::uint64_t{20}, n, kFull));
 }
 
 }  // namespace
