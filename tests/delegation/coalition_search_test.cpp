@@ -175,6 +175,41 @@ TEST(CoalitionSearchTest, TheOperatorsRepairInPlaceStepsACoalitionNodeToItsNextC
   }
 }
 
+// A position refused by precedence through a coalition node's shared ts/te: C (camera and
+// relay: P1 and P2) comes before A in a sequence; every position of A before C on a member's
+// timeline closes a cycle through the member's copy of te(C), which its link makes te(C). The
+// exhaustive search tries those positions too: each is refused without a check, and the oracle
+// finds each inconsistent when audited; the answer is the brute force's optimum, verified.
+TEST(CoalitionCheckTest, APositionBeforeACoalitionPredecessorIsRefusedWithoutACheck) {
+  Scenario sc =
+      four_place_scenario({{"camera"}, {"relay"}}, {"L0", "L1"}, {{0, 50, 5, 20}, {50, 0, 5, 20}});
+  const tst::NodeId root = sc.tst.add_root(tst::NodeKind::kSequence);
+  const tst::NodeId c = coalition(sc, root, "L2", {"camera", "relay"});
+  (void)action(sc, root, "L3", {"fly", "carry-box"});
+  const testing::BruteForce best = testing::brute_force(sc, testing::InForce{});
+  ASSERT_TRUE(best.feasible);
+  std::uint64_t audited = 0, observed = 0;
+  AllocationConfig cfg = test_config(Strategy::kExhaustive, Backtracking::kBackjump, 1);
+  cfg.audit_prerefusals = true;
+  const auto oracle = testing::oracle_observer(observed);
+  cfg.on_check = [&](const CheckObservation& obs) {
+    if (!obs.prerefused) return oracle(obs);
+    ++audited;
+    EXPECT_FALSE(tst::oracle_check(*obs.network).consistent);
+  };
+  const AllocationResult a = allocate_mission(sc.tst, sc.team, one_operator(), sc.model(), cfg);
+  const AllocationResult r = run(sc, Strategy::kExhaustive, Backtracking::kBackjump);
+  ASSERT_EQ(r.status, AllocationStatus::kAllocated);
+  EXPECT_EQ(r.members.at(c), (std::vector<std::string>{"P1", "P2"}));
+  EXPECT_EQ(r.makespan_ns, best.best);
+  EXPECT_EQ(a.allocation, r.allocation);
+  EXPECT_EQ(a.makespan_ns, r.makespan_ns);
+  const verify::Verdict v = testing::verify_answer(sc, r);
+  EXPECT_TRUE(v.ok()) << v.text;
+  EXPECT_GE(r.prerefused_positions, 2U) << "A before C on P1 and on P2";
+  EXPECT_GE(audited, 2U);
+}
+
 /// A rich scenario (test_scenarios.h: precedences, synchronizations, time bounds, deadlines)
 /// whose deliver-box actions of one parity of their pre-order index are coalition nodes
 /// covering x and y (the platforms' random extra capabilities).
