@@ -219,7 +219,7 @@ void bench_coalitions(std::ostream& out, int instances, nlohmann::json& j) {
       {"trial", delegation::Strategy::kAuction, "trial", 0.0, true},
       {"improve_trial", delegation::Strategy::kAuction, "trial", 10.0, true}};
   double cpu_max = 0;
-  std::map<std::string, double> gap_sum, messages_sum;
+  std::map<std::string, double> gap_sum, messages_sum, checks_sum, full_checks_sum;
   std::map<std::string, int> gaps, none;
   int proven = 0, split_worse = 0;
   for (int k = 0; k < instances; ++k) {
@@ -243,12 +243,16 @@ void bench_coalitions(std::ostream& out, int instances, nlohmann::json& j) {
     cpu_max = std::max(cpu_max, e.cpu_time_s);
     if (e.status != delegation::AllocationStatus::kAllocated) continue;
     ++proven;
+    checks_sum["exhaustive"] += static_cast<double>(e.consistency_checks);
+    full_checks_sum["exhaustive"] += static_cast<double>(e.full_checks);
     const double opt = static_cast<double>(e.makespan_ns);
     std::uint64_t trial_messages = 0;  // the improve budget's unit (auctions: trial before it)
     for (const QualityRun& r : auctions) {
       const auto a = run(r, trial_messages);
       if (r.key == "trial") trial_messages = messages(a);
       messages_sum[r.key] += static_cast<double>(messages(a));
+      checks_sum[r.key] += static_cast<double>(a.consistency_checks);
+      full_checks_sum[r.key] += static_cast<double>(a.full_checks);
       if (a.status != delegation::AllocationStatus::kAllocated) {
         ++none[r.key];
         continue;
@@ -264,6 +268,13 @@ void bench_coalitions(std::ostream& out, int instances, nlohmann::json& j) {
   j["coalition_instances"] = instances;
   j["coalition_optimum_proven"] = proven;
   j["coalition_exhaustive_cpu_s_max"] = cpu_max;
+  // Consistency checks per proven instance, and those of them from scratch.
+  for (const std::string key : {"exhaustive", "auction", "marginal", "network", "trial"}) {
+    j["coalition_" + key + "_checks_mean"] =
+        proven > 0 ? nlohmann::json(checks_sum[key] / proven) : nullptr;
+    j["coalition_" + key + "_full_checks_mean"] =
+        proven > 0 ? nlohmann::json(full_checks_sum[key] / proven) : nullptr;
+  }
   for (const QualityRun& r : auctions) {
     const std::string key = "coalition_" + r.key;
     j[key + "_gap_mean_pct"] =
