@@ -146,11 +146,13 @@ AllocationResult run(des::Simulator& sim, des::Network& net, const tst::Tst& tst
       }
     }
 
-  // kOrdered auctions in most_constrained_first's pre-order (bid_rules.h); results are listed
-  // in the TST's own pre-order whatever the search's.
-  const tst::Tst ordered = orders_nodes(config.bid) ? most_constrained_first(tst) : tst::Tst{};
-  const detail::Problem pb = detail::make_problem(orders_nodes(config.bid) ? ordered : tst, team,
-                                                  operators, fixed, now.count_ns());
+  // kOrdered auctions in most_constrained_first's pre-order (bid_rules.h; the random strategy,
+  // which takes no bids, keeps the TST's); results are listed in the TST's own pre-order
+  // whatever the search's.
+  const bool reorder = orders_nodes(config.bid) && config.strategy != Strategy::kRandom;
+  const tst::Tst ordered = reorder ? most_constrained_first(tst) : tst::Tst{};
+  const detail::Problem pb =
+      detail::make_problem(reorder ? ordered : tst, team, operators, fixed, now.count_ns());
   const auto base_a = net.counters("auction");
   const auto base_d = net.counters("delegation");
   const auto base_c = net.counters("constraint");

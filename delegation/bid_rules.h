@@ -1,6 +1,7 @@
 #pragma once
 // Which bid a platform sends in a node auction (docs/delegation.md, "Bids"):
-//  - kMarginal (the paper's rule, the default): the increase of the bidder's own completion
+//  - kMarginal (the paper's rule, the default): the increase of the bidder's
+//  own completion
 //    estimate when the node is inserted at its best timeline position;
 //  - kMakespan: the bidder's completion estimate after the insertion (absolute, so an idle
 //    platform no longer bids its whole route against a busy one's small increment), plus a
@@ -19,7 +20,7 @@
 //    the mission makespan (then by the contractor's own completion label, which includes the
 //    waits for other platforms) and undone; the positions are then tried in that order. On a
 //    node with one capable platform (every MRTA node) this is the only thing that differs;
-//  - kOrdered (the default): kTrial, and the nodes are auctioned most constrained first: the
+//  - kOrdered: kTrial, and the nodes are auctioned most constrained first: the
 //    children of every concurrent node (whose order means nothing) in decreasing number of the
 //    TST's tree constraints that reach into their sub-TSTs, ties in the TST's order
 //    (most_constrained_first). A synchronized multi-skill task and the ends of precedence

@@ -5,7 +5,8 @@
 // finished; an instance where it did not is left out of the gaps and counted).
 //
 // A run is one QualityRun (strategy, bid rule, improve budget): adding a bid rule or an improve
-// budget is one more entry in runs(), wired in configure().
+// budget is one more entry in runs(), wired in configure(). Every answer of every run is checked
+// by the independent verifier (scenarios/verification.h); one it rejects stops the bench.
 #include <algorithm>
 #include <cstdio>
 #include <functional>
@@ -13,6 +14,8 @@
 #include <ostream>
 #include <string>
 #include <vector>
+
+#include <stdexcept>
 
 #include "common/error.h"
 #include "delegation/allocator.h"
@@ -23,6 +26,7 @@
 #include "scenarios/optimality.h"
 #include "scenarios/runner.h"
 #include "scenarios/scenario.h"
+#include "scenarios/verification.h"
 
 namespace tstsim::cli {
 namespace {
@@ -54,6 +58,8 @@ const std::vector<QualityRun>& runs() {
       {"lookahead", Strategy::kAuction, "", 0.0, true, true},
       {"trial", Strategy::kAuction, "trial", 0.0, true},
       {"improve_trial", Strategy::kAuction, "trial", 10.0, true},
+      {"ordered", Strategy::kAuction, "ordered", 0.0, true},
+      {"improve_ordered", Strategy::kAuction, "ordered", 10.0, true},
   };
   return kRuns;
 }
@@ -134,6 +140,7 @@ struct FamilyStats {
   int instances = 0;
   int optimum_proven = 0;
   int not_allocated = 0;  ///< a run that found no allocation where the optimum exists
+  int verified = 0;       ///< answers the independent verifier checked (every one passed)
   double exhaustive_cpu_s_max = 0;
   double auction_messages_sum = 0;
   double improve_messages_sum = 0;       ///< the improve run's messages, first allocation included
@@ -149,6 +156,7 @@ void put(nlohmann::json& j, const std::string& prefix, const FamilyStats& f) {
   j[prefix + "instances"] = f.instances;
   j[prefix + "optimum_proven"] = f.optimum_proven;
   j[prefix + "not_allocated"] = f.not_allocated;
+  j[prefix + "verified_answers"] = f.verified;
   j[prefix + "exhaustive_cpu_s_max"] = f.exhaustive_cpu_s_max;
   j[prefix + "auction_messages_mean"] =
       f.optimum_proven > 0 ? f.auction_messages_sum / f.optimum_proven : 0.0;
@@ -208,7 +216,8 @@ tst::Tst coalition_tst(const mrta::MrtaInstance& in) {
 /// gap) and with the split mapping (exhaustive), whose optimum is worse where a robot would
 /// cover two skills of one task alone.
 void bench_coalitions(std::ostream& out, int instances, nlohmann::json& j) {
-  const QualityRun exhaustive{"exhaustive", delegation::Strategy::kExhaustive, "", 0.0, true};
+  const QualityRun exhaustive{"exhaustive", delegation::Strategy::kExhaustive, "marginal", 0.0,
+                              true};
   // The auction under the default bid rule, and under each rule that prices coalition nodes.
   const std::vector<QualityRun> auctions = {
       {"auction", delegation::Strategy::kAuction, "", 0.0, true},
@@ -334,7 +343,8 @@ nlohmann::json bench_quality(std::ostream& out, int mrta_instances) {
       const auto seed = static_cast<std::uint64_t>(k + 1);
       const Instance in = load(fam.key, seed, fam.make(seed));
       ++f.instances;
-      const QualityRun exhaustive{"exhaustive", delegation::Strategy::kExhaustive, "", 0.0, true};
+      const QualityRun exhaustive{"exhaustive", delegation::Strategy::kExhaustive, "marginal", 0.0,
+                                  true};
       const auto e = allocate(in, exhaustive, fam.max_checks);
       f.exhaustive_cpu_s_max = std::max(f.exhaustive_cpu_s_max, e.cpu_time_s);
       if (e.status != delegation::AllocationStatus::kAllocated) continue;  // not proven
@@ -358,6 +368,12 @@ nlohmann::json bench_quality(std::ostream& out, int mrta_instances) {
           ++f.not_allocated;
           continue;
         }
+        const scenarios::Verification v = scenarios::check_allocation(*in.scenario, r);
+        if (!v.verdict.ok())
+          throw std::runtime_error("bench quality: the verifier rejects the " + run.key +
+                                   " answer on " + fam.key + " seed " + std::to_string(seed) +
+                                   ": " + v.verdict.text);
+        ++f.verified;
         f.gaps[run.key].gaps_pct.push_back(
             opt > 0 ? 100.0 * (static_cast<double>(r.makespan_ns) - opt) / opt : 0.0);
       }
@@ -370,6 +386,7 @@ nlohmann::json bench_quality(std::ostream& out, int mrta_instances) {
     all.instances += f.instances;
     all.optimum_proven += f.optimum_proven;
     all.not_allocated += f.not_allocated;
+    all.verified += f.verified;
     all.exhaustive_cpu_s_max = std::max(all.exhaustive_cpu_s_max, f.exhaustive_cpu_s_max);
     all.auction_messages_sum += f.auction_messages_sum;
     all.improve_messages_sum += f.improve_messages_sum;

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "delegation/allocator.h"
+#include "delegation/guarantee.h"
 #include "tests/delegation/test_scenarios.h"
 #include "tests/test_scale.h"
 
@@ -106,6 +107,35 @@ TEST(OrderedBidTest, TheScheduleIsListedInTheTstsOwnPreorder) {
   // another order.
   std::printf("%d allocated instances searched in another order\n", reordered);
   EXPECT_GE(reordered, test::scaled_threshold(5, n, 25));
+}
+
+// Found while making `ordered` the default (session 10; why it is not: docs/delegation.md,
+// "Bids"): the same instance with the children of a concurrent node listed in another order
+// (which means nothing for a concurrent node) is searched in another pre-order, and there the
+// exhaustive strategy misses the brute-force optimum on an instance the guarantee analysis calls
+// complete: the load-dependent family's seed 2236 (PropertyTest.LoadDependentTravelAgrees
+// WithBruteForce's family), N0 = {N1, N2} listed {N2, N1}: 333 s "optimal" against the brute
+// force's 313 s, with the paper's bid and chronological backtracking too (so neither the trial
+// pricing nor backjumping), and the positions refused by precedence audited (not them either).
+// In the TST's own order the search finds 313 s. Disabled until the search or the guarantee
+// analysis is fixed; enable it to reproduce.
+TEST(OrderedBidTest, DISABLED_TheChildOrderOfAConcurrentNodeDoesNotChangeTheExhaustiveOptimum) {
+  testing::Scenario sc = testing::rich_scenario(2236, testing::Family::kLoaded);
+  ASSERT_EQ(analyze_guarantee(sc.tst, sc.team, sc.model()).level, Guarantee::Level::kComplete);
+  const testing::BruteForce bf = testing::brute_force(sc, {}, 2'000'000);
+  ASSERT_TRUE(bf.feasible);
+  EXPECT_EQ(bf.best, std::int64_t{313'000'000'000});
+  for (const bool reorder : {false, true}) {
+    if (reorder) sc.tst = most_constrained_first(sc.tst);
+    AllocationConfig c =
+        testing::test_config(Strategy::kExhaustive, Backtracking::kChronological, 2236);
+    c.bid = BidRule::kMarginal;
+    const AllocationResult r =
+        allocate_mission(sc.tst, sc.team, testing::one_operator(), sc.model(), c);
+    ASSERT_EQ(r.status, AllocationStatus::kAllocated);
+    EXPECT_TRUE(testing::verify_answer(sc, r).ok());
+    EXPECT_EQ(r.makespan_ns, bf.best) << (reorder ? "N2 before N1" : "the TST's order");
+  }
 }
 
 }  // namespace
