@@ -52,8 +52,9 @@ TEST(MostConstrainedFirstTest, OrdersConcurrentChildrenByTheTreeConstraintsReach
   const auto at = [&](const char* name) { return *t.find(name); };
   // No tree constraint: the TST's own pre-order.
   EXPECT_EQ(most_constrained_first(t).preorder(), t.preorder());
-  // B: two constraints inside it (counted once each) and one to E: 3. C: C2 -> E and
-  // C1.ts >= 5 s (an end point at the origin): 2. E: 2. A, D: none.
+  // B: two constraints inside it (counted once each, not once per end) and one to E: 3.
+  // C: C2 -> E and C1.ts >= 5 s (an end point at the origin): 2. E: those two and two bounds of
+  // its own: 4. A, D: none.
   t.add_tree_constraint(
       TemporalConstraint::same_time(TimeRef::ts(at("B1")), TimeRef::ts(at("B2"))));
   t.add_tree_constraint(
@@ -64,12 +65,16 @@ TEST(MostConstrainedFirstTest, OrdersConcurrentChildrenByTheTreeConstraintsReach
       TemporalConstraint::precedence(TimeRef::te(at("C2")), TimeRef::ts(at("E"))));
   t.add_tree_constraint(
       TemporalConstraint::max_gap(TimeRef::ts(at("C1")), TimeRef::origin(), -5'000'000'000));
+  t.add_tree_constraint(
+      TemporalConstraint::max_gap(TimeRef::ts(at("E")), TimeRef::origin(), -7'000'000'000));
+  t.add_tree_constraint(
+      TemporalConstraint::max_gap(TimeRef::origin(), TimeRef::te(at("E")), 900'000'000'000));
   const tst::Tst o = most_constrained_first(t);
-  // B (3) first; C and E (2 each) in the TST's order; then A and D (0) in the TST's order.
-  // Inside B, B2 (3: the two synchronizations and E's predecessor) before B1 (2); the sequence C
-  // keeps C1, C2 although C1 has one constraint and C2 one.
+  // E (4), B (3; 5 if a constraint inside it counted per end), C (2), then A and D (0) in the
+  // TST's order. Inside B, B2 (3: the two synchronizations and E's predecessor) before B1 (2);
+  // the sequence C keeps C1, C2.
   EXPECT_EQ(names(o, o.preorder()),
-            (std::vector<std::string>{"root", "B", "B2", "B1", "C", "C1", "C2", "E", "A", "D"}));
+            (std::vector<std::string>{"root", "E", "B", "B2", "B1", "C", "C1", "C2", "A", "D"}));
   EXPECT_EQ(names(t, t.preorder()),
             (std::vector<std::string>{"root", "A", "B", "B1", "B2", "C", "C1", "C2", "D", "E"}));
   // Ids, names, kinds, parents and constraints are the TST's.
