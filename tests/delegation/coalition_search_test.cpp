@@ -14,6 +14,8 @@
 #include <vector>
 
 #include "delegation/allocator.h"
+#include "delegation/bid_rules.h"
+#include "delegation/coalition.h"
 #include "test_scenarios.h"
 #include "tests/delegation/check_oracle.h"
 #include "tests/test_scale.h"
@@ -236,12 +238,23 @@ Scenario coalition_rich_scenario(std::uint64_t seed) {
 // anyway and the oracle finds it inconsistent, and the run without the audit gives the same
 // allocation, members and makespan; the verdict is the brute force's, exhaustive its optimum,
 // and every answer passes the verifier. TSTSIM_TEST_SEED runs one seed.
-TEST(CoalitionCheckTest, ChecksGoOnFromTheLabelsAndRefusePrecedenceAsTheOracleSays) {
+/// A strategy under a bid rule.
+struct Run {
+  Strategy strategy;
+  BidRule bid;
+};
+
+/// The body of the oracle tests below: every run of `runs` on the rich scenarios with coalition
+/// nodes, every check against the oracle, audited, against the brute force and the verifier.
+/// Returns how many instances the runs allocated in the coalition-first order (coalition.h,
+/// allocation_order) that differs from the pre-order.
+std::uint64_t check_against_the_oracle(const std::vector<Run>& runs) {
   constexpr std::uint64_t kFull = 300;
   const std::uint64_t n = test::scaled_count(kFull);
   const char* only = std::getenv("TSTSIM_TEST_SEED");
   std::uint64_t checks = 0, full = 0, restored = 0, prerefused = 0, audited = 0;
   std::uint64_t observed = 0, joint = 0, feasible = 0, infeasible = 0, messages = 0;
+  std::uint64_t reordered = 0;
   for (std::uint64_t seed = 1; seed <= n; ++seed) {
     if (only && std::to_string(seed) != only) continue;
     SCOPED_TRACE("seed " + std::to_string(seed));
@@ -250,11 +263,17 @@ TEST(CoalitionCheckTest, ChecksGoOnFromTheLabelsAndRefusePrecedenceAsTheOracleSa
     for (tst::NodeId id : sc.tst.preorder()) any = any || sc.tst.node(id).coalition.has_value();
     if (!any) continue;
     const testing::BruteForce bf = testing::brute_force(sc, testing::InForce{});
-    ASSERT_FALSE(bf.budget_hit);
+    EXPECT_FALSE(bf.budget_hit);
+    if (bf.budget_hit) continue;
     (bf.feasible ? feasible : infeasible) += 1;
-    for (Strategy s : {Strategy::kAuction, Strategy::kExhaustive}) {
-      SCOPED_TRACE(std::string(to_string(s)));
+    for (const Run& run : runs) {
+      const Strategy s = run.strategy;
+      SCOPED_TRACE(std::string(to_string(s)) + " " + std::string(to_string(run.bid)));
+      if (s == Strategy::kAuction && prices_candidates(run.bid) &&
+          allocation_order(sc.tst, true) != sc.tst.preorder())
+        ++reordered;
       AllocationConfig cfg = test_config(s, Backtracking::kBackjump, seed);
+      cfg.bid = run.bid;
       cfg.audit_prerefusals = true;
       const auto oracle = testing::oracle_observer(observed);
       cfg.on_check = [&](const CheckObservation& obs) {
@@ -264,13 +283,15 @@ TEST(CoalitionCheckTest, ChecksGoOnFromTheLabelsAndRefusePrecedenceAsTheOracleSa
             << "a position refused by precedence is consistent";
       };
       const AllocationResult a = allocate_mission(sc.tst, sc.team, one_operator(), sc.model(), cfg);
-      const AllocationResult r = allocate_mission(sc.tst, sc.team, one_operator(), sc.model(),
-                                                  test_config(s, Backtracking::kBackjump, seed));
+      AllocationConfig plain = test_config(s, Backtracking::kBackjump, seed);
+      plain.bid = run.bid;
+      const AllocationResult r =
+          allocate_mission(sc.tst, sc.team, one_operator(), sc.model(), plain);
       EXPECT_EQ(a.allocation, r.allocation);
       EXPECT_EQ(a.members, r.members);
       EXPECT_EQ(a.makespan_ns, r.makespan_ns);
-      ASSERT_EQ(r.status == AllocationStatus::kAllocated, bf.feasible);
-      if (bf.feasible) {
+      EXPECT_EQ(r.status == AllocationStatus::kAllocated, bf.feasible);
+      if (bf.feasible && r.status == AllocationStatus::kAllocated) {
         if (s == Strategy::kExhaustive) {
           EXPECT_EQ(r.makespan_ns, bf.best);
         } else {
@@ -298,13 +319,31 @@ TEST(CoalitionCheckTest, ChecksGoOnFromTheLabelsAndRefusePrecedenceAsTheOracleSa
       static_cast<unsigned long long>(checks - full - restored),
       static_cast<unsigned long long>(prerefused), static_cast<unsigned long long>(audited),
       static_cast<unsigned long long>(messages), static_cast<unsigned long long>(observed));
-  if (only) return;
+  if (only) return reordered;
   EXPECT_GT(feasible, test::scaled_threshold(std::uint64_t{50}, n, kFull));
   EXPECT_GT(joint, test::scaled_threshold(std::uint64_t{50}, n, kFull));
   EXPECT_GT(checks - full - restored, test::scaled_threshold(std::uint64_t{200}, n, kFull));
   EXPECT_GT(restored, test::scaled_threshold(std::uint64_t{50}, n, kFull));
   EXPECT_GT(prerefused, test::scaled_threshold(std::uint64_t{20}, n, kFull));
   EXPECT_GT(audited, test::scaled_threshold(std::uint64_t{20}, n, kFull));
+  return reordered;
+}
+
+TEST(CoalitionCheckTest, ChecksGoOnFromTheLabelsAndRefusePrecedenceAsTheOracleSays) {
+  check_against_the_oracle(
+      {{Strategy::kAuction, BidRule::kMarginal}, {Strategy::kExhaustive, BidRule::kMarginal}});
+}
+
+// The same under the bid rules that price by trials (network, trial), where the auction takes
+// a concurrent node's coalition children first (coalition.h, allocation_order): the checks,
+// restores and precedence refusals meet coalition nodes allocated before nodes the pre-order
+// puts first.
+TEST(CoalitionCheckTest, UnderTheTrialPricedOrderTooTheChecksAreTheOracles) {
+  const std::uint64_t reordered = check_against_the_oracle(
+      {{Strategy::kAuction, BidRule::kNetwork}, {Strategy::kAuction, BidRule::kTrial}});
+  if (std::getenv("TSTSIM_TEST_SEED")) return;
+  EXPECT_GT(reordered, test::scaled_threshold(std::uint64_t{50}, test::scaled_count(300), 300))
+      << "the coalition-first order is not exercised";
 }
 
 }  // namespace
