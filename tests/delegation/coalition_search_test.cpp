@@ -341,6 +341,8 @@ TEST(CoalitionCheckTest, ChecksGoOnFromTheLabelsAndRefusePrecedenceAsTheOracleSa
 TEST(CoalitionCheckTest, UnderTheTrialPricedOrderTooTheChecksAreTheOracles) {
   const std::uint64_t reordered = check_against_the_oracle(
       {{Strategy::kAuction, BidRule::kNetwork}, {Strategy::kAuction, BidRule::kTrial}});
+  std::printf("coalition-first order differs from the pre-order in %llu runs\n",
+              static_cast<unsigned long long>(reordered));
   if (std::getenv("TSTSIM_TEST_SEED")) return;
   EXPECT_GT(reordered, test::scaled_threshold(std::uint64_t{50}, test::scaled_count(300), 300))
       << "the coalition-first order is not exercised";
