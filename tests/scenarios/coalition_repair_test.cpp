@@ -8,9 +8,13 @@
 #include <algorithm>
 #include <fstream>
 #include <sstream>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include <gtest/gtest.h>
 
+#include "delegation/bid_rules.h"
 #include "delegation/verify/brute_force.h"
 #include "des/random.h"
 #include "scenarios/execution/mission.h"
@@ -260,6 +264,13 @@ TEST(CoalitionRepair, APendingCoalitionNodeWithAMemberOutOfContactStaysWithAllIt
 // The allocator's side of the pin, on the repair problem of the case above (built by hand):
 // every strategy reports the pinned members; the answer verifies; exhaustive equals the brute
 // force; and the verifier refuses the answer with the leader alone or another member set.
+// The auction under the default bid and under trial (its coalition-first order, coalition.h
+// allocation_order), and the exhaustive search.
+const std::vector<std::pair<delegation::Strategy, delegation::BidRule>> kPinnedRuns{
+    {delegation::Strategy::kAuction, delegation::BidRule::kMarginal},
+    {delegation::Strategy::kAuction, delegation::BidRule::kTrial},
+    {delegation::Strategy::kExhaustive, delegation::BidRule::kMarginal}};
+
 struct PinnedCase {
   std::unique_ptr<Scenario> s = two_scans(true);
   tst::NodeId n1 = *s->tst.find("N1"), n2 = *s->tst.find("N2");
@@ -267,9 +278,11 @@ struct PinnedCase {
   std::map<tst::NodeId, delegation::FixedNode> fixed;
   std::int64_t now_ns = 600 * kS;
 
-  delegation::AllocationResult allocate(delegation::Strategy strategy) const {
+  delegation::AllocationResult allocate(delegation::Strategy strategy,
+                                        delegation::BidRule bid) const {
     delegation::AllocationConfig c = make_config(*s, {});
     c.strategy = strategy;
+    c.bid = bid;
     des::Simulator sim;
     des::Network net(sim, des::RandomStream::derive(c.seed, "net"), c.link);
     return delegation::reallocate(sim, net, s->tst, fixed, des::Time::ns(now_ns), team,
@@ -291,8 +304,9 @@ TEST(CoalitionRepair, ANodePinnedInTimeIsReportedWithItsMembersAndVerified) {
   const verify::BruteForceResult best = verify::brute_force(c.problem());
   ASSERT_TRUE(best.feasible());
   EXPECT_EQ(best.best_members_of.at(c.n1), (std::vector<std::string>{"P1", "P2"}));
-  for (const auto strategy : {delegation::Strategy::kAuction, delegation::Strategy::kExhaustive}) {
-    const delegation::AllocationResult r = c.allocate(strategy);
+  for (const auto& [strategy, bid] : kPinnedRuns) {
+    SCOPED_TRACE(std::string(delegation::to_string(bid)));
+    const delegation::AllocationResult r = c.allocate(strategy, bid);
     ASSERT_EQ(r.status, delegation::AllocationStatus::kAllocated);
     EXPECT_EQ(r.allocation.at(c.n1), "P1");
     EXPECT_EQ(r.members.at(c.n1), (std::vector<std::string>{"P1", "P2"}));
@@ -332,8 +346,9 @@ TEST(CoalitionRepair, ANodePinnedToItsMembersOnlyStaysOnEveryMembersTimeline) {
   ASSERT_TRUE(best.feasible());
   EXPECT_EQ(best.best_members_of.at(c.n1), (std::vector<std::string>{"P1", "P3"}));
   EXPECT_GT(best.best_makespan_ns, free.best_makespan_ns);
-  for (const auto strategy : {delegation::Strategy::kAuction, delegation::Strategy::kExhaustive}) {
-    const delegation::AllocationResult r = c.allocate(strategy);
+  for (const auto& [strategy, bid] : kPinnedRuns) {
+    SCOPED_TRACE(std::string(delegation::to_string(bid)));
+    const delegation::AllocationResult r = c.allocate(strategy, bid);
     ASSERT_EQ(r.status, delegation::AllocationStatus::kAllocated);
     EXPECT_EQ(r.members.at(c.n1), (std::vector<std::string>{"P1", "P3"}));
     for (const std::string p : {"P1", "P3"}) {
