@@ -61,7 +61,7 @@ std::int64_t PlatformAgent::future_share(int k) {
     int capable_count = 0;
     for (const auto& p : rt_.platforms)
       if (p->member_.available && p->capable(j)) ++capable_count;
-    const vehicles::ActionEstimate e = rt_.cost.estimate(member_.model, from, pb.request[j]);
+    const vehicles::ActionEstimate e = costs_->estimate(from, static_cast<std::size_t>(j));
     if (!e.ok() || capable_count == 0) continue;
     share += e.duration_ns / capable_count;
   }

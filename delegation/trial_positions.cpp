@@ -16,6 +16,7 @@
 #include <optional>
 #include <tuple>
 
+#include "common/error.h"
 #include "delegation/platform_agent.h"
 #include "delegation/runtime.h"
 
@@ -62,11 +63,13 @@ PlatformAgent::RankedPositions PlatformAgent::rank_positions_by_trial(
   // after the insertion (the labels are lower bounds, the steps the cost model's), hence on the
   // mission makespan: a position whose estimate reaches the best makespan found cannot beat it
   // and is not priced (branch and bound over the positions, in estimate order).
+  // completion_estimates is completion_estimate(k, pos) of every position in one linear pass.
+  const std::vector<std::optional<std::int64_t>> by_pos = completion_estimates(k);
   std::vector<std::optional<std::int64_t>> estimate;
+  estimate.reserve(estimate_order.size());
   for (const int pos : estimate_order) {
-    bool feasible = false;
-    const std::int64_t c = completion_estimate(k, pos, &feasible);
-    estimate.push_back(feasible ? std::optional<std::int64_t>(c) : std::nullopt);
+    TSTSIM_DEMAND(pos >= 0 && static_cast<std::size_t>(pos) < by_pos.size());
+    estimate.push_back(by_pos[static_cast<std::size_t>(pos)]);
   }
   // (makespan, own completion label, place in estimate_order) of each consistent position.
   std::vector<std::tuple<std::int64_t, std::int64_t, std::size_t>> priced;

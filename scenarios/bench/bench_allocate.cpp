@@ -2,13 +2,16 @@
 // instances (table cost model shaped like the case study), a scaling sweep up to 200+ nodes x
 // 10 platforms, and the auction strategy's makespan against the exhaustive optimum where the
 // exhaustive search finishes, and the growth from 50 to about 1000 nodes on 20 platforms
-// (`scale_1000x20_cpu_s`, `messages_per_node`, the `growth` table).
+// (`scale_1000x20_cpu_s`, `messages_per_node`, the `growth` table). Every row runs the paper's
+// bid (`marginal`, whatever AllocationConfig's default); `trial_rows` add the trial-priced rule
+// (`--bid trial`) on the growth instances up to 598 nodes, its makespan beside marginal's.
 #include <cstdio>
 #include <ostream>
 #include <string>
 #include <vector>
 
 #include "delegation/allocator.h"
+#include "delegation/bid_rules.h"
 #include "scenarios/cli/cli.h"
 #include "scenarios/logistics.h"
 #include "scenarios/runner.h"
@@ -40,10 +43,16 @@ Instance make_instance(int boxes, int platforms, std::uint64_t seed) {
   return in;
 }
 
+// The bid every row but the trial rows runs: the paper's (pinned, so the figures keep measuring
+// the same protocol when the default rule changes).
+constexpr delegation::BidRule kPaperBid = delegation::BidRule::kMarginal;
+
 delegation::AllocationResult allocate(const Instance& in, delegation::Strategy s,
-                                      std::uint64_t max_checks = 0) {
+                                      std::uint64_t max_checks = 0,
+                                      delegation::BidRule bid = kPaperBid) {
   delegation::AllocationConfig c;
   c.strategy = s;
+  c.bid = bid;
   c.backtracking = delegation::Backtracking::kBackjump;
   c.seed = in.scenario->seed;
   c.link = in.scenario->link;
@@ -61,7 +70,9 @@ nlohmann::json bench_allocate(std::ostream& out) { return bench_allocate(out, fa
 nlohmann::json bench_allocate(std::ostream& out, bool quick) {
   nlohmann::json j;
   char line[256];
-  out << "distributed allocation (auction strategy, backjumping, table cost model)\n";
+  j["bid"] = std::string(delegation::to_string(kPaperBid));
+  out << "distributed allocation (auction strategy, backjumping, table cost model; bid "
+      << delegation::to_string(kPaperBid) << " on every table but the trial rows)\n";
   out << "scenario      nodes  cpu_ms   A     D     C     kB     checks  backjumps  makespan_s\n";
   struct Case {
     const char* key;
@@ -129,11 +140,12 @@ nlohmann::json bench_allocate(std::ostream& out, bool quick) {
 
   // Growth at study scale: 20 platforms, 50 to about 1000 nodes (333 boxes: 998 nodes);
   // --quick stops at 398 nodes.
-  out << "\ngrowth (auction, backjumping, 20 platforms" << (quick ? ", quick: up to 400 nodes" : "")
-      << ")\n";
+  out << "\ngrowth (auction, backjumping, bid " << delegation::to_string(kPaperBid)
+      << ", 20 platforms" << (quick ? ", quick: up to 400 nodes" : "") << ")\n";
   out << "boxes  nodes  platforms  cpu_s    A        D        C        messages  msg/node  kB      "
          "  checks  scratch  restored  prerefused  anchor\n";
   nlohmann::json growth = nlohmann::json::array();
+  std::vector<std::int64_t> marginal_makespan_ns;  // by growth row, for the trial rows
   for (const int boxes : {17, 33, 69, 133, 201, 333}) {
     if (quick && boxes > 133) break;
     constexpr int kPlatforms = 20;
@@ -158,7 +170,9 @@ nlohmann::json bench_allocate(std::ostream& out, bool quick) {
         static_cast<unsigned long long>(r.anchor_proofs),
         r.status == delegation::AllocationStatus::kAllocated ? "" : "  (not allocated)");
     out << line;
-    growth.push_back({{"boxes", boxes},
+    marginal_makespan_ns.push_back(r.makespan_ns);
+    growth.push_back({{"bid", std::string(delegation::to_string(kPaperBid))},
+                      {"boxes", boxes},
                       {"nodes", nodes},
                       {"platforms", kPlatforms},
                       {"cpu_s", r.cpu_time_s},
@@ -173,6 +187,7 @@ nlohmann::json bench_allocate(std::ostream& out, bool quick) {
                       {"checks_restored", r.restored_checks},
                       {"positions_prerefused", r.prerefused_positions},
                       {"anchor_proofs", r.anchor_proofs},
+                      {"makespan_s", static_cast<double>(r.makespan_ns) / 1e9},
                       {"allocated", r.status == delegation::AllocationStatus::kAllocated}});
     if (boxes == 333) {  // the "about 1000 nodes on 20 platforms"
       TSTSIM_DEMAND(nodes >= 990 && nodes <= 1010);
@@ -185,6 +200,63 @@ nlohmann::json bench_allocate(std::ostream& out, bool quick) {
   }
   j["growth"] = growth;
   j["quick"] = quick;
+
+  // The trial-priced rule on the same instances: far better makespans at scale, at many more
+  // messages (every position and every capable bidder is priced by a checked trial insertion).
+  // 598 nodes keeps the whole bench within about a minute here (998 nodes would add about 2
+  // minutes: 34 s at 598 nodes under load 9, growing faster than quadratically); --quick: up to
+  // 206 nodes.
+  out << "\ngrowth, trial-priced bid (auction, backjumping, bid trial, 20 platforms"
+      << (quick ? ", quick: up to 206 nodes" : "") << ")\n";
+  out << "boxes  nodes  platforms  cpu_s     messages  msg/node  checks  makespan_s  "
+         "marginal_makespan_s  marginal_cpu_s  marginal_messages\n";
+  nlohmann::json trial_rows = nlohmann::json::array();
+  std::size_t row = 0;
+  for (const int boxes : {17, 33, 69, 133, 201}) {
+    if (quick && boxes > 69) break;
+    constexpr int kPlatforms = 20;
+    const Instance in = make_instance(boxes, kPlatforms, 1);
+    const delegation::AllocationResult r =
+        allocate(in, delegation::Strategy::kAuction, 0, delegation::BidRule::kTrial);
+    const int nodes = static_cast<int>(in.scenario->tst.size());
+    const auto msgs = r.auction.messages + r.delegation.messages + r.constraint.messages;
+    const nlohmann::json& m = growth.at(row);
+    TSTSIM_DEMAND(m.at("nodes").get<int>() == nodes);
+    const double marginal_makespan_s = static_cast<double>(marginal_makespan_ns.at(row)) / 1e9;
+    ++row;
+    std::snprintf(line, sizeof line,
+                  "%5d  %5d  %9d  %7.3f  %9llu  %8.1f  %6llu  %10.1f  %19.1f  %14.3f  %17llu%s\n",
+                  boxes, nodes, kPlatforms, r.cpu_time_s, static_cast<unsigned long long>(msgs),
+                  static_cast<double>(msgs) / nodes,
+                  static_cast<unsigned long long>(r.consistency_checks),
+                  static_cast<double>(r.makespan_ns) / 1e9, marginal_makespan_s,
+                  m.at("cpu_s").get<double>(), m.at("messages").get<unsigned long long>(),
+                  r.status == delegation::AllocationStatus::kAllocated ? "" : "  (not allocated)");
+    out << line;
+    trial_rows.push_back({{"bid", std::string(delegation::to_string(delegation::BidRule::kTrial))},
+                          {"boxes", boxes},
+                          {"nodes", nodes},
+                          {"platforms", kPlatforms},
+                          {"cpu_s", r.cpu_time_s},
+                          {"messages", msgs},
+                          {"messages_auction", r.auction.messages},
+                          {"messages_delegation", r.delegation.messages},
+                          {"messages_constraint", r.constraint.messages},
+                          {"messages_per_node", static_cast<double>(msgs) / nodes},
+                          {"checks", r.consistency_checks},
+                          {"checks_restored", r.restored_checks},
+                          {"positions_prerefused", r.prerefused_positions},
+                          {"makespan_s", static_cast<double>(r.makespan_ns) / 1e9},
+                          {"marginal_makespan_s", marginal_makespan_s},
+                          {"marginal_cpu_s", m.at("cpu_s")},
+                          {"marginal_messages", m.at("messages")},
+                          {"allocated", r.status == delegation::AllocationStatus::kAllocated}});
+    const std::string k = "trial_scale_" + std::to_string(nodes) + "x" + std::to_string(kPlatforms);
+    j[k + "_cpu_s"] = r.cpu_time_s;
+    j[k + "_messages"] = msgs;
+    j[k + "_makespan_s"] = static_cast<double>(r.makespan_ns) / 1e9;
+  }
+  j["trial_rows"] = trial_rows;
 
   out << "\nauction vs exhaustive (branch and bound, at most 200000 consistency checks)\n";
   out << "scenario     auction_s  exhaustive_s  finished  checks\n";

@@ -105,7 +105,7 @@ if(Python3_FOUND)
     COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_bench_allocate.py
             $<TARGET_FILE:tstsim>)
   set_tests_properties(scenarios_bench_allocate_quick PROPERTIES
-    PASS_REGULAR_EXPRESSION "bench allocate: [0-9]+ keys checked, 4 growth rows" TIMEOUT 600)
+    PASS_REGULAR_EXPRESSION "bench allocate: [0-9]+ keys checked, 4 growth rows, 3 trial rows" TIMEOUT 600)
 endif()
 
 add_subdirectory(execution)
