@@ -65,7 +65,11 @@ void add_allocate_command(CLI::App& app) {
     if (*improve) ov.improve = o->improve;
     if (o->lookahead) ov.lookahead = true;
     ov.seed = o->seed;
-    const auto config = scenarios::make_config(*s, ov);
+    auto config = scenarios::make_config(*s, ov);
+    // The protocol trace is only written with --out (trace.log); without it, recording one
+    // line per message is most of the cpu of a trial-priced run (598 nodes: 34 s with, 12 s
+    // without).
+    config.record_trace = !o->out.empty();
     const auto result = scenarios::run_allocation(*s, config);
     const scenarios::Verification check = scenarios::check_allocation(*s, result, !o->no_verify);
     const delegation::Guarantee guarantee = scenarios::answer_guarantee(*s, result);
