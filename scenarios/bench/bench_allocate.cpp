@@ -4,7 +4,7 @@
 // exhaustive search finishes, and the growth from 50 to about 1000 nodes on 20 platforms
 // (`scale_1000x20_cpu_s`, `messages_per_node`, the `growth` table). Every row runs the paper's
 // bid (`marginal`, whatever AllocationConfig's default); `trial_rows` add the trial-priced rule
-// (`--bid trial`) on the growth instances up to 598 nodes, its makespan beside marginal's.
+// (`--bid trial`) on the growth instances up to 602 nodes, its makespan beside marginal's.
 #include <cstdio>
 #include <ostream>
 #include <string>
@@ -203,9 +203,9 @@ nlohmann::json bench_allocate(std::ostream& out, bool quick) {
 
   // The trial-priced rule on the same instances: far better makespans at scale, at many more
   // messages (every position and every capable bidder is priced by a checked trial insertion).
-  // 598 nodes keeps the whole bench within about a minute here (998 nodes would add about 2
-  // minutes: 34 s at 598 nodes under load 9, growing faster than quadratically); --quick: up to
-  // 206 nodes.
+  // 602 nodes keeps the whole bench near 20 cpu s, 1 minute wall at load 10 (602 nodes: 11.7 cpu
+  // s, growing as about the 2.7th power of the nodes from 398; 998 nodes would add 45-55 cpu s,
+  // over 2 minutes wall here); --quick: up to 206 nodes.
   out << "\ngrowth, trial-priced bid (auction, backjumping, bid trial, 20 platforms"
       << (quick ? ", quick: up to 206 nodes" : "") << ")\n";
   out << "boxes  nodes  platforms  cpu_s     messages  msg/node  checks  makespan_s  "

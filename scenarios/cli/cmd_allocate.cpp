@@ -67,7 +67,7 @@ void add_allocate_command(CLI::App& app) {
     ov.seed = o->seed;
     auto config = scenarios::make_config(*s, ov);
     // The protocol trace is only written with --out (trace.log); without it, recording one
-    // line per message is most of the cpu of a trial-priced run (598 nodes: 34 s with, 12 s
+    // line per message is most of the cpu of a trial-priced run (602 nodes: 34 s with, 12 s
     // without).
     config.record_trace = !o->out.empty();
     const auto result = scenarios::run_allocation(*s, config);
