@@ -147,11 +147,14 @@ AllocationResult run(des::Simulator& sim, des::Network& net, const tst::Tst& tst
     }
 
   // Coalition nodes first where the order is free, for the auction that prices them by trials
-  // (coalition.h, allocation_order).
+  // (coalition.h, allocation_order); kOrdered auctions over most_constrained_first's pre-order
+  // (bid_rules.h). Results are listed in the TST's own pre-order whatever the search's.
   const bool coalitions_first =
       config.strategy == Strategy::kAuction && prices_candidates(config.bid);
-  const detail::Problem pb =
-      detail::make_problem(tst, team, operators, fixed, now.count_ns(), coalitions_first);
+  const tst::Tst ordered = orders_nodes(config.bid) ? most_constrained_first(tst) : tst::Tst{};
+  const detail::Problem pb = detail::make_problem(orders_nodes(config.bid) ? ordered : tst, team,
+                                                  operators, fixed, now.count_ns(),
+                                                  coalitions_first);
   const auto base_a = net.counters("auction");
   const auto base_d = net.counters("delegation");
   const auto base_c = net.counters("constraint");
@@ -204,8 +207,8 @@ AllocationResult run(des::Simulator& sim, des::Network& net, const tst::Tst& tst
   if (op.final_proposal && op.final_proposal->found) {
     const auto& f = *op.final_proposal;
     r.status = AllocationStatus::kAllocated;
-    for (int i = 0; i < pb.n; ++i) {
-      const tst::NodeId id = pb.order[i];
+    for (const tst::NodeId id : tst.preorder()) {
+      const int i = pb.index_of[id];
       r.allocation[id] = team[f.owner[i]].model.name;
       ScheduledNode s;
       s.node = id;

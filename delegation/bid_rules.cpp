@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <limits>
+#include <map>
 
 #include "common/error.h"
 #include "delegation/platform_agent.h"
@@ -21,6 +22,8 @@ std::string_view to_string(BidRule b) {
       return "network";
     case BidRule::kTrial:
       return "trial";
+    case BidRule::kOrdered:
+      return "ordered";
   }
   return "?";
 }
@@ -31,8 +34,38 @@ BidRule bid_rule_from_string(std::string_view text, const std::string& where) {
   if (text == "scarce") return BidRule::kScarce;
   if (text == "network") return BidRule::kNetwork;
   if (text == "trial") return BidRule::kTrial;
+  if (text == "ordered") return BidRule::kOrdered;
   throw InputError(where, "unknown bid rule '" + std::string(text) +
-                              "' (expected marginal, makespan, scarce, network or trial)");
+                              "' (expected marginal, makespan, scarce, network, trial or ordered)");
+}
+
+tst::Tst most_constrained_first(const tst::Tst& tst) {
+  tst::Tst out = tst;
+  if (tst.empty()) return out;
+  // constraints[n]: tree constraints with an end point in n's sub-TST. Each end point counts
+  // the constraint for itself and its ancestors; `last` keeps a constraint with both end points
+  // in one sub-TST from counting twice there.
+  std::map<tst::NodeId, int> constraints;
+  std::map<tst::NodeId, tst::TreeConstraintId> last;
+  for (const auto& [id, c] : tst.tree_constraints())
+    for (const tst::TimeRef& ref : {c.plus, c.minus})
+      for (tst::NodeId n = ref.node; n != tst::kNoNode && tst.contains(n); n = tst.node(n).parent) {
+        auto [it, fresh] = last.try_emplace(n, id);
+        if (!fresh && it->second == id) break;  // counted here and above by the other end
+        it->second = id;
+        ++constraints[n];
+      }
+  const auto count = [&](tst::NodeId n) {
+    const auto it = constraints.find(n);
+    return it == constraints.end() ? 0 : it->second;
+  };
+  for (const tst::NodeId n : tst.preorder()) {
+    tst::Node& node = out.node(n);
+    if (node.kind != tst::NodeKind::kConcurrent) continue;
+    std::stable_sort(node.children.begin(), node.children.end(),
+                     [&](tst::NodeId a, tst::NodeId b) { return count(a) > count(b); });
+  }
+  return out;
 }
 
 namespace detail {

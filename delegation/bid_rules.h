@@ -18,27 +18,46 @@
 //    (trial_positions.cpp): each position is inserted, checked over the whole network, priced by
 //    the mission makespan (then by the contractor's own completion label, which includes the
 //    waits for other platforms) and undone; the positions are then tried in that order. On a
-//    node with one capable platform (every MRTA node) this is the only thing that differs.
+//    node with one capable platform (every MRTA node) this is the only thing that differs;
+//  - kOrdered (the default): kTrial, and the nodes are auctioned most constrained first: the
+//    children of every concurrent node (whose order means nothing) in decreasing number of the
+//    TST's tree constraints that reach into their sub-TSTs, ties in the TST's order
+//    (most_constrained_first). A synchronized multi-skill task and the ends of precedence
+//    pairs are placed before the tasks that can fit around them. Sequence children keep their
+//    order; a TST without tree constraints is searched in its own pre-order.
 
 #include <string>
 #include <string_view>
 
+#include "tst/tst.h"
+
 namespace tstsim::delegation {
 
 /// The node auction's bid rule (AllocationConfig::bid).
-enum class BidRule { kMarginal, kMakespan, kScarce, kNetwork, kTrial };
+enum class BidRule { kMarginal, kMakespan, kScarce, kNetwork, kTrial, kOrdered };
 
-/// The allocator prices the capable bidders by trial insertions (kNetwork, kTrial).
+/// The allocator prices the capable bidders by trial insertions (kNetwork, kTrial, kOrdered).
 [[nodiscard]] constexpr bool prices_candidates(BidRule b) {
-  return b == BidRule::kNetwork || b == BidRule::kTrial;
+  return b == BidRule::kNetwork || b == BidRule::kTrial || b == BidRule::kOrdered;
 }
-/// The contractor orders its timeline positions by trial insertions (kTrial).
-[[nodiscard]] constexpr bool prices_positions(BidRule b) { return b == BidRule::kTrial; }
+/// The contractor orders its timeline positions by trial insertions (kTrial, kOrdered).
+[[nodiscard]] constexpr bool prices_positions(BidRule b) {
+  return b == BidRule::kTrial || b == BidRule::kOrdered;
+}
+/// The search auctions the nodes in most_constrained_first's pre-order (kOrdered).
+[[nodiscard]] constexpr bool orders_nodes(BidRule b) { return b == BidRule::kOrdered; }
 
-/// "marginal" | "makespan" | "scarce" | "network" | "trial".
+/// "marginal" | "makespan" | "scarce" | "network" | "trial" | "ordered".
 [[nodiscard]] std::string_view to_string(BidRule b);
-/// "marginal" | "makespan" | "scarce" | "network" | "trial"; throws InputError(where, ...)
-/// otherwise.
+/// "marginal" | "makespan" | "scarce" | "network" | "trial" | "ordered"; throws
+/// InputError(where, ...) otherwise.
 [[nodiscard]] BidRule bid_rule_from_string(std::string_view text, const std::string& where);
+
+/// A copy of `tst` whose concurrent nodes list their children in decreasing number of tree
+/// constraints with an end point in the child's sub-TST (each constraint counted once per
+/// child), ties in `tst`'s order; everything else (ids, names, sequence order, constraints) is
+/// `tst`'s. Its pre-order is kOrdered's auction order. A concurrent node's children run in any
+/// order, so the copy has the same allocations as `tst`.
+[[nodiscard]] tst::Tst most_constrained_first(const tst::Tst& tst);
 
 }  // namespace tstsim::delegation

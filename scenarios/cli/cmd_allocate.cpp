@@ -35,9 +35,10 @@ void add_allocate_command(CLI::App& app) {
   add_seed_option(cmd, o->seed, "run seed (default: the scenario's)");
   auto* bt = cmd->add_option("--backtracking", o->backtracking, "backjump | chronological")
                  ->check(CLI::IsMember({"backjump", "chronological"}));
-  auto* bid = cmd->add_option("--bid", o->bid,
-                              "node auction bid: marginal | makespan | scarce | network | trial")
-                  ->check(CLI::IsMember({"marginal", "makespan", "scarce", "network", "trial"}));
+  auto* bid =
+      cmd->add_option("--bid", o->bid,
+                      "node auction bid: marginal | makespan | scarce | network | trial | ordered")
+          ->check(CLI::IsMember({"marginal", "makespan", "scarce", "network", "trial", "ordered"}));
   auto* improve = cmd->add_option("--improve", o->improve,
                                   "after the first allocation, branch and bound within "
                                   "messages=N | checks=N | protocol_s=X | cpu_s=X | unlimited");

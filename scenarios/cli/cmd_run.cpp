@@ -45,8 +45,8 @@ void add_run_command(CLI::App& app) {
   cmd->add_option("scenario", a->scenario, "scenario file (JSON)")->required();
   add_seed_option(cmd, a->seed, "run seed (default: the scenario's)");
   cmd->add_option("--bid", a->bid,
-                  "node auction bid: marginal | makespan | scarce | network | trial")
-      ->check(CLI::IsMember({"marginal", "makespan", "scarce", "network", "trial"}));
+                  "node auction bid: marginal | makespan | scarce | network | trial | ordered")
+      ->check(CLI::IsMember({"marginal", "makespan", "scarce", "network", "trial", "ordered"}));
   cmd->add_option("--improve", a->improve,
                   "after the first allocation, branch and bound within messages=N | checks=N | "
                   "protocol_s=X | cpu_s=X | unlimited");

@@ -61,9 +61,10 @@ void add_table1_command(CLI::App& app) {
                 "look-ahead bids for sub-TSTs (docs/delegation.md, Look-ahead bids)");
   cmd->add_option("--jobs,-j", o->jobs, "runs at once (default: the number of cores)")
       ->check(CLI::Range(1, 1024));
-  cmd->add_option("--bid", o->bid,
-                  "node auction bid: marginal (the paper's) | makespan | scarce | network | trial")
-      ->check(CLI::IsMember({"marginal", "makespan", "scarce", "network", "trial"}));
+  cmd->add_option(
+         "--bid", o->bid,
+         "node auction bid: marginal (the paper's) | makespan | scarce | network | trial | ordered")
+      ->check(CLI::IsMember({"marginal", "makespan", "scarce", "network", "trial", "ordered"}));
   cmd->callback([o] {
     const std::string path = TSTSIM_STUDIES_DIR "/table1.json";
     std::ifstream in(path);

@@ -37,7 +37,7 @@ endforeach()
 
 # Bid rules, --improve and the lower bound against the brute-force optimum.
 tstsim_add_test(delegation_optimality_tests
-  SOURCES optimality_test.cpp network_bid_test.cpp
+  SOURCES optimality_test.cpp network_bid_test.cpp ordered_bid_test.cpp
   LIBS tstsim::delegation tstsim::verify tstsim::tst tstsim::vehicles_cost tstsim::des)
 
 # Look-ahead bids for sub-TSTs against the node-by-node auction and the brute force.

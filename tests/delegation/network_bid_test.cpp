@@ -379,5 +379,10 @@ TEST(TrialPositionsTest, AnswersAreVerifiedAndTheExhaustiveSearchStaysExact) {
   check_answers_and_exhaustive(BidRule::kTrial);
 }
 
+// The ordered rule (ordered_bid_test.cpp) searches another pre-order of the same tree.
+TEST(OrderedBidTest, AnswersAreVerifiedAndTheExhaustiveSearchStaysExact) {
+  check_answers_and_exhaustive(BidRule::kOrdered);
+}
+
 }  // namespace
 }  // namespace tstsim::delegation

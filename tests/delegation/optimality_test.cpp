@@ -134,8 +134,8 @@ struct Gap {
 
 TEST(BidQualityTest, EveryRuleIsVerifiedAndMeasuredAgainstTheOptimum) {
   const BidRule rules[] = {BidRule::kMarginal, BidRule::kMakespan, BidRule::kScarce,
-                           BidRule::kNetwork, BidRule::kTrial};
-  constexpr int kRules = 5;
+                           BidRule::kNetwork,  BidRule::kTrial,    BidRule::kOrdered};
+  constexpr int kRules = 6;
   Gap gaps[kRules];
   int instances_compared = 0;
   std::uint64_t seed = 0;
@@ -219,6 +219,10 @@ TEST(ImproveTest, UnlimitedBudgetReachesTheOptimumAndSaysSo) {
 
 TEST(ImproveTest, UnlimitedBudgetAfterTrialBidsReachesTheOptimum) {
   check_unlimited_improve(BidRule::kTrial);
+}
+
+TEST(ImproveTest, UnlimitedBudgetAfterOrderedBidsReachesTheOptimum) {
+  check_unlimited_improve(BidRule::kOrdered);
 }
 
 // The branch and bound after the first proposal resolves its dead ends chronologically even
@@ -387,6 +391,8 @@ TEST(ImproveTest, BudgetTextIsReadOrRejected) {
   EXPECT_EQ(bid_rule_from_string("network", "--bid"), BidRule::kNetwork);
   EXPECT_EQ(bid_rule_from_string("trial", "--bid"), BidRule::kTrial);
   EXPECT_EQ(to_string(BidRule::kTrial), "trial");
+  EXPECT_EQ(bid_rule_from_string("ordered", "--bid"), BidRule::kOrdered);
+  EXPECT_EQ(to_string(BidRule::kOrdered), "ordered");
   EXPECT_THROW((void)bid_rule_from_string("regret", "--bid"), InputError);
 }
 

@@ -278,6 +278,49 @@ TEST(MrtaScenario, ExhaustiveOptimumIsTheBenchmarkOptimum) {
   EXPECT_GE(multi, 3) << "the instances should hold multi-skill tasks";
 }
 
+// The ordered rule (delegation/bid_rules.h: trial insertions, the nodes auctioned most
+// constrained first) against the trial rule (the TST's pre-order) on instances of `bench
+// quality`'s MRTA family: every answer verified and never below the benchmark's optimum (the
+// brute force over MRTA schedules above), and the ordered rule's mean gap to it is below the
+// trial rule's (12 seeds: 2.3 % against 6.3 %).
+TEST(MrtaScenario, OrderedBidsBeatTheTrialRuleOnTheBenchFamily) {
+  double gap_sum[2] = {0, 0};
+  const delegation::BidRule rules[2] = {delegation::BidRule::kTrial, delegation::BidRule::kOrdered};
+  constexpr int kSeeds = 12;
+  for (std::uint64_t seed = 1; seed <= kSeeds; ++seed) {
+    MrtaGeneratorSpec spec;  // bench_quality.cpp's mrta family
+    spec.tasks = 8;
+    spec.robots = 3;
+    spec.skills = 3;
+    spec.precedence = 3;
+    spec.multi_skill = 0.25;
+    spec.one_skill_per_robot = true;
+    spec.seed = seed;
+    const MrtaInstance in = generate_mrta(spec);
+    const double oracle = mrta_optimum_s(in);
+    ASSERT_TRUE(std::isfinite(oracle)) << "seed " << seed;
+    const Loaded l = load(in);
+    for (int k = 0; k < 2; ++k) {
+      delegation::AllocationConfig c;
+      c.seed = l.s->seed;
+      c.link = l.s->link;
+      c.mission_operator = l.s->mission_operator;
+      c.record_trace = false;
+      c.bid = rules[k];
+      const auto r = delegation::allocate_mission(l.s->tst, l.team, l.ops, *l.s->cost_model, c);
+      ASSERT_EQ(r.status, delegation::AllocationStatus::kAllocated) << "seed " << seed;
+      const scenarios::Verification v = scenarios::check_allocation(*l.s, r);
+      EXPECT_TRUE(v.verdict.ok()) << "seed " << seed << ": " << v.verdict.text;
+      const double makespan_s = static_cast<double>(r.makespan_ns) / kS;
+      EXPECT_GE(makespan_s, oracle) << "seed " << seed;
+      gap_sum[k] += 100.0 * (makespan_s - oracle) / oracle;
+    }
+  }
+  std::printf("bench mrta family, %d seeds: trial mean gap %.2f %%, ordered %.2f %%\n", kSeeds,
+              gap_sum[0] / kSeeds, gap_sum[1] / kSeeds);
+  EXPECT_LT(gap_sum[1], gap_sum[0]);
+}
+
 // The coalition mapping: a multi-skill task is one action node with the coalition requirement
 // covers = its skills and own capability mrta-robot, which every robot holds; single-skill tasks
 // are as in the split; exact (no restriction) even when a robot holds two of a task's skills;
