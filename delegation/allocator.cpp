@@ -152,9 +152,9 @@ AllocationResult run(des::Simulator& sim, des::Network& net, const tst::Tst& tst
   const bool coalitions_first =
       config.strategy == Strategy::kAuction && prices_candidates(config.bid);
   const tst::Tst ordered = orders_nodes(config.bid) ? most_constrained_first(tst) : tst::Tst{};
-  const detail::Problem pb = detail::make_problem(orders_nodes(config.bid) ? ordered : tst, team,
-                                                  operators, fixed, now.count_ns(),
-                                                  coalitions_first);
+  const detail::Problem pb =
+      detail::make_problem(orders_nodes(config.bid) ? ordered : tst, team, operators, fixed,
+                           now.count_ns(), coalitions_first);
   const auto base_a = net.counters("auction");
   const auto base_d = net.counters("delegation");
   const auto base_c = net.counters("constraint");

@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -46,22 +47,26 @@ tst::NodeId coalition(Scenario& sc, tst::NodeId parent, const std::string& place
   return id;
 }
 
-AllocationResult run(const Scenario& sc, Strategy s, Backtracking b) {
-  return allocate_mission(sc.tst, sc.team, one_operator(), sc.model(), test_config(s, b, 1));
+/// `bid`: the rule every strategy runs with (unset: AllocationConfig's default).
+AllocationResult run(const Scenario& sc, Strategy s, Backtracking b,
+                     std::optional<BidRule> bid = std::nullopt) {
+  AllocationConfig cfg = test_config(s, b, 1);
+  if (bid) cfg.bid = *bid;
+  return allocate_mission(sc.tst, sc.team, one_operator(), sc.model(), cfg);
 }
 
 const std::vector<Strategy> kStrategies{Strategy::kAuction, Strategy::kRandom,
                                         Strategy::kExhaustive};
 
 /// Every strategy and backtracking mode: allocated, verified, and (but random) the brute
-/// force's optimum. Returns the auction's run with backjumping.
-AllocationResult check_all(const Scenario& sc) {
+/// force's optimum. Returns the auction's run with backjumping. `bid` as in run().
+AllocationResult check_all(const Scenario& sc, std::optional<BidRule> bid = std::nullopt) {
   const testing::BruteForce best = testing::brute_force(sc, testing::InForce{});
   EXPECT_TRUE(best.feasible);
   AllocationResult auction;
   for (Strategy s : kStrategies)
     for (Backtracking b : {Backtracking::kBackjump, Backtracking::kChronological}) {
-      const AllocationResult r = run(sc, s, b);
+      const AllocationResult r = run(sc, s, b, bid);
       const std::string what = std::string(to_string(s)) + " " + std::string(to_string(b));
       EXPECT_EQ(r.status, AllocationStatus::kAllocated) << what;
       if (r.status != AllocationStatus::kAllocated) continue;
@@ -116,7 +121,11 @@ TEST(CoalitionSearchTest, ACoalitionNodesDeadEndReallocatesAnEarlierNode) {
   const tst::NodeId a = action(sc, root, "L1", {"fly", "carry-box"}, 12);
   const tst::NodeId b = action(sc, root, "L3", {"thermal"});
   const tst::NodeId c = coalition(sc, root, "L2", {"camera", "relay"}, 20);
-  const AllocationResult r = check_all(sc);
+  // The premise is the auction in the file's order, A, B, then C: the marginal rule keeps the
+  // TST's pre-order. A rule that prices by trials (network, trial, ordered) auctions the
+  // coalition node C first (allocation_order, coalition.h): C takes {P1, P2} on empty
+  // timelines, A goes to P3 and nothing dead-ends (the same answer, no backjump).
+  const AllocationResult r = check_all(sc, BidRule::kMarginal);
   ASSERT_EQ(r.status, AllocationStatus::kAllocated);
   EXPECT_GE(r.backjumps, 1U);
   EXPECT_GE(r.nodes_skipped, 1U) << "B, between the culprit A and C, is discarded";
