@@ -66,8 +66,10 @@ struct CoalitionAgentState {
 /// when, not what an allocation is (the search still enumerates every alternative): the most
 /// constrained nodes, several platforms at once, are priced while the timelines are still
 /// open, and the single-skill nodes fill in around them. The allocator asks for it with the
-/// auction strategy under a bid rule that prices by trials (network, trial: priced covers);
-/// sequence nodes and missions without coalition nodes keep the paper's pre-order.
+/// auction strategy under a bid rule that prices by trials (network, trial, ordered: priced
+/// covers; under ordered the TST given is most_constrained_first's, bid_rules.h, whose order is
+/// kept among equals); sequence nodes and missions without coalition nodes keep the paper's
+/// pre-order.
 [[nodiscard]] std::vector<tst::NodeId> allocation_order(const tst::Tst& tst, bool coalitions_first);
 
 }  // namespace tstsim::delegation

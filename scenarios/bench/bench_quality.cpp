@@ -217,6 +217,7 @@ void bench_coalitions(std::ostream& out, int instances, nlohmann::json& j) {
       {"marginal", delegation::Strategy::kAuction, "marginal", 0.0, true},
       {"network", delegation::Strategy::kAuction, "network", 0.0, true},
       {"trial", delegation::Strategy::kAuction, "trial", 0.0, true},
+      {"ordered", delegation::Strategy::kAuction, "ordered", 0.0, true},
       {"improve_trial", delegation::Strategy::kAuction, "trial", 10.0, true}};
   double cpu_max = 0;
   std::map<std::string, double> gap_sum, messages_sum;
