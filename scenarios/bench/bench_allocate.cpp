@@ -63,6 +63,30 @@ delegation::AllocationResult allocate(const Instance& in, delegation::Strategy s
                                       c);
 }
 
+// One growth row of the JSON: the run's bid, size, cpu, messages by kind, checks and makespan.
+nlohmann::json row_json(delegation::BidRule bid, int boxes, int nodes, int platforms,
+                        const delegation::AllocationResult& r) {
+  const auto msgs = r.auction.messages + r.delegation.messages + r.constraint.messages;
+  return {{"bid", std::string(delegation::to_string(bid))},
+          {"boxes", boxes},
+          {"nodes", nodes},
+          {"platforms", platforms},
+          {"cpu_s", r.cpu_time_s},
+          {"messages", msgs},
+          {"messages_auction", r.auction.messages},
+          {"messages_delegation", r.delegation.messages},
+          {"messages_constraint", r.constraint.messages},
+          {"messages_per_node", static_cast<double>(msgs) / nodes},
+          {"kB", static_cast<double>(r.total_bytes) / 1e3},
+          {"checks", r.consistency_checks},
+          {"checks_from_scratch", r.full_checks},
+          {"checks_restored", r.restored_checks},
+          {"positions_prerefused", r.prerefused_positions},
+          {"anchor_proofs", r.anchor_proofs},
+          {"makespan_s", static_cast<double>(r.makespan_ns) / 1e9},
+          {"allocated", r.status == delegation::AllocationStatus::kAllocated}};
+}
+
 }  // namespace
 
 nlohmann::json bench_allocate(std::ostream& out) { return bench_allocate(out, false); }
@@ -171,24 +195,7 @@ nlohmann::json bench_allocate(std::ostream& out, bool quick) {
         r.status == delegation::AllocationStatus::kAllocated ? "" : "  (not allocated)");
     out << line;
     marginal_makespan_ns.push_back(r.makespan_ns);
-    growth.push_back({{"bid", std::string(delegation::to_string(kPaperBid))},
-                      {"boxes", boxes},
-                      {"nodes", nodes},
-                      {"platforms", kPlatforms},
-                      {"cpu_s", r.cpu_time_s},
-                      {"messages", msgs},
-                      {"messages_auction", r.auction.messages},
-                      {"messages_delegation", r.delegation.messages},
-                      {"messages_constraint", r.constraint.messages},
-                      {"messages_per_node", per_node},
-                      {"kB", static_cast<double>(r.total_bytes) / 1e3},
-                      {"checks", r.consistency_checks},
-                      {"checks_from_scratch", r.full_checks},
-                      {"checks_restored", r.restored_checks},
-                      {"positions_prerefused", r.prerefused_positions},
-                      {"anchor_proofs", r.anchor_proofs},
-                      {"makespan_s", static_cast<double>(r.makespan_ns) / 1e9},
-                      {"allocated", r.status == delegation::AllocationStatus::kAllocated}});
+    growth.push_back(row_json(kPaperBid, boxes, nodes, kPlatforms, r));
     if (boxes == 333) {  // the "about 1000 nodes on 20 platforms"
       TSTSIM_DEMAND(nodes >= 990 && nodes <= 1010);
       j["scale_1000x20_cpu_s"] = r.cpu_time_s;
@@ -233,24 +240,11 @@ nlohmann::json bench_allocate(std::ostream& out, bool quick) {
                   m.at("cpu_s").get<double>(), m.at("messages").get<unsigned long long>(),
                   r.status == delegation::AllocationStatus::kAllocated ? "" : "  (not allocated)");
     out << line;
-    trial_rows.push_back({{"bid", std::string(delegation::to_string(delegation::BidRule::kTrial))},
-                          {"boxes", boxes},
-                          {"nodes", nodes},
-                          {"platforms", kPlatforms},
-                          {"cpu_s", r.cpu_time_s},
-                          {"messages", msgs},
-                          {"messages_auction", r.auction.messages},
-                          {"messages_delegation", r.delegation.messages},
-                          {"messages_constraint", r.constraint.messages},
-                          {"messages_per_node", static_cast<double>(msgs) / nodes},
-                          {"checks", r.consistency_checks},
-                          {"checks_restored", r.restored_checks},
-                          {"positions_prerefused", r.prerefused_positions},
-                          {"makespan_s", static_cast<double>(r.makespan_ns) / 1e9},
-                          {"marginal_makespan_s", marginal_makespan_s},
-                          {"marginal_cpu_s", m.at("cpu_s")},
-                          {"marginal_messages", m.at("messages")},
-                          {"allocated", r.status == delegation::AllocationStatus::kAllocated}});
+    nlohmann::json t = row_json(delegation::BidRule::kTrial, boxes, nodes, kPlatforms, r);
+    t["marginal_makespan_s"] = marginal_makespan_s;
+    t["marginal_cpu_s"] = m.at("cpu_s");
+    t["marginal_messages"] = m.at("messages");
+    trial_rows.push_back(std::move(t));
     const std::string k = "trial_scale_" + std::to_string(nodes) + "x" + std::to_string(kPlatforms);
     j[k + "_cpu_s"] = r.cpu_time_s;
     j[k + "_messages"] = msgs;
