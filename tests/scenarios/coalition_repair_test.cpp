@@ -32,14 +32,16 @@ constexpr std::int64_t kS = 1'000'000'000;
 
 // The case-study world with P1, P2 (which gains "relay") and P3, all of OP1. N1 scans A2 as a
 // coalition that needs P1's fly-carrier and P2's relay; N2 scans A1, next to P3's start.
-// `p3_relay`: P3 has a relay too ({P1, P3} is another cover of N1, farther from A2).
-std::unique_ptr<Scenario> two_scans(bool p3_relay = false) {
+// `p3_relay`: P3 has a relay too ({P1, P3} is another cover of N1, farther from A2). `root`:
+// the kind of N0 ("concurrent" over N1, N2, or "sequence": N2, then N1).
+std::unique_ptr<Scenario> two_scans(bool p3_relay = false, const std::string& root = "concurrent") {
+  const json children = root == "sequence" ? json{"N2", "N1"} : json{"N1", "N2"};
   json j = testing::case_study_team({"P1", "P2", "P3"}, "coalition-repair", [&](json& p) {
     if (p["name"] == "P2" || (p3_relay && p["name"] == "P3")) p["capabilities"].push_back("relay");
   });
   j["tst"] = {{"format", "tstsim-tst/1"},
               {"nodes",
-               {{{"id", 0}, {"name", "N0"}, {"kind", "concurrent"}, {"children", {"N1", "N2"}}},
+               {{{"id", 0}, {"name", "N0"}, {"kind", root}, {"children", children}},
                 {{"id", 1},
                  {"name", "N1"},
                  {"kind", "action"},
@@ -196,25 +198,7 @@ TEST(CoalitionRepair, ARunningCoalitionNodeWithAMemberOutOfContactKeepsAllItsMem
 // free (one decision over that cover, on both timelines), N2 goes to the member in contact, and
 // N1 is flown by both once the one cut off hears N2 is done.
 TEST(CoalitionRepair, APendingCoalitionNodeWithAMemberOutOfContactStaysWithAllItsMembers) {
-  json j = testing::case_study_team({"P1", "P2", "P3"}, "coalition-repair", [&](json& p) {
-    if (p["name"] == "P2") p["capabilities"].push_back("relay");
-  });
-  j["tst"] = {{"format", "tstsim-tst/1"},
-              {"nodes",
-               {{{"id", 0}, {"name", "N0"}, {"kind", "sequence"}, {"children", {"N2", "N1"}}},
-                {{"id", 1},
-                 {"name", "N1"},
-                 {"kind", "action"},
-                 {"action", "scan-area"},
-                 {"params", {{"area", "A2"}}},
-                 {"coalition", {{"covers", {"fly-carrier", "relay"}}}}},
-                {{"id", 2},
-                 {"name", "N2"},
-                 {"kind", "action"},
-                 {"action", "scan-area"},
-                 {"params", {{"area", "A1"}}}}}},
-              {"constraints", json::array()}};
-  const auto s = scenario_from_json(j, "test.json#", kData);
+  const auto s = two_scans(false, "sequence");
   const RunOutput plain = run_mission(*s, {});
   ASSERT_TRUE(plain.execution.all_succeeded) << plain.printed;
   const tst::NodeId n1 = *s->tst.find("N1"), n2 = *s->tst.find("N2");
