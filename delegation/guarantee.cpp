@@ -18,21 +18,33 @@ std::string secs(std::int64_t ns) {
   return buf;
 }
 
-// Between-action states are grouped by where the platform is and whether it flies; energy is
-// normalised to the start's (it is checked separately, as a sum).
+// What a platform carries between actions: "" (nothing, as after every action of the real
+// models), else the box and / or the carrier, so a loaded state is never taken for an empty one.
+std::string load_key(const PlatformState& s) {
+  std::string k;
+  if (s.box) k += "|box " + *s.box;
+  if (s.carrier) k += "|carrier " + *s.carrier;
+  return k;
+}
+
+// Between-action states are grouped by where the platform is, whether it flies and what it
+// carries; energy is normalised to the start's (it is checked separately, as a sum).
 std::string state_key(const PlatformState& s) {
   char buf[96];
-  if (s.place) return *s.place + (s.airborne ? "|air" : "|landed");
+  if (s.place) return *s.place + (s.airborne ? "|air" : "|landed") + load_key(s);
   std::snprintf(buf, sizeof buf, "(%.2f,%.2f,%.2f)%s", s.position.x, s.position.y, s.position.z,
                 s.airborne ? "|air" : "|landed");
-  return buf;
+  return buf + load_key(s);
 }
 
 std::string where_is(const PlatformState& s) {
-  if (s.place) return "at " + *s.place;
+  std::string carrying;
+  if (s.box) carrying += " carrying box " + *s.box;
+  if (s.carrier) carrying += std::string(s.box ? " and" : "") + " flying carrier " + *s.carrier;
+  if (s.place) return "at " + *s.place + carrying;
   char buf[64];
   std::snprintf(buf, sizeof buf, "at (%.0f, %.0f)", s.position.x, s.position.y);
-  return buf;
+  return buf + carrying;
 }
 
 struct State {

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "delegation/allocator.h"
+#include "delegation/bid_rules.h"
 #include "delegation/guarantee.h"
 #include "tests/delegation/test_scenarios.h"
 #include "tests/test_scale.h"
@@ -114,22 +115,31 @@ TEST(OrderedBidTest, TheScheduleIsListedInTheTstsOwnPreorder) {
   EXPECT_GE(reordered, test::scaled_threshold(5, n, 25));
 }
 
-// Found while making `ordered` the default (session 10; why it is not: docs/delegation.md,
-// "Bids"): the same instance with the children of a concurrent node listed in another order
-// (which means nothing for a concurrent node) is searched in another pre-order, and there the
-// exhaustive strategy misses the brute-force optimum on an instance the guarantee analysis calls
-// complete: the load-dependent family's seed 2236 (PropertyTest.LoadDependentTravelAgrees
-// WithBruteForce's family), N0 = {N1, N2} listed {N2, N1}: 333 s "optimal" against the brute
-// force's 313 s, with the paper's bid and chronological backtracking too (so neither the trial
-// pricing nor backjumping), and the positions refused by precedence audited (not them either).
-// In the TST's own order the search finds 313 s. Disabled until the search or the guarantee
-// analysis is fixed; enable it to reproduce.
-TEST(OrderedBidTest, DISABLED_TheChildOrderOfAConcurrentNodeDoesNotChangeTheExhaustiveOptimum) {
+// Found while making `ordered` the default (session 10; docs/delegation.md, "Bids"): seed 2236
+// of the load-dependent family (PropertyTest.LoadDependentTravelAgreesWithBruteForce's family)
+// with N0 = {N1, N2} listed {N2, N1} (most_constrained_first) is searched in another
+// pre-order, and there the exhaustive strategy (the paper's bid, chronological backtracking)
+// answers 333 s where the brute force finds 313 s; in the TST's own order it finds 313 s.
+// Not a search defect but a non-monotone instance: the optimum has P2: N3 N1 N6 N7 (N3 a
+// load-box at L1, N1 a deliver-box, N7 a load-box) and P1: N5 N4 N8. In the TST's order N1 is
+// placed first and N3 goes before it, so N7 can follow the delivery. In the other order N1
+// comes last: on the optimum's prefix (P2: N3; P1: N5 N4; consistent, 275 s) P2 carries B1
+// after N3, the test cost model refuses a second load-box, and P2 answers N7's call with no bid
+// (no position of N7 in [N3] is feasible: PlatformAgent::best_completion). That prefix is
+// refused although its extension with N1 between N3 and N7 is consistent: condition 3 of the
+// guarantee (docs/delegation.md, "Guarantee") fails, and so does 2 (N5's end state keeps B1).
+// The guarantee analysis called the instance complete: it keyed a platform's between-action
+// states by place alone, so the loaded state after a load-box was taken for the empty one at
+// the same place. It now keeps what a platform carries in the state and says sound only.
+TEST(OrderedBidTest, WhereTheChildOrderChangesTheExhaustiveOptimumTheGuaranteeIsSoundOnly) {
   testing::Scenario sc = testing::rich_scenario(2236, testing::Family::kLoaded);
-  ASSERT_EQ(analyze_guarantee(sc.tst, sc.team, sc.model()).level, Guarantee::Level::kComplete);
+  const Guarantee g = analyze_guarantee(sc.tst, sc.team, sc.model());
+  EXPECT_EQ(g.level, Guarantee::Level::kSound);
+  EXPECT_NE(g.reason.find("carrying box"), std::string::npos) << g.reason;
   const testing::BruteForce bf = testing::brute_force(sc, {}, 2'000'000);
   ASSERT_TRUE(bf.feasible);
   EXPECT_EQ(bf.best, std::int64_t{313'000'000'000});
+  std::vector<std::int64_t> found;
   for (const bool reorder : {false, true}) {
     if (reorder) sc.tst = most_constrained_first(sc.tst);
     AllocationConfig c =
@@ -139,8 +149,67 @@ TEST(OrderedBidTest, DISABLED_TheChildOrderOfAConcurrentNodeDoesNotChangeTheExha
         allocate_mission(sc.tst, sc.team, testing::one_operator(), sc.model(), c);
     ASSERT_EQ(r.status, AllocationStatus::kAllocated);
     EXPECT_TRUE(testing::verify_answer(sc, r).ok());
-    EXPECT_EQ(r.makespan_ns, bf.best) << (reorder ? "N2 before N1" : "the TST's order");
+    EXPECT_GE(r.makespan_ns, bf.best);
+    found.push_back(r.makespan_ns);
   }
+  // The miss is real and stays: the search is not complete on this instance, and says so.
+  EXPECT_EQ(found, (std::vector<std::int64_t>{313'000'000'000, 333'000'000'000}));
+}
+
+// The load-dependent family (property_test.cpp's seeds) searched in most_constrained_first's
+// order: on every instance the guarantee analysis calls complete, the exhaustive strategy's
+// verdict and optimum are the brute force's; a miss on an instance called sound only is
+// counted, not a failure. Every answer passes the verifier.
+TEST(OrderedBidTest, InAnotherChildOrderTheExhaustiveSearchIsExactWhereTheGuaranteeIsComplete) {
+  constexpr std::uint64_t kFull = 250;
+  const std::uint64_t n = test::scaled_count(kFull);
+  int compared = 0, complete_count = 0, misses = 0, capped = 0;
+  for (std::uint64_t seed = 2001; seed < 2001 + n; ++seed) {
+    testing::Scenario sc = testing::rich_scenario(seed, testing::Family::kLoaded);
+    tst::Tst ordered = most_constrained_first(sc.tst);
+    if (ordered.preorder() == sc.tst.preorder()) continue;
+    const testing::BruteForce bf = testing::brute_force(sc, {}, 50'000);
+    if (bf.budget_hit) continue;
+    const bool complete =
+        analyze_guarantee(sc.tst, sc.team, sc.model()).level == Guarantee::Level::kComplete;
+    sc.tst = std::move(ordered);
+    AllocationConfig c =
+        testing::test_config(Strategy::kExhaustive, Backtracking::kChronological, seed);
+    c.max_checks = 60'000;
+    const AllocationResult r =
+        allocate_mission(sc.tst, sc.team, testing::one_operator(), sc.model(), c);
+    if (r.status == AllocationStatus::kSearchLimit) {
+      ++capped;
+      continue;
+    }
+    ++compared;
+    complete_count += complete ? 1 : 0;
+    const bool allocated = r.status == AllocationStatus::kAllocated;
+    if (allocated) {
+      const verify::Verdict v = testing::verify_answer(sc, r);
+      EXPECT_TRUE(v.ok()) << "seed " << seed << ": " << v.text;
+    }
+    if (!bf.feasible) {
+      EXPECT_FALSE(allocated) << "seed " << seed;
+      continue;
+    }
+    if (allocated) {
+      EXPECT_GE(r.makespan_ns, bf.best) << "seed " << seed;
+    }
+    if (allocated && r.makespan_ns == bf.best) continue;
+    if (complete) {
+      ADD_FAILURE() << "seed " << seed << " (guarantee complete): "
+                    << (allocated ? std::to_string(r.makespan_ns) + " ns" : "no allocation")
+                    << ", brute force " << bf.best << " ns";
+    } else {
+      ++misses;
+    }
+  }
+  std::printf(
+      "%d reordered loaded instances compared (%d called complete), %d misses on sound-only "
+      "instances, %d runs at the check bound\n",
+      compared, complete_count, misses, capped);
+  EXPECT_GT(compared, test::scaled_threshold(40, n, kFull));
 }
 
 }  // namespace
