@@ -68,6 +68,15 @@ std::vector<json> log_lines(const RunOutput& r, const std::string& type, const s
   return out;
 }
 
+// `node` started once and ended once, succeeded, flown by `members` (the mission log's lines).
+void expect_flown_once(const RunOutput& r, const std::string& node, const json& members) {
+  const auto starts = log_lines(r, "node_start", node), ends = log_lines(r, "node_end", node);
+  ASSERT_EQ(starts.size(), 1u);
+  ASSERT_EQ(ends.size(), 1u);
+  EXPECT_EQ(ends[0]["status"], "succeeded");
+  EXPECT_EQ(ends[0]["members"], members);
+}
+
 const NodeOutcome* outcome(const RunOutput& r, const std::string& name) {
   for (const auto& n : r.execution.nodes)
     if (n.name == name) return &n;
@@ -111,11 +120,7 @@ TEST(CoalitionRepair, ARunningCoalitionNodeKeepsAllItsMembersThroughAnotherNodes
   EXPECT_EQ(rep.reallocated[0].first, "N2");
   EXPECT_NE(rep.reallocated[0].second, "P3");
   // N1 was flown once, by both, and succeeded; N2 was re-done by the survivor.
-  const auto starts = log_lines(r, "node_start", "N1"), ends = log_lines(r, "node_end", "N1");
-  ASSERT_EQ(starts.size(), 1u);
-  ASSERT_EQ(ends.size(), 1u);
-  EXPECT_EQ(ends[0]["status"], "succeeded");
-  EXPECT_EQ(ends[0]["members"], json({"P1", "P2"}));
+  expect_flown_once(r, "N1", json({"P1", "P2"}));
   const NodeOutcome* b1 = outcome(r, "N1");
   const NodeOutcome* b2 = outcome(r, "N2");
   ASSERT_TRUE(b1 && b2);
@@ -177,11 +182,7 @@ TEST(CoalitionRepair, ARunningCoalitionNodeWithAMemberOutOfContactKeepsAllItsMem
     EXPECT_EQ(e.verification_failure, "");
     ASSERT_EQ(rep.reallocated.size(), 1u);
     EXPECT_EQ(rep.reallocated[0], (std::pair<std::string, std::string>{"N2", c.in_contact}));
-    const auto starts = log_lines(r, "node_start", "N1"), ends = log_lines(r, "node_end", "N1");
-    ASSERT_EQ(starts.size(), 1u);
-    ASSERT_EQ(ends.size(), 1u);
-    EXPECT_EQ(ends[0]["status"], "succeeded");
-    EXPECT_EQ(ends[0]["members"], json({"P1", "P2"}));
+    expect_flown_once(r, "N1", json({"P1", "P2"}));
     const NodeOutcome* b1 = outcome(r, "N1");
     const NodeOutcome* b2 = outcome(r, "N2");
     ASSERT_TRUE(b1 && b2);
