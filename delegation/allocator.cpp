@@ -107,7 +107,7 @@ AllocationResult run(des::Simulator& sim, des::Network& net, const tst::Tst& tst
                      const std::map<tst::NodeId, FixedNode>& fixed, des::Time now,
                      const std::vector<TeamMember>& team_in,
                      const std::vector<OperatorSpec>& operators, const vehicles::CostModel& cost,
-                     const AllocationConfig& config) {
+                     const AllocationConfig& config, bool tree_order) {
   const double cpu0 = thread_cpu_s();
   if (tst.empty()) throw InputError("tst", "empty TST");
   if (operators.empty()) throw InputError("operators", "no operator");
@@ -153,7 +153,7 @@ AllocationResult run(des::Simulator& sim, des::Network& net, const tst::Tst& tst
   const bool reorder = orders_nodes(config.bid) && config.strategy != Strategy::kRandom;
   const tst::Tst ordered = reorder ? most_constrained_first(tst) : tst::Tst{};
   const bool coalitions_first =
-      config.strategy == Strategy::kAuction && prices_candidates(config.bid);
+      config.strategy == Strategy::kAuction && prices_candidates(config.bid) && !tree_order;
   const detail::Problem pb = detail::make_problem(reorder ? ordered : tst, team, operators, fixed,
                                                   now.count_ns(), coalitions_first);
   const auto base_a = net.counters("auction");
@@ -255,6 +255,81 @@ AllocationResult run(des::Simulator& sim, des::Network& net, const tst::Tst& tst
   return r;
 }
 
+/// AllocationConfig::coalition_order's portfolio applies: the ordered rule's auction in a
+/// mission with coalition nodes whose operators approve the first proposal (a script of
+/// approvals only).
+bool portfolio(const tst::Tst& tst, const std::vector<OperatorSpec>& operators,
+               const AllocationConfig& config) {
+  if (config.coalition_order != CoalitionOrder::kPortfolio ||
+      config.strategy != Strategy::kAuction || config.bid != BidRule::kOrdered ||
+      config.improve.active())
+    return false;
+  for (const OperatorSpec& o : operators)
+    for (const OperatorScriptStep& step : o.script)
+      if (step.kind != OperatorScriptStep::Kind::kApprove) return false;
+  const std::vector<tst::NodeId> nodes = tst.preorder();
+  return std::any_of(nodes.begin(), nodes.end(),
+                     [&](tst::NodeId id) { return tst.node(id).coalition.has_value(); });
+}
+
+/// The better of two searches of one mission (the smaller makespan, `first` on a tie), with
+/// what both spent: messages, checks, search counters, cpu time, the trace of both; the
+/// protocol time is the second's (it ran after the first on the same simulator).
+AllocationResult better_of(AllocationResult first, AllocationResult second) {
+  const bool take_second =
+      second.status == AllocationStatus::kAllocated && second.makespan_ns < first.makespan_ns;
+  AllocationResult& kept = take_second ? second : first;
+  const AllocationResult& other = take_second ? first : second;
+  const auto add = [](CategoryStats& x, const CategoryStats& y) {
+    x.messages += y.messages;
+    x.bytes += y.bytes;
+  };
+  add(kept.auction, other.auction);
+  add(kept.delegation, other.delegation);
+  add(kept.constraint, other.constraint);
+  kept.total_bytes = kept.auction.bytes + kept.delegation.bytes + kept.constraint.bytes;
+  for (auto f :
+       {&des::ReliableStats::frames, &des::ReliableStats::retransmissions,
+        &des::ReliableStats::acks, &des::ReliableStats::probes, &des::ReliableStats::duplicates,
+        &des::ReliableStats::held_back, &des::ReliableStats::stale, &des::ReliableStats::give_ups})
+    kept.transport.*f += other.transport.*f;
+  kept.backtracks += other.backtracks;
+  kept.backjumps += other.backjumps;
+  kept.nodes_skipped += other.nodes_skipped;
+  kept.consistency_checks += other.consistency_checks;
+  kept.full_checks += other.full_checks;
+  kept.restored_checks += other.restored_checks;
+  kept.replaced_implied += other.replaced_implied;
+  kept.replaced_not_implied += other.replaced_not_implied;
+  kept.prerefused_positions += other.prerefused_positions;
+  kept.anchor_proofs += other.anchor_proofs;
+  kept.protocol_time = std::max(first.protocol_time, second.protocol_time);
+  kept.cpu_time_s = first.cpu_time_s + second.cpu_time_s;
+  std::vector<std::string> trace = std::move(first.trace);
+  trace.insert(trace.end(), second.trace.begin(), second.trace.end());
+  std::map<std::uint64_t, std::string> perf = std::move(first.performative_of_message);
+  perf.insert(second.performative_of_message.begin(), second.performative_of_message.end());
+  kept.trace = std::move(trace);
+  kept.performative_of_message = std::move(perf);
+  return std::move(kept);
+}
+
+/// run() under AllocationConfig::coalition_order (a repair, with fixed nodes, takes one order).
+AllocationResult run_orders(des::Simulator& sim, des::Network& net, const tst::Tst& tst,
+                            const std::map<tst::NodeId, FixedNode>& fixed, des::Time now,
+                            const std::vector<TeamMember>& team,
+                            const std::vector<OperatorSpec>& operators,
+                            const vehicles::CostModel& cost, const AllocationConfig& config) {
+  const bool tree_order = config.coalition_order == CoalitionOrder::kTreeOrder;
+  AllocationResult first =
+      run(sim, net, tst, fixed, now, team, operators, cost, config, tree_order);
+  if (!fixed.empty() || !portfolio(tst, operators, config) ||
+      first.status != AllocationStatus::kAllocated)
+    return first;
+  AllocationResult second = run(sim, net, tst, fixed, now, team, operators, cost, config, true);
+  return better_of(std::move(first), std::move(second));
+}
+
 }  // namespace
 
 nlohmann::json to_json(const AllocationResult& r, const tst::Tst& tst) {
@@ -354,7 +429,7 @@ AllocationResult allocate_mission(des::Simulator& sim, des::Network& net, const 
                                   const std::vector<TeamMember>& team,
                                   const std::vector<OperatorSpec>& operators,
                                   const vehicles::CostModel& cost, const AllocationConfig& config) {
-  return run(sim, net, tst, {}, des::Time::zero(), team, operators, cost, config);
+  return run_orders(sim, net, tst, {}, des::Time::zero(), team, operators, cost, config);
 }
 
 AllocationResult allocate_mission(const tst::Tst& tst, const std::vector<TeamMember>& team,
@@ -362,7 +437,7 @@ AllocationResult allocate_mission(const tst::Tst& tst, const std::vector<TeamMem
                                   const vehicles::CostModel& cost, const AllocationConfig& config) {
   des::Simulator sim;
   des::Network net(sim, des::RandomStream::derive(config.seed, "delegation/network"), config.link);
-  return run(sim, net, tst, {}, des::Time::zero(), team, operators, cost, config);
+  return run_orders(sim, net, tst, {}, des::Time::zero(), team, operators, cost, config);
 }
 
 AllocationResult reallocate(des::Simulator& sim, des::Network& net, const tst::Tst& tst,
@@ -370,7 +445,7 @@ AllocationResult reallocate(des::Simulator& sim, des::Network& net, const tst::T
                             const std::vector<TeamMember>& team,
                             const std::vector<OperatorSpec>& operators,
                             const vehicles::CostModel& cost, const AllocationConfig& config) {
-  return run(sim, net, tst, fixed, now, team, operators, cost, config);
+  return run_orders(sim, net, tst, fixed, now, team, operators, cost, config);
 }
 
 }  // namespace tstsim::delegation

@@ -18,6 +18,7 @@
 #include <nlohmann/json.hpp>
 
 #include "delegation/bid_rules.h"
+#include "delegation/coalition.h"
 #include "delegation/improve.h"
 #include "des/network.h"
 #include "des/reliable_transport.h"
@@ -115,6 +116,12 @@ struct AllocationConfig {
   BidRule bid = BidRule::kMarginal;
   /// After the first allocation: the branch and bound's budget (improve.h; kNone: stop there).
   ImproveBudget improve;
+  /// Under BidRule::kOrdered with the auction strategy, in a mission with coalition nodes: the
+  /// auction orders the search tries (coalition.h, CoalitionOrder; docs/delegation.md
+  /// "Coalition nodes first"). kPortfolio (the default) allocates with coalitions first, then
+  /// with the tree-constraint order alone, and keeps the better answer (both runs' messages
+  /// count); the other two values run one of the two orders alone.
+  CoalitionOrder coalition_order = CoalitionOrder::kPortfolio;
   /// Look-ahead bids for sub-TSTs (docs/delegation.md "Look-ahead bids"): a composite node's
   /// whole sub-TST is priced on every platform that can take all of it and compared with its
   /// node-by-node allocation; the auction and exhaustive strategies only.

@@ -58,6 +58,17 @@ struct CoalitionAgentState {
                                                            int num_covers, int min_size,
                                                            int max_size);
 
+/// Which auction orders the ordered bid rule tries in a mission with coalition nodes
+/// (AllocationConfig::coalition_order, docs/delegation.md "Coalition nodes first").
+enum class CoalitionOrder {
+  /// Both orders below, one search after the other, the better answer kept (the smaller
+  /// makespan; the first on a tie, or when the first finds no allocation: then the second does
+  /// not run).
+  kPortfolio,
+  kCoalitionsFirst,  ///< allocation_order(most_constrained_first(tst), true) alone
+  kTreeOrder,        ///< most_constrained_first(tst)'s pre-order alone
+};
+
 /// The order in which the search allocates the nodes of `tst` (the problem's indices): the
 /// pre-order, except with `coalitions_first` in a mission with coalition nodes, where the
 /// children of every concurrent node are taken with its coalition actions first, those with
