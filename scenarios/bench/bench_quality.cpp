@@ -42,6 +42,8 @@ struct QualityRun {
   double improve_budget_x_auction_messages = 0.0;
   bool available = true;   ///< false: a run whose figures are null
   bool lookahead = false;  ///< look-ahead bids for sub-TSTs (`--lookahead`)
+  /// The ordered rule's auction orders in missions with coalition nodes (coalition.h).
+  delegation::CoalitionOrder coalition_order = delegation::CoalitionOrder::kPortfolio;
 };
 
 const std::vector<QualityRun>& runs() {
@@ -94,6 +96,7 @@ delegation::AllocationConfig configure(const Instance& in, const QualityRun& run
   c.record_trace = false;
   c.max_checks = max_checks;
   c.lookahead = run.lookahead;
+  c.coalition_order = run.coalition_order;
   if (!run.bid.empty()) c.bid = delegation::bid_rule_from_string(run.bid, "bench quality");
   if (run.improve_budget_x_auction_messages > 0) {
     c.improve.kind = delegation::ImproveBudget::Kind::kMessages;
@@ -227,11 +230,17 @@ void bench_coalitions(std::ostream& out, int instances, nlohmann::json& j) {
       {"network", delegation::Strategy::kAuction, "network", 0.0, true},
       {"trial", delegation::Strategy::kAuction, "trial", 0.0, true},
       {"ordered", delegation::Strategy::kAuction, "ordered", 0.0, true},
-      {"improve_trial", delegation::Strategy::kAuction, "trial", 10.0, true}};
+      {"improve_trial", delegation::Strategy::kAuction, "trial", 10.0, true},
+      // The ordered rule's two auction orders alone (its default runs both and keeps the
+      // better answer: docs/delegation.md "Coalition nodes first").
+      {"ordered_coalitions_first", delegation::Strategy::kAuction, "ordered", 0.0, true, false,
+       delegation::CoalitionOrder::kCoalitionsFirst},
+      {"ordered_tree_order", delegation::Strategy::kAuction, "ordered", 0.0, true, false,
+       delegation::CoalitionOrder::kTreeOrder}};
   double cpu_max = 0;
   std::map<std::string, double> gap_sum, messages_sum, checks_sum, full_checks_sum;
   std::map<std::string, int> gaps, none;
-  int proven = 0, split_worse = 0;
+  int proven = 0, split_worse = 0, verified = 0;
   for (int k = 0; k < instances; ++k) {
     mrta::MrtaGeneratorSpec spec;
     spec.tasks = 8;
@@ -244,6 +253,18 @@ void bench_coalitions(std::ostream& out, int instances, nlohmann::json& j) {
     Instance split = load("coalition", spec.seed,
                           mrta::mrta_scenario(inst, "coalition-split", "bench").scenario);
     const tst::Tst coalition = coalition_tst(inst);
+    // The same scenario with the coalition TST: what the verifier checks every answer against.
+    Instance checked = load("coalition", spec.seed,
+                            mrta::mrta_scenario(inst, "coalition-split", "bench").scenario);
+    checked.scenario->tst = coalition;
+    const auto verify = [&](const delegation::AllocationResult& a, const std::string& key) {
+      const scenarios::Verification v = scenarios::check_allocation(*checked.scenario, a);
+      if (!v.verdict.ok())
+        throw std::runtime_error("bench quality: the verifier rejects the " + key +
+                                 " answer on coalition seed " + std::to_string(spec.seed) + ": " +
+                                 v.verdict.text);
+      ++verified;
+    };
     auto run = [&](const QualityRun& r, std::uint64_t auction_messages = 0) {
       return delegation::allocate_mission(coalition, split.team, split.ops,
                                           *split.scenario->cost_model,
@@ -253,6 +274,7 @@ void bench_coalitions(std::ostream& out, int instances, nlohmann::json& j) {
     cpu_max = std::max(cpu_max, e.cpu_time_s);
     if (e.status != delegation::AllocationStatus::kAllocated) continue;
     ++proven;
+    verify(e, "exhaustive");
     checks_sum["exhaustive"] += static_cast<double>(e.consistency_checks);
     full_checks_sum["exhaustive"] += static_cast<double>(e.full_checks);
     const double opt = static_cast<double>(e.makespan_ns);
@@ -267,6 +289,7 @@ void bench_coalitions(std::ostream& out, int instances, nlohmann::json& j) {
         ++none[r.key];
         continue;
       }
+      verify(a, r.key);
       const double gap = opt > 0 ? 100.0 * (static_cast<double>(a.makespan_ns) - opt) / opt : 0.0;
       gap_sum[r.key] += gap;
       ++gaps[r.key];
@@ -277,6 +300,7 @@ void bench_coalitions(std::ostream& out, int instances, nlohmann::json& j) {
   }
   j["coalition_instances"] = instances;
   j["coalition_optimum_proven"] = proven;
+  j["coalition_verified_answers"] = verified;  // every one passed (a rejected one stops the bench)
   j["coalition_exhaustive_cpu_s_max"] = cpu_max;
   // Consistency checks per proven instance, and those of them from scratch.
   for (const std::string key : {"exhaustive", "auction", "marginal", "network", "trial"}) {

@@ -635,5 +635,132 @@ TEST(CoalitionPropertyTest, ExhaustiveEqualsBruteForceAndEveryAnswerVerifies) {
       single_covers_two);
 }
 
+/// The ordered rule's run with `order` (AllocationConfig::coalition_order).
+AllocationResult ordered(const Scenario& sc, Backtracking b, CoalitionOrder order) {
+  AllocationConfig c = test_config(Strategy::kAuction, b, 1);
+  c.bid = BidRule::kOrdered;
+  c.coalition_order = order;
+  return allocate_mission(sc.tst, sc.team, one_operator(), sc.model(), c);
+}
+
+std::uint64_t messages(const AllocationResult& r) {
+  return r.auction.messages + r.delegation.messages + r.constraint.messages;
+}
+
+TEST(CoalitionPropertyTest, TheOrderedPortfolioKeepsTheBetterOfItsTwoOrdersAndStaysComplete) {
+  // The ordered rule's default (CoalitionOrder::kPortfolio) against its two orders run alone,
+  // on the property instances: an allocation exactly when the brute force finds one, never
+  // below its optimum, passed by the verifier; the better makespan of the two orders (the
+  // coalitions-first answer on a tie), the messages and checks of both; the tree order not
+  // run when the first finds no allocation.
+  const std::uint64_t full = 300;
+  const std::uint64_t count = test::scaled_count(full);
+  int allocated = 0, none = 0, second_better = 0, optimal = 0, with_coalitions = 0;
+  for (std::uint64_t seed = 1; seed <= count; ++seed) {
+    mrta::MrtaGeneratorSpec spec;
+    spec.tasks = 3 + static_cast<int>(seed % 3);
+    spec.robots = 3;
+    spec.skills = 3;
+    spec.precedence = 3;
+    spec.multi_skill = 0.6;
+    spec.seed = seed;
+    const mrta::MrtaInstance in = mrta::generate_mrta(spec);
+    Scenario sc = coalition_scenario(in);
+    if (seed % 4 == 0) {
+      // A deadline below some instances' optimum: some have no allocation left.
+      const std::optional<std::int64_t> free = naive_optimum(in);
+      ASSERT_TRUE(free);
+      (void)sc.tst.add_deadline(*free - static_cast<std::int64_t>(seed % 5) * 10 * kS);
+    }
+    const testing::BruteForce bf = testing::brute_force(sc);
+    ASSERT_FALSE(bf.budget_hit) << "seed " << seed;
+    const Backtracking b = seed % 2 == 0 ? Backtracking::kBackjump : Backtracking::kChronological;
+    const AllocationResult p = ordered(sc, b, CoalitionOrder::kPortfolio);
+    const AllocationResult first = ordered(sc, b, CoalitionOrder::kCoalitionsFirst);
+    const AllocationResult second = ordered(sc, b, CoalitionOrder::kTreeOrder);
+    const std::string at = "seed " + std::to_string(seed);
+    ASSERT_EQ(p.status == AllocationStatus::kAllocated, bf.feasible) << at;
+    ASSERT_EQ(first.status == AllocationStatus::kAllocated, bf.feasible) << at;
+    ASSERT_EQ(second.status == AllocationStatus::kAllocated, bf.feasible) << at;
+    if (!bf.feasible) {
+      ++none;
+      EXPECT_EQ(messages(p), messages(first)) << at;  // the second order did not run
+      continue;
+    }
+    ++allocated;
+    const verify::Verdict v = testing::verify_answer(sc, p);
+    ASSERT_TRUE(v.ok()) << at << ": " << v.text;
+    ASSERT_GE(p.makespan_ns, bf.best) << at;
+    ASSERT_EQ(p.makespan_ns, std::min(first.makespan_ns, second.makespan_ns)) << at;
+    const AllocationResult& kept = second.makespan_ns < first.makespan_ns ? second : first;
+    EXPECT_EQ(p.allocation, kept.allocation) << at;
+    EXPECT_EQ(p.members, kept.members) << at;
+    const std::vector<tst::NodeId> nodes = sc.tst.preorder();
+    const bool coalitions = std::any_of(nodes.begin(), nodes.end(), [&](tst::NodeId id) {
+      return sc.tst.node(id).coalition.has_value();
+    });
+    with_coalitions += coalitions ? 1 : 0;
+    // Without coalition nodes the two orders are one (allocation_order): one run.
+    EXPECT_EQ(messages(p), messages(first) + (coalitions ? messages(second) : 0)) << at;
+    EXPECT_EQ(p.consistency_checks,
+              first.consistency_checks + (coalitions ? second.consistency_checks : 0))
+        << at;
+    second_better += second.makespan_ns < first.makespan_ns ? 1 : 0;
+    optimal += p.makespan_ns == bf.best ? 1 : 0;
+  }
+  EXPECT_GE(allocated, test::scaled_threshold(200, count, full));
+  EXPECT_GE(none, test::scaled_threshold(5, count, full));
+  EXPECT_GE(with_coalitions, test::scaled_threshold(200, count, full));
+  // The second order matters: on some instances it is the better one.
+  EXPECT_GE(second_better, test::scaled_threshold(5, count, full));
+  std::printf(
+      "ordered portfolio: %llu instances, %d allocated (%d with coalition nodes, %d optimal, %d "
+      "by the tree order), %d without allocation\n",
+      static_cast<unsigned long long>(count), allocated, with_coalitions, optimal, second_better,
+      none);
+}
+
+TEST(CoalitionTest, TheOrderedPortfolioRunsOnlyWhereItCanChangeTheAnswer) {
+  // Without coalition nodes the two orders are one: the portfolio is a single run. With an
+  // operator script other than approvals (a reject), likewise.
+  mrta::MrtaGeneratorSpec spec;
+  spec.tasks = 4;
+  spec.robots = 3;
+  spec.skills = 3;
+  spec.precedence = 2;
+  spec.multi_skill = 1.0;
+  spec.seed = 5;
+  const Scenario sc = coalition_scenario(mrta::generate_mrta(spec));
+  const std::vector<tst::NodeId> nodes = sc.tst.preorder();
+  ASSERT_EQ(std::count_if(nodes.begin(), nodes.end(),
+                          [&](tst::NodeId id) { return sc.tst.node(id).coalition.has_value(); }),
+            4);
+  const AllocationResult p = ordered(sc, Backtracking::kBackjump, CoalitionOrder::kPortfolio);
+  const AllocationResult first =
+      ordered(sc, Backtracking::kBackjump, CoalitionOrder::kCoalitionsFirst);
+  ASSERT_EQ(p.status, AllocationStatus::kAllocated);
+  EXPECT_GT(messages(p), messages(first));  // two runs
+  Scenario plain = sc;
+  for (const tst::NodeId id : plain.tst.preorder()) {
+    tst::Node& n = plain.tst.node(id);
+    if (!n.coalition) continue;
+    n.capabilities = {n.coalition->covers.front()};
+    n.coalition.reset();
+  }
+  EXPECT_EQ(messages(ordered(plain, Backtracking::kBackjump, CoalitionOrder::kPortfolio)),
+            messages(ordered(plain, Backtracking::kBackjump, CoalitionOrder::kCoalitionsFirst)));
+  AllocationConfig c = test_config(Strategy::kAuction, Backtracking::kBackjump, 1);
+  c.bid = BidRule::kOrdered;
+  std::vector<OperatorSpec> reject = one_operator();
+  OperatorScriptStep step;
+  step.kind = OperatorScriptStep::Kind::kReject;
+  reject.front().script = {step};
+  const AllocationResult scripted = allocate_mission(sc.tst, sc.team, reject, sc.model(), c);
+  c.coalition_order = CoalitionOrder::kCoalitionsFirst;
+  const AllocationResult single = allocate_mission(sc.tst, sc.team, reject, sc.model(), c);
+  EXPECT_EQ(messages(scripted), messages(single));
+  EXPECT_EQ(scripted.makespan_ns, single.makespan_ns);
+}
+
 }  // namespace
 }  // namespace tstsim::delegation
