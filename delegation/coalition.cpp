@@ -92,8 +92,13 @@ bool PlatformAgent::price_covers(int k, std::vector<std::vector<int>>& covers,
   // 2: with the coalition nodes auctioned first (allocation_order) more tuples do not pay on
   // the bench's coalition family (docs/mrta.md: 4 tuples 7.29 %, 746 messages; 2 tuples
   // 6.84 %, 565 messages).
+  // Under kOrdered one: the rule searches with two orders (AllocationConfig::coalition_order),
+  // and one tuple per cover costs 37 % fewer messages there for 0.2 to 0.3 points of gap
+  // (docs/mrta.md "The coalition family", session 11: 4.70 % at 692.9 messages against 4.49 %
+  // at 1094.0 on seeds 1-50; 4.00 % at 628.9 against 3.70 % at 1035.9 on seeds 51-100).
   constexpr std::size_t kTuples = 2;
-  const std::size_t tuples = prices_positions(rt_.cfg.bid) ? kTuples : 1;
+  const std::size_t tuples =
+      prices_positions(rt_.cfg.bid) && rt_.cfg.bid != BidRule::kOrdered ? kTuples : 1;
   struct Price {
     std::int64_t makespan;
     std::size_t cover;
