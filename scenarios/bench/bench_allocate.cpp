@@ -92,6 +92,10 @@ nlohmann::json row_json(delegation::BidRule bid, int boxes, int nodes, int platf
 nlohmann::json bench_allocate(std::ostream& out) { return bench_allocate(out, false); }
 
 nlohmann::json bench_allocate(std::ostream& out, bool quick) {
+  return bench_allocate(out, quick, false);
+}
+
+nlohmann::json bench_allocate(std::ostream& out, bool quick, bool only_scale) {
   nlohmann::json j;
   char line[256];
   j["bid"] = std::string(delegation::to_string(kPaperBid));
@@ -105,6 +109,7 @@ nlohmann::json bench_allocate(std::ostream& out, bool quick) {
   const std::vector<Case> cases = {
       {"log5_2p", 5, 2}, {"log5_4p", 5, 4}, {"log17_2p", 17, 2}, {"log17_4p", 17, 4}};
   for (const Case& c : cases) {
+    if (only_scale) break;
     const Instance in = make_instance(c.boxes, c.platforms, 1);
     // Best of three runs (cpu time is noisy on a shared machine; the result is deterministic).
     delegation::AllocationResult r = allocate(in, delegation::Strategy::kAuction);
@@ -143,6 +148,7 @@ nlohmann::json bench_allocate(std::ostream& out, bool quick) {
   };
   const std::vector<Sweep> sweep = {{9, 4}, {33, 6}, {49, 8}, {69, 10}};
   for (const Sweep& s : sweep) {
+    if (only_scale) break;
     const Instance in = make_instance(s.boxes, s.platforms, 1);
     const delegation::AllocationResult r = allocate(in, delegation::Strategy::kAuction);
     const int nodes = static_cast<int>(in.scenario->tst.size());
@@ -172,6 +178,7 @@ nlohmann::json bench_allocate(std::ostream& out, bool quick) {
   std::vector<std::int64_t> marginal_makespan_ns;  // by growth row, for the trial rows
   for (const int boxes : {17, 33, 69, 133, 201, 333}) {
     if (quick && boxes > 133) break;
+    if (only_scale && boxes != 333) continue;
     constexpr int kPlatforms = 20;
     const Instance in = make_instance(boxes, kPlatforms, 1);
     const delegation::AllocationResult r = allocate(in, delegation::Strategy::kAuction);
@@ -207,6 +214,7 @@ nlohmann::json bench_allocate(std::ostream& out, bool quick) {
   }
   j["growth"] = growth;
   j["quick"] = quick;
+  j["only_scale"] = only_scale;
 
   // The trial-priced rule on the same instances: far better makespans at scale, at many more
   // messages (every position and every capable bidder is priced by a checked trial insertion).
@@ -221,6 +229,7 @@ nlohmann::json bench_allocate(std::ostream& out, bool quick) {
   std::size_t row = 0;
   for (const int boxes : {17, 33, 69, 133, 201}) {
     if (quick && boxes > 69) break;
+    if (only_scale) break;
     constexpr int kPlatforms = 20;
     const Instance in = make_instance(boxes, kPlatforms, 1);
     const delegation::AllocationResult r =
@@ -260,6 +269,7 @@ nlohmann::json bench_allocate(std::ostream& out, bool quick) {
   };
   for (const Small& c : std::vector<Small>{
            {"log1_2p", 1, 2}, {"log2_2p", 2, 2}, {"log3_3p", 3, 3}, {"log5_2p", 5, 2}}) {
+    if (only_scale) break;
     const Instance in = make_instance(c.boxes, c.platforms, 1);
     const auto a = allocate(in, delegation::Strategy::kAuction);
     const auto e = allocate(in, delegation::Strategy::kExhaustive, 200000);

@@ -34,6 +34,9 @@ nlohmann::json bench_allocate(std::ostream& out);
 /// `bench allocate`; `quick` skips the growth rows above 400 nodes (and so
 /// `scale_1000x20_cpu_s` and `messages_per_node`).
 nlohmann::json bench_allocate(std::ostream& out, bool quick);
+/// `bench allocate --only scale`: `only_scale` runs the 998-node growth row alone (its growth
+/// entry and the `scale_1000x20_*` keys; for profiling and cpu comparisons).
+nlohmann::json bench_allocate(std::ostream& out, bool quick, bool only_scale);
 nlohmann::json bench_des(std::ostream& out);
 nlohmann::json bench_legs(std::ostream& out);
 nlohmann::json bench_physics(std::ostream& out);

@@ -55,14 +55,22 @@ void add_bench_command(CLI::App& app) {
   auto quick = std::make_shared<bool>(false);
   cmd->add_flag("--quick", *quick,
                 "allocate only: skip the growth rows above 400 nodes (minutes less)");
-  cmd->callback([name, json, names, instances, quick] {
+  auto only = std::make_shared<std::string>();
+  cmd->add_option("--only", *only,
+                  "allocate only: 'scale' runs the 998-node growth row alone (its keys only)");
+  cmd->callback([name, json, names, instances, quick, only] {
     if (*instances != 0 && *name != "quality")
       throw InputError("bench --instances", "only the quality benchmark takes --instances");
     if (*quick && *name != "allocate")
       throw InputError("bench --quick", "only the allocate benchmark takes --quick");
+    if (!only->empty() && (*name != "allocate" || *only != "scale"))
+      throw InputError(
+          "bench --only",
+          "only the allocate benchmark takes --only, and only 'scale' (got '" + *only + "')");
     for (const auto& b : benches()) {
       if (*name != b.name) continue;
       auto run = [&](std::ostream& o) {
+        if (!only->empty()) return bench_allocate(o, *quick, true);
         if (*quick) return bench_allocate(o, true);
         return *instances != 0 ? bench_quality(o, *instances) : b.fn(o);
       };
