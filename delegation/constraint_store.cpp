@@ -19,20 +19,34 @@ int ConstraintStore::add(const TConstraint& c, int from_owner, bool chain) {
   s.chain = chain;
   const int sid = static_cast<int>(store_.size());
   store_.push_back(s);
-  if (c.to == kOriginVar)
-    floor_ids_.push_back(sid);
-  else
-    adj_[c.to].push_back(sid);
+  index(sid);
   touched_.push_back(sid);
   return sid;
 }
 
-const std::vector<int>& ConstraintStore::live_into(int v) {
+void ConstraintStore::index(int sid) {
+  const Stored& s = store_[sid];
+  if (s.to == kOriginVar) {
+    floor_ids_.push_back(sid);
+    return;
+  }
+  StoredEdge e;
+  e.sid = sid;
+  e.from = s.from;
+  e.from_owner = s.from_owner;
+  e.tag0 = s.tag0;
+  e.tag1 = s.tag1;
+  e.w = s.w;
+  adj_[s.to].push_back(e);
+}
+
+const std::vector<StoredEdge>& ConstraintStore::live_into(int v) {
   // A timeline rebuild kills and re-adds every chain constraint: without this the index of a
   // busy variable grows by one dead entry per rebuild until compact().
-  std::vector<int>& a = adj_[v];
+  std::vector<StoredEdge>& a = adj_[v];
   if (dead_into_[v] == 0) return a;
-  a.erase(std::remove_if(a.begin(), a.end(), [this](int sid) { return store_[sid].dead; }),
+  a.erase(std::remove_if(a.begin(), a.end(),
+                         [this](const StoredEdge& e) { return store_[e.sid].dead; }),
           a.end());
   dead_into_[v] = 0;
   return a;
@@ -71,12 +85,7 @@ std::vector<int> ConstraintStore::compact() {
   for (auto& a : adj_) a.clear();
   std::fill(dead_into_.begin(), dead_into_.end(), 0);
   floor_ids_.clear();
-  for (std::size_t i = 0; i < store_.size(); ++i) {
-    if (store_[i].to == kOriginVar)
-      floor_ids_.push_back(static_cast<int>(i));
-    else
-      adj_[store_[i].to].push_back(static_cast<int>(i));
-  }
+  for (std::size_t i = 0; i < store_.size(); ++i) index(static_cast<int>(i));
   std::vector<int> t2;
   for (int sid : touched_)
     if (remap[sid] >= 0) t2.push_back(remap[sid]);

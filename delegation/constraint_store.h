@@ -20,6 +20,17 @@ struct Stored {
   bool chain = false;  ///< a timeline constraint (rebuilt with the timeline)
 };
 
+/// One entry of a variable's index: what a propagation reads of a stored constraint, kept inline
+/// (a copy of store id `sid`'s fields, which never change but for `dead`), so visiting a
+/// variable's constraints reads one contiguous array instead of gathering from the store.
+struct StoredEdge {
+  int sid = -1;
+  int from = kOriginVar;
+  int from_owner = -1;
+  int tag0 = -1, tag1 = -1;
+  std::int64_t w = 0;
+};
+
 /// The constraints one platform stores, by id (ids stay valid until compact()). A constraint
 /// is active while it is not dead and none of the nodes it depends on is disconnected.
 class ConstraintStore {
@@ -44,14 +55,20 @@ class ConstraintStore {
   [[nodiscard]] bool active(const Stored& c) const {
     return !c.dead && (c.tag0 < 0 || !disc_[c.tag0]) && (c.tag1 < 0 || !disc_[c.tag1]);
   }
+  /// active() of an entry of live_into(), which holds no dead constraint: none of the nodes it
+  /// depends on is disconnected.
+  [[nodiscard]] bool connected(const StoredEdge& e) const {
+    return (e.tag0 < 0 || !disc_[e.tag0]) && (e.tag1 < 0 || !disc_[e.tag1]);
+  }
   [[nodiscard]] const Stored& at(int sid) const { return store_[sid]; }
   [[nodiscard]] const std::vector<Stored>& all() const { return store_; }
   [[nodiscard]] int num_vars() const { return static_cast<int>(adj_.size()); }
-  /// Ids of the constraints whose target is variable `v`.
-  [[nodiscard]] const std::vector<int>& into(int v) const { return adj_[v]; }
+  /// The constraints whose target is variable `v`, in the order they were stored (dead ones
+  /// included until live_into(v) or compact() drops them).
+  [[nodiscard]] const std::vector<StoredEdge>& into(int v) const { return adj_[v]; }
   /// into(v) less the dead constraints, which it drops from the index (the others keep their
   /// order, so a propagation visits the live ones exactly as it would through into(v)).
-  [[nodiscard]] const std::vector<int>& live_into(int v);
+  [[nodiscard]] const std::vector<StoredEdge>& live_into(int v);
   /// Ids of the constraints whose target is the origin (lower bounds `from >= -w`).
   [[nodiscard]] const std::vector<int>& floors() const { return floor_ids_; }
   /// Ids added since the last clear_touched().
@@ -60,11 +77,13 @@ class ConstraintStore {
 
  private:
   void mark_dead(Stored& c);
+  /// Enters store id `sid` in its target's index (or the floors).
+  void index(int sid);
 
   const std::vector<char>& disc_;
   std::vector<Stored> store_;
-  std::vector<std::vector<int>> adj_;  // by target var: store ids
-  std::vector<int> dead_into_;         // by target var: dead ids in adj_ (live_into drops them)
+  std::vector<std::vector<StoredEdge>> adj_;  // by target var: its constraints' entries
+  std::vector<int> dead_into_;  // by target var: dead ids in adj_ (live_into drops them)
   std::vector<int> floor_ids_;
   std::size_t dead_count_ = 0;
   std::vector<int> touched_;  // store ids added since the last propagation

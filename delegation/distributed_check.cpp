@@ -90,10 +90,9 @@ void DistributedCheck::propagate() {
     const int v = queue_[head++];
     in_queue_[v] = 0;
     const int h = hops(v) + 1;
-    const std::uint32_t t = tag(v) | anchor_bit(v);  // the chain now leaves v too
-    for (int sid : store_.live_into(v)) {
-      const Stored& c = store_.at(sid);
-      if (!store_.active(c)) continue;
+    const std::uint32_t t = tag(v) | anchor_bit(v);    // the chain now leaves v too
+    for (const StoredEdge& c : store_.live_into(v)) {  // no dead entry: active() is connected()
+      if (!store_.connected(c)) continue;
       const std::int64_t cand = lb_[v] - c.w;
       if (c.from == kOriginVar) {
         if (cand > 0) {
