@@ -235,23 +235,53 @@ const TableCostModel::Closure* TableCostModel::closure(const Tables& tables,
   for (int i = 0; i < n; ++i) {
     c->ns[at(i, i)] = 0;
     next[at(i, i)] = i;
-    for (int j = 0; j < n; ++j) {
-      if (i == j) continue;
-      for (const Cells* cells : chain) {
-        const auto f = cells->find({places_[i], places_[j]});
-        if (f == cells->end()) continue;
-        given[at(i, j)] = f->second;
-        c->ns[at(i, j)] = seconds_to_ns_ceil(f->second);
-        c->seconds[at(i, j)] = f->second;
-        next[at(i, j)] = j;
-        break;
-      }
-    }
   }
+  // Each cell from the most specific table that gives it (every cell names tabled places).
+  for (const Cells* cells : chain)
+    for (const auto& [from_to, s] : *cells) {
+      const int i = place_index(from_to.first), j = place_index(from_to.second);
+      TSTSIM_DEMAND(i >= 0 && j >= 0);
+      if (i == j || given[at(i, j)]) continue;
+      given[at(i, j)] = s;
+      c->ns[at(i, j)] = seconds_to_ns_ceil(s);
+      c->seconds[at(i, j)] = s;
+      next[at(i, j)] = j;
+    }
   // Floyd-Warshall in integer nanoseconds (exact); a route replaces a cell only when strictly
   // shorter, so ties keep the given cell.
   constexpr std::int64_t kMax = std::numeric_limits<std::int64_t>::max();
-  for (int k = 0; k < n; ++k)
+  // When no sum the loop forms can reach kInf (it adds two routes of at most n - 1 cells each,
+  // every cell below kInf / 2n), "no route" is kInf in a working copy: a route through k
+  // replaces a cell exactly when the general loop below would (a missing leg sums to kInf or
+  // more and is never shorter; i == k and j == k give the cell itself, never shorter), in the
+  // same order, without its tests. tests/vehicles/cost/table_cost_model_test.cpp checks both
+  // against a plain Floyd-Warshall.
+  constexpr std::int64_t kInf = std::int64_t{1} << 61;
+  std::int64_t longest = 0;
+  for (const std::int64_t v : c->ns) longest = std::max(longest, v);
+  const bool fast = n > 0 && longest < kInf / (2 * static_cast<std::int64_t>(n));
+  if (fast) {
+    std::vector<std::int64_t> w(c->ns);
+    for (std::int64_t& v : w)
+      if (v < 0) v = kInf;
+    for (int k = 0; k < n; ++k) {
+      const std::int64_t* row_k = &w[at(k, 0)];
+      for (int i = 0; i < n; ++i) {
+        std::int64_t* row_i = &w[at(i, 0)];
+        const std::int64_t ik = row_i[k];
+        if (ik >= kInf) continue;
+        for (int j = 0; j < n; ++j) {
+          const std::int64_t cand = ik + row_k[j];
+          if (cand >= row_i[j]) continue;
+          row_i[j] = cand;
+          c->seconds[at(i, j)] = c->seconds[at(i, k)] + c->seconds[at(k, j)];
+          next[at(i, j)] = next[at(i, k)];
+        }
+      }
+    }
+    for (std::size_t q = 0; q < nn; ++q) c->ns[q] = w[q] >= kInf ? -1 : w[q];
+  }
+  for (int k = 0; k < n && !(fast); ++k)
     for (int i = 0; i < n; ++i) {
       const std::int64_t ik = c->ns[at(i, k)];
       if (ik < 0 || i == k) continue;

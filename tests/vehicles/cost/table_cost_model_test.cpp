@@ -88,6 +88,118 @@ TEST(TableCostModel, TravelIsTheClosureOfTheGivenCells) {
   EXPECT_EQ(t.travel(rmax_model("P1"), at("S1"), "S2").duration_ns, 33'250'000'000);
 }
 
+// Random tables, some cells null (a route or none), many ties, a platform table over "*": every
+// closed time, its seconds and the places a changed entry lists as its route match the test's own
+// Floyd-Warshall with next-place tracking (same strict "shorter" rule, so ties keep the earlier
+// route). Seeds with cells of 1e8 s take the model's general loop (its kInf bound), the others
+// its working-copy loop.
+TEST(TableCostModel, ClosureAgreesWithAPlainFloydWarshallOnRandomTables) {
+  int routes_changed = 0, unreachable = 0;
+  for (std::uint64_t seed = 1; seed <= 60; ++seed) {
+    std::uint64_t x = seed * 0x9E3779B97F4A7C15ULL;
+    auto next_rand = [&x](int mod) {
+      x ^= x << 13;
+      x ^= x >> 7;
+      x ^= x << 17;
+      return static_cast<int>(x % static_cast<std::uint64_t>(mod));
+    };
+    const int n = 2 + next_rand(11);
+    const bool huge = seed % 5 == 0;
+    std::vector<std::string> places;
+    for (int i = 0; i < n; ++i) places.push_back("L" + std::to_string(i));
+    auto random_matrix = [&](int null_pct) {
+      nlohmann::json mat = nlohmann::json::array();
+      for (int i = 0; i < n; ++i) {
+        nlohmann::json row = nlohmann::json::array();
+        for (int k = 0; k < n; ++k) {
+          if (i == k)
+            row.push_back(0);
+          else if (next_rand(100) < null_pct)
+            row.push_back(nullptr);
+          else if (huge)
+            row.push_back(1e8 * (1 + next_rand(3)));
+          else
+            row.push_back(next_rand(4) == 0 ? 0.5 * (1 + next_rand(40)) : 1.0 + next_rand(12));
+        }
+        mat.push_back(row);
+      }
+      return mat;
+    };
+    nlohmann::json j;
+    j["places"] = places;
+    j["travel_s"]["*"] = random_matrix(45);
+    j["travel_s"]["P1"] = random_matrix(70);
+    const TableCostModel t = TableCostModel::parse(j, "x");
+    for (const std::string plat : {"P1", "P2"}) {
+      const PlatformModel m = rmax_model(plat);
+      const std::size_t nn = static_cast<std::size_t>(n) * n;
+      std::vector<std::int64_t> d(nn, -1);
+      std::vector<double> sec(nn, 0.0);
+      std::vector<int> nxt(nn, -1);
+      std::vector<std::optional<double>> given(nn);
+      for (int r = 0; r < n; ++r)
+        for (int c = 0; c < n; ++c) {
+          const std::size_t q = static_cast<std::size_t>(r) * n + c;
+          if (r == c) {
+            d[q] = 0;
+            nxt[q] = c;
+            continue;
+          }
+          nlohmann::json cell = nullptr;
+          if (plat == "P1") cell = j["travel_s"]["P1"][r][c];
+          if (cell.is_null()) cell = j["travel_s"]["*"][r][c];
+          if (cell.is_null()) continue;
+          given[q] = cell.get<double>();
+          d[q] = static_cast<std::int64_t>(std::ceil(*given[q] * 1e9 - 1e-3));
+          sec[q] = *given[q];
+          nxt[q] = c;
+        }
+      for (int k = 0; k < n; ++k)
+        for (int i = 0; i < n; ++i)
+          for (int c = 0; c < n; ++c) {
+            const std::size_t ik = static_cast<std::size_t>(i) * n + k;
+            const std::size_t kc = static_cast<std::size_t>(k) * n + c;
+            const std::size_t ic = static_cast<std::size_t>(i) * n + c;
+            if (d[ik] < 0 || d[kc] < 0) continue;
+            if (d[ic] >= 0 && d[ik] + d[kc] >= d[ic]) continue;
+            d[ic] = d[ik] + d[kc];
+            sec[ic] = sec[ik] + sec[kc];
+            nxt[ic] = nxt[ik];
+          }
+      std::map<std::string, TravelClosureEntry> by;
+      for (const auto& e : t.travel_closure({m})) by[e.from + ">" + e.to] = e;
+      for (int r = 0; r < n; ++r)
+        for (int c = 0; c < n; ++c) {
+          const std::size_t q = static_cast<std::size_t>(r) * n + c;
+          const std::string what =
+              "seed " + std::to_string(seed) + " " + plat + " " + places[r] + "->" + places[c];
+          const auto ns = t.travel_ns(m, places[r], places[c]);
+          if (d[q] < 0) {
+            EXPECT_FALSE(ns.has_value()) << what;
+            ++unreachable;
+            continue;
+          }
+          ASSERT_TRUE(ns.has_value()) << what;
+          EXPECT_EQ(*ns, d[q]) << what;
+          EXPECT_EQ(t.travel_s(m, places[r], places[c]).value_or(-1.0), sec[q]) << what;
+          const bool changed = r != c && !(given[q] && std::ceil(*given[q] * 1e9 - 1e-3) ==
+                                                           static_cast<double>(d[q]));
+          const auto it = by.find(places[r] + ">" + places[c]);
+          ASSERT_EQ(it != by.end(), changed) << what;
+          if (!changed) continue;
+          ++routes_changed;
+          std::vector<std::string> via;
+          for (int v = nxt[q]; v != c; v = nxt[static_cast<std::size_t>(v) * n + c])
+            via.push_back(places[v]);
+          EXPECT_EQ(it->second.via, via) << what;
+          EXPECT_EQ(it->second.closed_s, sec[q]) << what;
+        }
+    }
+  }
+  EXPECT_GT(routes_changed, 100);
+  EXPECT_GT(unreachable, 0);
+}
+
 // Counterexample 3 of issue 16 at the model: B -> C is tabled 1000 s, B -> D -> C is 3 s.
 TEST(TableCostModel, ARouteThroughAnotherPlaceReplacesALongerOrMissingCell) {
   const TableCostModel t = TableCostModel::parse(nlohmann::json::parse(R"({
