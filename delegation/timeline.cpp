@@ -28,7 +28,9 @@ bool PlatformAgent::walk_chain(ChainPath* path, ChainWalk* walk) {
   const Problem& pb = rt_.pb;
   if (path) *path = ChainPath{};
   if (path) path->steps.push_back({kOriginVar, 0});
-  vehicles::PlatformState s = member_.start;
+  // The state before the next entry: the start, then the last estimate's (not copied: an
+  // estimate is computed before est_prefix_ grows, and shrinking it keeps the elements before).
+  const vehicles::PlatformState* s = &member_.start;
   int prev = -1;
   bool ok = true;
   // The estimate of the idx-th connected entry depends only on the entries up to it (the start
@@ -40,7 +42,8 @@ bool PlatformAgent::walk_chain(ChainPath* path, ChainWalk* walk) {
     same_prefix = same_prefix && idx < est_prefix_.size() && est_prefix_[idx].first == i;
     if (!same_prefix) {
       est_prefix_.resize(idx);
-      est_prefix_.emplace_back(i, costs_->estimate(s, i));
+      vehicles::ActionEstimate e = costs_->estimate(*s, i);
+      est_prefix_.emplace_back(i, std::move(e));
     }
     const vehicles::ActionEstimate& est = est_prefix_[idx++].second;
     if (!est.ok()) {
@@ -63,17 +66,17 @@ bool PlatformAgent::walk_chain(ChainPath* path, ChainWalk* walk) {
       if (path) path->max_edges.push_back({i, *est.max_duration_ns});
     }
     if (walk) walk->info.push_back({travel, dur, est.after});
-    s = est.after;
+    s = &est.after;
     prev = i;
   }
   if (ok && prev >= 0) {
-    const vehicles::TravelEstimate tr = costs_->return_home(s);
+    const vehicles::TravelEstimate tr = costs_->return_home(*s);
     if (tr.status != vehicles::EstimateStatus::kOk) ok = false;
     const std::int64_t home = tr.duration_ns;
     if (walk) walk->edges.push_back({pb.var_done(pid_), tl_te(prev), -home, prev, -1});
     if (path) path->steps.push_back({pb.var_done(pid_), home});
     if (walk) {
-      walk->end_state = s;
+      walk->end_state = *s;
       walk->home = home;
     }
   }

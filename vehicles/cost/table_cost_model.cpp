@@ -181,6 +181,16 @@ int TableCostModel::place_index(const std::string& name) const {
   return it == place_index_.end() ? -1 : it->second;
 }
 
+int TableCostModel::place_index(const std::string& name, ClosureCache& cc) const {
+  if (cc.last_place_i >= 0 && name == cc.last_place) return cc.last_place_i;
+  const int i = place_index(name);
+  if (i >= 0) {
+    cc.last_place = name;
+    cc.last_place_i = i;
+  }
+  return i;
+}
+
 void TableCostModel::set_travel(const std::string& platform, const std::string& from,
                                 const std::string& to, double seconds) {
   add_place(from);
@@ -437,7 +447,7 @@ TravelEstimate TableCostModel::travel_at(const PlatformModel& model, const Platf
   std::int64_t ns = 0;
   double s = 0.0;
   if (*from.place != place) {
-    const int i = place_index(*from.place), j = place_i;
+    const int i = place_index(*from.place, cc), j = place_i;
     const Closure* c = i >= 0 && j >= 0 ? travel_closure(model, cc) : nullptr;
     const std::size_t k = c ? static_cast<std::size_t>(i) * c->n + j : 0;
     if (c == nullptr || c->ns[k] < 0) {
@@ -555,7 +565,7 @@ ActionEstimate TableCostModel::estimate_prepared(const PlatformModel& model,
   const std::string& start = p.start_here ? *before.place : p.start;
   const std::string& end = p.end_at_start ? start : p.end;
   if (end.empty()) return fail(EstimateStatus::kUnknownPlace, req.type + ": needs a destination");
-  const int start_i = p.start_here ? place_index(start) : p.start_i;
+  const int start_i = p.start_here ? place_index(start, cc) : p.start_i;
   const int end_i = p.end_at_start ? start_i : p.end_i;
   e.start_place = start;
   e.end_place = end;
@@ -599,6 +609,10 @@ ActionEstimate TableCostModel::estimate_prepared(const PlatformModel& model,
   e.after.box.reset();
   e.after.carrier.reset();
   e.after.energy_used_j = before.energy_used_j + e.travel.energy_j + e.energy_j;
+  if (end_i >= 0) {  // the next estimate's state is most likely here
+    cc.last_place = end;
+    cc.last_place_i = end_i;
+  }
   return e;
 }
 

@@ -113,10 +113,14 @@ class TableCostModel final : public CostModel {
   struct Closure;   // one platform key chain's closed matrix
   struct Prepared;  // what an estimate of one request by one platform needs besides the state
   class Costs;      // for_platform's answer
-  // The closed matrices of one platform, looked up on first use (nullptr: not yet).
+  // The closed matrices of one platform, looked up on first use (nullptr: not yet), and the
+  // last place whose index was looked up or known (an estimate's state is mostly where the
+  // previous estimate ended: a short string compare instead of a hash lookup).
   struct ClosureCache {
     const Closure* travel = nullptr;
     const Closure* loaded = nullptr;
+    std::string last_place;
+    int last_place_i = -1;  // -1: none yet
   };
 
   [[nodiscard]] std::optional<double> duration_s(const PlatformModel& m,
@@ -146,6 +150,8 @@ class TableCostModel final : public CostModel {
                                                  const ActionRequest& req, const Prepared& p,
                                                  ClosureCache& cc) const;
   [[nodiscard]] int place_index(const std::string& name) const;
+  /// place_index() through cc's last place.
+  [[nodiscard]] int place_index(const std::string& name, ClosureCache& cc) const;
   void add_place(const std::string& name);
   void clear_closures();
 
