@@ -63,10 +63,11 @@ void add_bench_command(CLI::App& app) {
       throw InputError("bench --instances", "only the quality benchmark takes --instances");
     if (*quick && *name != "allocate")
       throw InputError("bench --quick", "only the allocate benchmark takes --quick");
-    if (!only->empty() && (*name != "allocate" || *only != "scale"))
-      throw InputError(
-          "bench --only",
-          "only the allocate benchmark takes --only, and only 'scale' (got '" + *only + "')");
+    if (!only->empty() && *name != "allocate")
+      throw InputError("bench --only", "only the allocate benchmark takes --only");
+    if (!only->empty() && *only != "scale")
+      throw InputError("bench --only",
+                       "expected 'scale' (the 998-node row alone), got '" + *only + "'");
     for (const auto& b : benches()) {
       if (*name != b.name) continue;
       auto run = [&](std::ostream& o) {
