@@ -181,6 +181,16 @@ int TableCostModel::place_index(const std::string& name) const {
   return it == place_index_.end() ? -1 : it->second;
 }
 
+int TableCostModel::place_index(const std::string& name, ClosureCache& cc) const {
+  if (cc.last_place_i >= 0 && name == cc.last_place) return cc.last_place_i;
+  const int i = place_index(name);
+  if (i >= 0) {
+    cc.last_place = name;
+    cc.last_place_i = i;
+  }
+  return i;
+}
+
 void TableCostModel::set_travel(const std::string& platform, const std::string& from,
                                 const std::string& to, double seconds) {
   add_place(from);
@@ -235,23 +245,53 @@ const TableCostModel::Closure* TableCostModel::closure(const Tables& tables,
   for (int i = 0; i < n; ++i) {
     c->ns[at(i, i)] = 0;
     next[at(i, i)] = i;
-    for (int j = 0; j < n; ++j) {
-      if (i == j) continue;
-      for (const Cells* cells : chain) {
-        const auto f = cells->find({places_[i], places_[j]});
-        if (f == cells->end()) continue;
-        given[at(i, j)] = f->second;
-        c->ns[at(i, j)] = seconds_to_ns_ceil(f->second);
-        c->seconds[at(i, j)] = f->second;
-        next[at(i, j)] = j;
-        break;
-      }
-    }
   }
+  // Each cell from the most specific table that gives it (every cell names tabled places).
+  for (const Cells* cells : chain)
+    for (const auto& [from_to, s] : *cells) {
+      const int i = place_index(from_to.first), j = place_index(from_to.second);
+      TSTSIM_DEMAND(i >= 0 && j >= 0);
+      if (i == j || given[at(i, j)]) continue;
+      given[at(i, j)] = s;
+      c->ns[at(i, j)] = seconds_to_ns_ceil(s);
+      c->seconds[at(i, j)] = s;
+      next[at(i, j)] = j;
+    }
   // Floyd-Warshall in integer nanoseconds (exact); a route replaces a cell only when strictly
   // shorter, so ties keep the given cell.
   constexpr std::int64_t kMax = std::numeric_limits<std::int64_t>::max();
-  for (int k = 0; k < n; ++k)
+  // When no sum the loop forms can reach kInf (it adds two routes of at most n - 1 cells each,
+  // every cell below kInf / 2n), "no route" is kInf in a working copy: a route through k
+  // replaces a cell exactly when the general loop below would (a missing leg sums to kInf or
+  // more and is never shorter; i == k and j == k give the cell itself, never shorter), in the
+  // same order, without its tests. tests/vehicles/cost/table_cost_model_test.cpp checks both
+  // against a plain Floyd-Warshall.
+  constexpr std::int64_t kInf = std::int64_t{1} << 61;
+  std::int64_t longest = 0;
+  for (const std::int64_t v : c->ns) longest = std::max(longest, v);
+  const bool fast = n > 0 && longest < kInf / (2 * static_cast<std::int64_t>(n));
+  if (fast) {
+    std::vector<std::int64_t> w(c->ns);
+    for (std::int64_t& v : w)
+      if (v < 0) v = kInf;
+    for (int k = 0; k < n; ++k) {
+      const std::int64_t* row_k = &w[at(k, 0)];
+      for (int i = 0; i < n; ++i) {
+        std::int64_t* row_i = &w[at(i, 0)];
+        const std::int64_t ik = row_i[k];
+        if (ik >= kInf) continue;
+        for (int j = 0; j < n; ++j) {
+          const std::int64_t cand = ik + row_k[j];
+          if (cand >= row_i[j]) continue;
+          row_i[j] = cand;
+          c->seconds[at(i, j)] = c->seconds[at(i, k)] + c->seconds[at(k, j)];
+          next[at(i, j)] = next[at(i, k)];
+        }
+      }
+    }
+    for (std::size_t q = 0; q < nn; ++q) c->ns[q] = w[q] >= kInf ? -1 : w[q];
+  }
+  for (int k = 0; k < n && !(fast); ++k)
     for (int i = 0; i < n; ++i) {
       const std::int64_t ik = c->ns[at(i, k)];
       if (ik < 0 || i == k) continue;
@@ -407,7 +447,7 @@ TravelEstimate TableCostModel::travel_at(const PlatformModel& model, const Platf
   std::int64_t ns = 0;
   double s = 0.0;
   if (*from.place != place) {
-    const int i = place_index(*from.place), j = place_i;
+    const int i = place_index(*from.place, cc), j = place_i;
     const Closure* c = i >= 0 && j >= 0 ? travel_closure(model, cc) : nullptr;
     const std::size_t k = c ? static_cast<std::size_t>(i) * c->n + j : 0;
     if (c == nullptr || c->ns[k] < 0) {
@@ -525,7 +565,7 @@ ActionEstimate TableCostModel::estimate_prepared(const PlatformModel& model,
   const std::string& start = p.start_here ? *before.place : p.start;
   const std::string& end = p.end_at_start ? start : p.end;
   if (end.empty()) return fail(EstimateStatus::kUnknownPlace, req.type + ": needs a destination");
-  const int start_i = p.start_here ? place_index(start) : p.start_i;
+  const int start_i = p.start_here ? place_index(start, cc) : p.start_i;
   const int end_i = p.end_at_start ? start_i : p.end_i;
   e.start_place = start;
   e.end_place = end;
@@ -569,6 +609,10 @@ ActionEstimate TableCostModel::estimate_prepared(const PlatformModel& model,
   e.after.box.reset();
   e.after.carrier.reset();
   e.after.energy_used_j = before.energy_used_j + e.travel.energy_j + e.energy_j;
+  if (end_i >= 0) {  // the next estimate's state is most likely here
+    cc.last_place = end;
+    cc.last_place_i = end_i;
+  }
   return e;
 }
 
