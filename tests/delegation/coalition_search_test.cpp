@@ -7,11 +7,13 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "delegation/allocator.h"
@@ -139,6 +141,68 @@ TEST(CoalitionSearchTest, ACoalitionNodesDeadEndReallocatesAnEarlierNode) {
   EXPECT_EQ(r.allocation.at(b), "P4");
   EXPECT_EQ(r.members.at(c), (std::vector<std::string>{"P1", "P2"}));
   EXPECT_EQ(r.makespan_ns, 15 * kS);
+}
+
+/// The nodes of `names` in the order the allocation's trace shows their first auction (the
+/// first "cfp auction" line naming each): the order in which the search took them.
+std::vector<std::string> auction_order(const AllocationResult& r,
+                                       const std::vector<std::string>& names) {
+  std::vector<std::string> out;
+  for (const std::string& line : r.trace) {
+    if (line.find(" cfp auction ") == std::string::npos) continue;
+    const std::string node = line.substr(line.rfind(' ') + 1);
+    const bool wanted = std::find(names.begin(), names.end(), node) != names.end();
+    if (wanted && std::find(out.begin(), out.end(), node) == out.end()) out.push_back(node);
+  }
+  return out;
+}
+
+// The order the allocator really auctions in (coalition.h, allocation_order; bid_rules.h,
+// most_constrained_first), read from its own protocol trace: root (concurrent) holds A, B (one
+// tree constraint, te(B) <= 500 s), the coalition C (camera and relay) and the sequence S of X
+// then the coalition Y (relay). The paper's marginal rule auctions the pre-order A, B, C, X, Y.
+// The rules that price by trials auction a concurrent node's coalition children first: under
+// network and trial C, A, B, X, Y; under ordered, the most constrained first among the others,
+// C, B, A, X, Y. A sequence never moves: X before Y, though Y is a coalition. Every answer is
+// allocated and verified. (Mutations caught: the allocator's coalitions_first forced false,
+// and ordered searching the file's order instead of most_constrained_first's.)
+TEST(CoalitionSearchTest, TheAuctionOrderInTheTraceIsCoalitionsFirstUnderAConcurrentNode) {
+  Scenario sc = four_place_scenario({{"camera"}, {"relay"}, {"relay"}}, {"L0", "L1", "L3"},
+                                    {{0, 5, 5, 5}, {5, 0, 5, 5}, {5, 5, 5, 0}});
+  const tst::NodeId root = sc.tst.add_root(tst::NodeKind::kConcurrent);
+  const tst::NodeId a = action(sc, root, "L1", {"fly", "carry-box"});
+  const tst::NodeId b = action(sc, root, "L3", {"fly", "carry-box"});
+  const tst::NodeId c = coalition(sc, root, "L2", {"camera", "relay"});
+  const tst::NodeId s = sc.tst.add_node(root, tst::NodeKind::kSequence);
+  const tst::NodeId x = action(sc, s, "L1", {"fly", "carry-box"});
+  const tst::NodeId y = coalition(sc, s, "L3", {"relay"});
+  sc.tst.rename(a, "A");
+  sc.tst.rename(b, "B");
+  sc.tst.rename(c, "C");
+  sc.tst.rename(x, "X");
+  sc.tst.rename(y, "Y");
+  sc.tst.add_tree_constraint(tst::TemporalConstraint{tst::TimeRef::te(b), tst::TimeRef::origin(),
+                                                     tst::Relation::kLessEq, 500 * kS});
+  const std::vector<std::string> names{"A", "B", "C", "X", "Y"};
+  using Order = std::vector<std::string>;
+  const std::vector<std::pair<BidRule, Order>> expected{
+      {BidRule::kMarginal, {"A", "B", "C", "X", "Y"}},
+      {BidRule::kNetwork, {"C", "A", "B", "X", "Y"}},
+      {BidRule::kTrial, {"C", "A", "B", "X", "Y"}},
+      {BidRule::kOrdered, {"C", "B", "A", "X", "Y"}}};
+  for (const auto& [rule, order] : expected)
+    for (Backtracking bt : {Backtracking::kBackjump, Backtracking::kChronological}) {
+      SCOPED_TRACE(std::string(to_string(rule)) + " " + std::string(to_string(bt)));
+      AllocationConfig cfg = test_config(Strategy::kAuction, bt, 1);
+      cfg.bid = rule;
+      cfg.record_trace = true;
+      const AllocationResult r = allocate_mission(sc.tst, sc.team, one_operator(), sc.model(), cfg);
+      ASSERT_EQ(r.status, AllocationStatus::kAllocated);
+      const verify::Verdict v = testing::verify_answer(sc, r);
+      EXPECT_TRUE(v.ok()) << v.text;
+      EXPECT_EQ(r.backtracks + r.backjumps, 0U) << "each node auctioned once, in order";
+      EXPECT_EQ(auction_order(r, names), order);
+    }
 }
 
 // The operator's in-place repair with a coalition node. C at L2 is auctioned first: priced as
