@@ -404,6 +404,94 @@ std::uint64_t check_against_the_oracle(const std::vector<Run>& runs) {
   return reordered;
 }
 
+// A repair with a coalition node pinned to its members (times free) while one member is out
+// of the team (unavailable: out of radio contact), the leader or another. That member owns no
+// node and is in no team list, yet its timeline constrains its copies of the node's ts/te and
+// its links tie them to the node's: a check from scratch or a restore must reach it too
+// (run_check's holders: every member a repair pinned). On the rich scenarios with coalition
+// nodes: the first allocation's joint coalition nodes, each pinned in turn with all its
+// members, the cut-off member's other nodes pinned to it, re-allocated by the auction (four
+// bid rules) and the exhaustive search; every check's verdict and earliest times (the cut-off
+// member's copies among them) against tst::oracle_check, the verdict the brute force's under
+// the pins, the exhaustive answer its optimum, every answer verified. Mutation caught:
+// run_check leaving the pinned members out of its holders (seed 27, N3 without P3, under
+// network and trial: a trial insertion raised the cut-off member's copies and the restore
+// that undid it left them raised; the oracle's earliest time differs). Leaving them out of
+// a check from scratch only survives: the reset still reaches the member by values (the
+// leader's te, or the other members' copies, rise from the reset labels and carry the check's
+// reset flag to it), so that half of the rule is a guard, not the only path.
+TEST(CoalitionCheckTest, ChecksReachAPinnedMemberOutsideTheTeam) {
+  constexpr std::uint64_t kFull = 300;
+  const std::uint64_t n = test::scaled_count(kFull);
+  std::uint64_t repairs = 0, full = 0, restored = 0, observed = 0, allocated = 0;
+  for (std::uint64_t seed = 1; seed <= n; ++seed) {
+    SCOPED_TRACE("seed " + std::to_string(seed));
+    const Scenario base = coalition_rich_scenario(seed);
+    const AllocationResult first =
+        run(base, Strategy::kAuction, Backtracking::kBackjump, BidRule::kMarginal);
+    if (first.status != AllocationStatus::kAllocated) continue;
+    for (const auto& [node, who] : first.members) {
+      if (who.size() < 2) continue;
+      for (const bool leader_cut_off : {false, true}) {
+        const std::string cut = leader_cut_off ? who.front() : who.back();
+        SCOPED_TRACE(base.tst.node(node).name + " without " + cut);
+        Scenario sc = coalition_rich_scenario(seed);
+        testing::InForce in_force;
+        FixedNode pin;
+        pin.platform = who.front();
+        pin.times = false;
+        pin.members = who;
+        in_force.fixed[node] = pin;
+        for (const auto& [other, p] : first.allocation) {
+          if (other == node || p != cut || sc.tst.node(other).is_composite()) continue;
+          if (first.members.count(other) != 0) continue;
+          FixedNode own;
+          own.platform = cut;
+          own.times = false;
+          in_force.fixed[other] = own;
+        }
+        for (auto& m : sc.team) m.available = m.model.name != cut;
+        const testing::BruteForce bf = testing::brute_force(sc, in_force);
+        if (bf.budget_hit) continue;
+        for (const auto& [s, bid] : {std::pair{Strategy::kAuction, BidRule::kMarginal},
+                                     std::pair{Strategy::kAuction, BidRule::kNetwork},
+                                     std::pair{Strategy::kAuction, BidRule::kTrial},
+                                     std::pair{Strategy::kAuction, BidRule::kOrdered},
+                                     std::pair{Strategy::kExhaustive, BidRule::kMarginal}}) {
+          SCOPED_TRACE(std::string(to_string(s)) + " " + std::string(to_string(bid)));
+          AllocationConfig cfg = test_config(s, Backtracking::kBackjump, seed);
+          cfg.bid = bid;
+          cfg.on_check = testing::oracle_observer(observed);
+          des::Simulator sim;
+          des::Network net(sim, des::RandomStream(seed), cfg.link);
+          const AllocationResult r = reallocate(sim, net, sc.tst, in_force.fixed, des::Time{},
+                                                sc.team, one_operator(), sc.model(), cfg);
+          ++repairs;
+          full += r.full_checks;
+          restored += r.restored_checks;
+          EXPECT_EQ(r.status == AllocationStatus::kAllocated, bf.feasible);
+          if (r.status != AllocationStatus::kAllocated) continue;
+          ++allocated;
+          const verify::Verdict v = testing::verify_answer(sc, r, in_force);
+          EXPECT_TRUE(v.ok()) << v.text;
+          EXPECT_EQ(r.members.at(node), who);
+          if (s == Strategy::kExhaustive && bf.feasible) {
+            EXPECT_EQ(r.makespan_ns, bf.best);
+          }
+        }
+      }
+    }
+  }
+  std::printf(
+      "pinned-member repairs: %llu runs (%llu allocated), %llu checks from scratch, "
+      "%llu restored, %llu checks seen by the oracle\n",
+      static_cast<unsigned long long>(repairs), static_cast<unsigned long long>(allocated),
+      static_cast<unsigned long long>(full), static_cast<unsigned long long>(restored),
+      static_cast<unsigned long long>(observed));
+  EXPECT_GT(repairs, test::scaled_threshold(std::uint64_t{20}, n, kFull));
+  EXPECT_GT(full, test::scaled_threshold(std::uint64_t{100}, n, kFull));
+}
+
 TEST(CoalitionCheckTest, ChecksGoOnFromTheLabelsAndRefusePrecedenceAsTheOracleSays) {
   check_against_the_oracle(
       {{Strategy::kAuction, BidRule::kMarginal}, {Strategy::kExhaustive, BidRule::kMarginal}});
