@@ -419,7 +419,7 @@ std::uint64_t check_against_the_oracle(const std::vector<Run>& runs) {
 // that undid it left them raised; the oracle's earliest time differs). Leaving them out of
 // a check from scratch only survives: the reset still reaches the member by values (the
 // leader's te, or the other members' copies, rise from the reset labels and carry the check's
-// reset flag to it), so that half of the rule is a guard, not the only path.
+// reset flag to it), so that half of the rule is a guard the tests cannot tell from that path.
 TEST(CoalitionCheckTest, ChecksReachAPinnedMemberOutsideTheTeam) {
   constexpr std::uint64_t kFull = 300;
   const std::uint64_t n = test::scaled_count(kFull);
