@@ -4,7 +4,8 @@
 // member's part is done (a member done first holds, hovering). The leader (the first member in
 // team order) does the node's cargo operations; the others fly its flights beside it (at its
 // speed with the load it carries then, when slower than their own); in a joint scan each flies
-// its own pattern, paced to the slowest member so that all end together. A member
+// its own pattern, paced to the slowest member so that all end together, and re-paced from
+// where they are when a member is slowed mid-scan (repace_joint_scan). A member
 // that fails, or is lost during the node, fails the node for all: the others stop where they
 // are and the repair re-allocates, as for a node of one platform.
 #include <algorithm>
@@ -92,6 +93,77 @@ void Executor::pace_joint_scan(NodeId n) {
       (part_ns(p, mid) >= slowest ? lo : hi) = mid;
     }
     p.scan->speed_override_mps = lo;
+  }
+}
+
+void Executor::repace_joint_scan(NodeId n) {
+  // Each flying member's rest of the pattern (the controller's path beyond the arc flown), as
+  // the helicopter will fly it from where it is; its part then lasts the rest's reference plus
+  // the settle. The new common end is the latest of the members' fastest (their own scan
+  // speed, times their speed factor: a slowed member can go no faster than the fault lets
+  // it); every member is set to the largest speed whose part ends no earlier, by bisection as
+  // at the start (pace_joint_scan), and its path re-issued at it.
+  if (tst_.node(n).action != action::kScanArea || members(n).size() < 2) return;
+  struct Part {
+    Agent* ag = nullptr;
+    std::vector<Eigen::Vector3d> rest;  // what fly_path gets
+    std::vector<Eigen::Vector3d> path;  // as the helicopter will fly it (from where it is)
+    std::int64_t settle_ns = 0;
+  };
+  std::vector<Part> parts;
+  for (const auto& m : members(n)) {
+    Agent* a = agent(m);
+    if (a == nullptr || !a->alive || a->current != n || a->phase != Phase::kAction) return;
+    if (a->fly_stage != FlyStage::kPath) continue;  // done (holding) or settling: its end stays
+    if (a->program.size() != 1 || a->program.front().kind != Step::Kind::kFly ||
+        a->heli->status() != vehicles::FlightStatus::kInProgress)
+      return;  // not a plain joint scan: each flies its own
+    Part p;
+    p.ag = a;
+    const auto& ctl = a->heli->controller();
+    const std::vector<Eigen::Vector3d>& wp = ctl.path().waypoints();
+    const double done_m = ctl.last_reference().arc_length_m;
+    double acc = 0;
+    for (std::size_t i = 1; i < wp.size(); ++i) {
+      acc += (wp[i] - wp[i - 1]).norm();
+      if (acc > done_m) p.rest.push_back(wp[i]);
+    }
+    if (p.rest.empty()) p.rest.push_back(wp.back());
+    p.path = p.rest;
+    const Eigen::Vector3d here = a->heli->position();
+    if ((p.path.front() - here).norm() < 2.0) {
+      p.path.front() = here;
+    } else {
+      p.path.insert(p.path.begin(), here);
+    }
+    p.settle_ns = vehicles::seconds_to_ns_ceil(a->model->hover_settle_s);
+    parts.push_back(std::move(p));
+  }
+  if (parts.size() < 2) return;
+  auto part_ns = [&](const Part& p, double override_mps) {
+    const vehicles::SpeedProfile prof = profile_for(*p.ag, p.ag->nominal, override_mps);
+    return vehicles::seconds_to_ns_ceil(vehicles::reference_time_s(p.path, prof)) + p.settle_ns;
+  };
+  std::int64_t slowest = 0;
+  for (const Part& p : parts) slowest = std::max(slowest, part_ns(p, p.ag->model->scan_speed_mps));
+  for (Part& p : parts) {
+    const double own = p.ag->model->scan_speed_mps;
+    double speed = own;
+    if (part_ns(p, own) < slowest) {
+      double lo = own / 1000.0, hi = own;
+      if (part_ns(p, lo) >= slowest)
+        for (int i = 0; i < 80 && part_ns(p, lo) != slowest; ++i) {
+          const double mid = 0.5 * (lo + hi);
+          (part_ns(p, mid) >= slowest ? lo : hi) = mid;
+        }
+      speed = lo;
+    }
+    Agent& a = *p.ag;
+    a.program.front().speed_override_mps = speed;
+    a.fly_profile = profile_for(a, a.nominal, speed);
+    a.fly_points = p.rest;
+    if (a.heli->fly_path(p.rest, a.fly_profile) == vehicles::CommandResult::kAccepted)
+      a.ref_end_ns = now() + vehicles::seconds_to_ns_ceil(a.heli->controller().path().duration_s());
   }
 }
 

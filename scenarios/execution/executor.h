@@ -178,6 +178,12 @@ class Executor {
   /// its own pattern; all but the slowest are slowed so that every member's part ends when the
   /// slowest's does (same reference duration plus settle, to the nanosecond but for rounding).
   void pace_joint_scan(NodeId n);
+  /// A joint scan under way (coalition node `n`) whose member's remaining pattern time changed
+  /// (a `slowed` fault re-issued the rest of its path): every member still flying its pattern
+  /// is re-paced from where it is, the fastest it can then go (its own scan speed, under its
+  /// speed factor) setting no member's end before the slowest's, so that they all end together
+  /// again. Members already done hold; one settling is left to end.
+  void repace_joint_scan(NodeId n);
   void run_program(Agent& ag);
   void step_done(Agent& ag);
   void start_fly(Agent& ag, const Step& st);

@@ -93,6 +93,8 @@ void Executor::setup_faults() {
             if (ag->heli->fly_path(rest, ag->fly_profile) == vehicles::CommandResult::kAccepted)
               ag->ref_end_ns =
                   now() + vehicles::seconds_to_ns_ceil(ag->heli->controller().path().duration_s());
+            // In a joint scan the others are re-paced to its new end (or it to theirs).
+            if (ag->current != tst::kNoNode) repace_joint_scan(ag->current);
           }
         }
       } else if (f.kind == FaultKind::kMessageLoss) {

@@ -180,13 +180,9 @@ TEST(CoalitionExecution, AMemberLostDuringTheNodeFailsItForAllAndTheRepairReallo
   EXPECT_EQ(f.result.nodes[0].platform, "P1");
 }
 
-// A joint scan is paced to its slowest member (coalition.cpp, pace_joint_scan): every member
-// flies its own pattern, the others slowed so that all parts end together. P2 scans at half
-// P1's scan speed with a narrower sensor (more lines): alone it would end minutes after P1.
-// Every member's part ends within a physics step (the executor's tick) of the others', and the
-// node lasts what the cost model planned for it (the slowest member's duration) within the
-// executor's lateness rule (monitor.cpp: a tenth of the planned duration).
-TEST(CoalitionExecution, AJointScanIsPacedSoEveryMemberEndsTogether) {
+// The paced-scan scenario below: P2 scans at half P1's scan speed with a narrower sensor (more
+// lines), and a coalition needs both.
+std::unique_ptr<Scenario> paced_scan_scenario() {
   json j = testing::case_study_team({"P1", "P2"}, "coalition-paced-scan", [](json& p) {
     if (p["name"] != "P2") return;
     p["capabilities"].push_back("relay");
@@ -203,7 +199,17 @@ TEST(CoalitionExecution, AJointScanIsPacedSoEveryMemberEndsTogether) {
                  {"params", {{"area", "A2"}}},
                  {"coalition", {{"covers", {"fly-carrier", "relay"}}}}}}},
               {"constraints", json::array()}};
-  const auto s = scenario_from_json(j, "test.json#", kData);
+  return scenario_from_json(j, "test.json#", kData);
+}
+
+// A joint scan is paced to its slowest member (coalition.cpp, pace_joint_scan): every member
+// flies its own pattern, the others slowed so that all parts end together. Alone P2 would end
+// minutes after P1. Every member's part ends within a physics step (the executor's tick) of
+// the others', and the node lasts what the cost model planned for it (the slowest member's
+// duration) within the executor's lateness rule (monitor.cpp: a tenth of the planned
+// duration).
+TEST(CoalitionExecution, AJointScanIsPacedSoEveryMemberEndsTogether) {
+  const auto s = paced_scan_scenario();
   const RunOutput r = run_mission(*s, {});
   ASSERT_EQ(r.allocation.status, delegation::AllocationStatus::kAllocated);
   const tst::NodeId n1 = *s->tst.find("N1");
@@ -235,6 +241,60 @@ TEST(CoalitionExecution, AJointScanIsPacedSoEveryMemberEndsTogether) {
   }
   ASSERT_EQ(points.size(), 2u);
   EXPECT_GT(points["P2"], points["P1"]);
+}
+
+// A member slowed mid-scan (a `slowed` fault during the joint scan): its rest of the pattern is
+// re-issued at the reduced speed and the others are re-paced from where they are
+// (coalition.cpp, repace_joint_scan), so the members still end together, within a physics
+// step. P2, the slowest, slowed to half its speed a third into the scan: the node lasts about
+// t + 2 (D - t), D the cost model's duration of the node (P2's part) and t the fault's time
+// into it (the flight is cruise-dominated: half the speed doubles the rest). P1, paced down to
+// P2, slowed to 0.7: it can still end with P2 at its own scan speed, so the node's end is the
+// cost model's D. Both within the lateness rule (a tenth of D). (Mutation caught: no re-pacing;
+// P1 then ends minutes before P2, or P2 before P1.)
+TEST(CoalitionExecution, AMemberSlowedMidScanIsRepacedWithTheOthersSoAllEndTogether) {
+  const auto s = paced_scan_scenario();
+  // The plan: the node's start and the cost model's duration D (the slowest member's part).
+  const delegation::AllocationResult a = run_allocation(*s, make_config(*s, {}));
+  ASSERT_EQ(a.status, delegation::AllocationStatus::kAllocated);
+  const tst::NodeId n1 = *s->tst.find("N1");
+  std::int64_t planned_ts = -1, planned = 0;
+  for (const auto& sn : a.schedule)
+    if (sn.node == n1) {
+      planned_ts = sn.start_ns;
+      planned = sn.end_ns - sn.start_ns;
+    }
+  ASSERT_GE(planned_ts, 0);
+  const auto tick = static_cast<std::int64_t>(std::llround(s->execution.physics_step_s * 1e9));
+  for (const auto& [who, factor] : {std::pair<std::string, double>{"P2", 0.5}, {"P1", 0.7}}) {
+    SCOPED_TRACE(who + " slowed to " + std::to_string(factor));
+    auto faulty = paced_scan_scenario();
+    FaultSpec slowed;
+    slowed.kind = FaultKind::kSlowed;
+    slowed.target = who;
+    slowed.factor = factor;
+    slowed.time_ns = planned_ts + planned / 3;  // a third into the scan (it starts on time)
+    faulty->faults = {slowed};
+    const RunOutput r = run_mission(*faulty, {});
+    ASSERT_TRUE(r.execution.all_succeeded) << r.printed;
+    ASSERT_EQ(r.execution.faults.size(), 1u);
+    const NodeOutcome& o = r.execution.nodes.at(0);
+    ASSERT_EQ(o.part_end_ns.size(), 2u);
+    ASSERT_TRUE(o.actual_ts_ns && o.actual_te_ns);
+    const std::int64_t into = slowed.time_ns - *o.actual_ts_ns;
+    ASSERT_GT(into, planned / 4) << "the fault comes well into the scan";
+    EXPECT_LE(std::abs(o.part_end_ns.at("P1") - o.part_end_ns.at("P2")), tick)
+        << "P1 " << o.part_end_ns.at("P1") << " P2 " << o.part_end_ns.at("P2");
+    EXPECT_EQ(*o.actual_te_ns, std::max(o.part_end_ns.at("P1"), o.part_end_ns.at("P2")));
+    const std::int64_t flown = *o.actual_te_ns - *o.actual_ts_ns;
+    const std::int64_t expected =
+        who == "P2" ? into + static_cast<std::int64_t>((planned - into) / factor) : planned;
+    std::printf(
+        "%s slowed to %.1f at %.3f s into the scan: planned %.3f s, expected %.3f s, "
+        "flown %.3f s\n",
+        who.c_str(), factor, into / 1e9, planned / 1e9, expected / 1e9, flown / 1e9);
+    EXPECT_LE(std::abs(flown - expected), planned / 10);
+  }
 }
 
 // The whole `tstsim run` of a TST with a coalition node: the allocator makes the coalition
