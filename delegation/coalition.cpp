@@ -301,8 +301,14 @@ bool PlatformAgent::try_join(int k, int pos) {
   if (lead) acquire(k);
   check_.clear_label(pb.var_cts(k, pid_));
   check_.clear_label(pb.var_cte(k, pid_));
+  // The member's chain as it is, and with its copies of k's ts/te at `pos`: when the new chain
+  // implies every old step (loosened), the join only adds constraints (the chain's, the links,
+  // the leader's TST constraints), so the labels stay lower bounds and the check goes on from
+  // them, as a primitive insertion's (docs/delegation.md, "Coalition nodes", "The check").
+  ChainPath before, after;
+  (void)chain_path(&before);
   insert_at_position(k, pos);
-  if (!rebuild_chain(nullptr)) {
+  if (!rebuild_chain(&after)) {
     tl_.erase(std::find(tl_.begin(), tl_.end(), k));
     (void)rebuild_chain(nullptr);
     if (lead) tok_.owner[k] = -1;
@@ -322,8 +328,12 @@ bool PlatformAgent::try_join(int k, int pos) {
     (void)store_.add(to_copy, leader, false);
   }
   last_insert_ = LastInsert{};
-  tok_.dirty = true;  // a join is not tested by loosened(): its check is from scratch
-  if (run_check()) return true;
+  if (loosened(before, after)) tok_.dirty = true;  // a step no longer implied: from scratch
+  // Every new constraint has an end point at a copy (chain and links) or at k's ts/te (the
+  // leader's TST constraints): a new negative cycle passes one of them.
+  std::vector<int> anchors{pb.var_cts(k, pid_), pb.var_cte(k, pid_)};
+  if (lead) anchors.insert(anchors.end(), {pb.var_ts(k), pb.var_te(k)});
+  if (run_check(anchors)) return true;
   undo_member(k);
   return false;
 }

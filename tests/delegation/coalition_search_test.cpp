@@ -19,6 +19,7 @@
 #include "delegation/allocator.h"
 #include "delegation/bid_rules.h"
 #include "delegation/coalition.h"
+#include "delegation/guarantee.h"
 #include "test_scenarios.h"
 #include "tests/delegation/check_oracle.h"
 #include "tests/test_scale.h"
@@ -288,8 +289,9 @@ TEST(CoalitionCheckTest, APositionBeforeACoalitionPredecessorIsRefusedWithoutACh
 /// A rich scenario (test_scenarios.h: precedences, synchronizations, time bounds, deadlines)
 /// whose deliver-box actions of one parity of their pre-order index are coalition nodes
 /// covering x and y (the platforms' random extra capabilities).
-Scenario coalition_rich_scenario(std::uint64_t seed) {
-  Scenario sc = testing::rich_scenario(seed, testing::Family::kMetric, 6, 3, true);
+Scenario coalition_rich_scenario(std::uint64_t seed,
+                                 testing::Family family = testing::Family::kMetric) {
+  Scenario sc = testing::rich_scenario(seed, family, 6, 3, true);
   int index = 0;
   for (tst::NodeId id : sc.tst.preorder()) {
     tst::Node& nd = sc.tst.node(id);
@@ -321,7 +323,8 @@ struct Run {
 /// nodes, every check against the oracle, audited, against the brute force and the verifier.
 /// Returns how many instances the runs allocated in the coalition-first order (coalition.h,
 /// allocation_order) that differs from the pre-order.
-std::uint64_t check_against_the_oracle(const std::vector<Run>& runs) {
+std::uint64_t check_against_the_oracle(const std::vector<Run>& runs,
+                                       testing::Family family = testing::Family::kMetric) {
   constexpr std::uint64_t kFull = 300;
   const std::uint64_t n = test::scaled_count(kFull);
   const char* only = std::getenv("TSTSIM_TEST_SEED");
@@ -331,7 +334,7 @@ std::uint64_t check_against_the_oracle(const std::vector<Run>& runs) {
   for (std::uint64_t seed = 1; seed <= n; ++seed) {
     if (only && std::to_string(seed) != only) continue;
     SCOPED_TRACE("seed " + std::to_string(seed));
-    const Scenario sc = coalition_rich_scenario(seed);
+    const Scenario sc = coalition_rich_scenario(seed, family);
     bool any = false;
     for (tst::NodeId id : sc.tst.preorder()) any = any || sc.tst.node(id).coalition.has_value();
     if (!any) continue;
@@ -339,6 +342,11 @@ std::uint64_t check_against_the_oracle(const std::vector<Run>& runs) {
     EXPECT_FALSE(bf.budget_hit);
     if (bf.budget_hit) continue;
     (bf.feasible ? feasible : infeasible) += 1;
+    // Off the metric family the search may be sound only (guarantee.h): then an allocation
+    // exists when one is found, and the exhaustive answer is at least the optimum.
+    const bool complete =
+        family == testing::Family::kMetric ||
+        analyze_guarantee(sc.tst, sc.team, sc.model()).level == Guarantee::Level::kComplete;
     for (const Run& run : runs) {
       const Strategy s = run.strategy;
       SCOPED_TRACE(std::string(to_string(s)) + " " + std::string(to_string(run.bid)));
@@ -363,9 +371,13 @@ std::uint64_t check_against_the_oracle(const std::vector<Run>& runs) {
       EXPECT_EQ(a.allocation, r.allocation);
       EXPECT_EQ(a.members, r.members);
       EXPECT_EQ(a.makespan_ns, r.makespan_ns);
-      EXPECT_EQ(r.status == AllocationStatus::kAllocated, bf.feasible);
+      if (complete) {
+        EXPECT_EQ(r.status == AllocationStatus::kAllocated, bf.feasible);
+      } else if (r.status == AllocationStatus::kAllocated) {
+        EXPECT_TRUE(bf.feasible);
+      }
       if (bf.feasible && r.status == AllocationStatus::kAllocated) {
-        if (s == Strategy::kExhaustive) {
+        if (s == Strategy::kExhaustive && complete) {
           EXPECT_EQ(r.makespan_ns, bf.best);
         } else {
           EXPECT_GE(r.makespan_ns, bf.best);
@@ -382,17 +394,17 @@ std::uint64_t check_against_the_oracle(const std::vector<Run>& runs) {
     }
   }
   std::printf(
-      "coalition checks: %llu instances (%llu feasible), %llu coalition nodes of 2+ members; "
+      "coalition checks (%s): %llu instances (%llu feasible), %llu coalition nodes of 2+ members; "
       "%llu checks (%llu from scratch, %llu restored, %llu incremental), %llu positions refused "
       "by precedence (%llu audited), %llu constraint messages; %llu checks seen by the oracle\n",
-      static_cast<unsigned long long>(feasible + infeasible),
+      testing::to_string(family), static_cast<unsigned long long>(feasible + infeasible),
       static_cast<unsigned long long>(feasible), static_cast<unsigned long long>(joint),
       static_cast<unsigned long long>(checks), static_cast<unsigned long long>(full),
       static_cast<unsigned long long>(restored),
       static_cast<unsigned long long>(checks - full - restored),
       static_cast<unsigned long long>(prerefused), static_cast<unsigned long long>(audited),
       static_cast<unsigned long long>(messages), static_cast<unsigned long long>(observed));
-  if (only) return reordered;
+  if (only || family != testing::Family::kMetric) return reordered;
   EXPECT_GT(feasible, test::scaled_threshold(std::uint64_t{50}, n, kFull));
   // 52 at full scale; the first fifth of the seeds (TSTSIM_TEST_SCALE=0.2) has 8, so the
   // threshold is set where the scaled prefix still clears it.
@@ -509,6 +521,22 @@ TEST(CoalitionCheckTest, UnderTheTrialPricedOrderTooTheChecksAreTheOracles) {
   if (std::getenv("TSTSIM_TEST_SEED")) return;
   EXPECT_GT(reordered, test::scaled_threshold(std::uint64_t{50}, test::scaled_count(300), 300))
       << "the coalition-first order is not exercised";
+}
+
+// The same where a member's join can loosen its chain (docs/delegation.md, "The check"): with
+// travel that breaks the triangle inequality (non-metric) or a platform slower with a box
+// (loaded), the chain through a member's copies of a coalition node need not imply the steps
+// it replaces, and such a join's check starts from scratch; the others go on from the labels.
+// Every check's verdict and earliest times against tst::oracle_check, audited, the verdicts
+// the brute force's, exhaustive its optimum, answers verified.
+TEST(CoalitionCheckTest, AJoinThatLoosensTheChainIsCheckedFromScratch) {
+  for (const testing::Family family : {testing::Family::kNonMetric, testing::Family::kLoaded}) {
+    SCOPED_TRACE(testing::to_string(family));
+    check_against_the_oracle({{Strategy::kAuction, BidRule::kMarginal},
+                              {Strategy::kAuction, BidRule::kTrial},
+                              {Strategy::kExhaustive, BidRule::kMarginal}},
+                             family);
+  }
 }
 
 }  // namespace
