@@ -327,13 +327,16 @@ bool PlatformAgent::try_join(int k, int pos) {
       check_.post(leader, to_main, pid_);
     (void)store_.add(to_copy, leader, false);
   }
-  last_insert_ = LastInsert{};
   if (loosened(before, after)) tok_.dirty = true;  // a step no longer implied: from scratch
   // Every new constraint has an end point at a copy (chain and links) or at k's ts/te (the
   // leader's TST constraints): a new negative cycle passes one of them.
   std::vector<int> anchors{pb.var_cts(k, pid_), pb.var_cte(k, pid_)};
   if (lead) anchors.insert(anchors.end(), {pb.var_ts(k), pb.var_te(k)});
-  if (run_check(anchors)) return true;
+  // As a primitive insertion's (try_insert): an undo right after this check restores.
+  const std::uint32_t base = !tok_.dirty && tok_.restore != 0 ? tok_.restore : tok_.next_check;
+  last_insert_ = {k, tok_.next_check, base, tok_.dirty, false};
+  last_insert_.ok = run_check(anchors);
+  if (last_insert_.ok) return true;
   undo_member(k);
   return false;
 }
@@ -361,9 +364,15 @@ void PlatformAgent::undo_member(int k) {
     (void)rebuild_chain(nullptr);
   }
   if (leader == pid_) tok_.owner[k] = -1;
+  // Nothing but this join changed the network since its check began (that check did not start
+  // from scratch, no other check ran): the network is again the one it began with, and the
+  // next check goes back to those labels (undo_insert's rule).
+  const LastInsert li = last_insert_;
+  const bool undone =
+      li.node == k && !li.from_scratch && tok_.next_check == li.check + 1 && tok_.dirty == !li.ok;
   last_insert_ = LastInsert{};
-  tok_.dirty = true;
-  tok_.restore = 0;
+  tok_.dirty = !undone;
+  tok_.restore = undone ? li.base : 0;
 }
 
 void PlatformAgent::kill_member_links(int k, int member) {
