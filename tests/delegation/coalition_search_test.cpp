@@ -7,16 +7,19 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "delegation/allocator.h"
 #include "delegation/bid_rules.h"
 #include "delegation/coalition.h"
+#include "delegation/guarantee.h"
 #include "test_scenarios.h"
 #include "tests/delegation/check_oracle.h"
 #include "tests/test_scale.h"
@@ -141,6 +144,68 @@ TEST(CoalitionSearchTest, ACoalitionNodesDeadEndReallocatesAnEarlierNode) {
   EXPECT_EQ(r.makespan_ns, 15 * kS);
 }
 
+/// The nodes of `names` in the order the allocation's trace shows their first auction (the
+/// first "cfp auction" line naming each): the order in which the search took them.
+std::vector<std::string> auction_order(const AllocationResult& r,
+                                       const std::vector<std::string>& names) {
+  std::vector<std::string> out;
+  for (const std::string& line : r.trace) {
+    if (line.find(" cfp auction ") == std::string::npos) continue;
+    const std::string node = line.substr(line.rfind(' ') + 1);
+    const bool wanted = std::find(names.begin(), names.end(), node) != names.end();
+    if (wanted && std::find(out.begin(), out.end(), node) == out.end()) out.push_back(node);
+  }
+  return out;
+}
+
+// The order the allocator really auctions in (coalition.h, allocation_order; bid_rules.h,
+// most_constrained_first), read from its own protocol trace: root (concurrent) holds A, B (one
+// tree constraint, te(B) <= 500 s), the coalition C (camera and relay) and the sequence S of X
+// then the coalition Y (relay). The paper's marginal rule auctions the pre-order A, B, C, X, Y.
+// The rules that price by trials auction a concurrent node's coalition children first: under
+// network and trial C, A, B, X, Y; under ordered, the most constrained first among the others,
+// C, B, A, X, Y. A sequence never moves: X before Y, though Y is a coalition. Every answer is
+// allocated and verified. (Mutations caught: the allocator's coalitions_first forced false,
+// and ordered searching the file's order instead of most_constrained_first's.)
+TEST(CoalitionSearchTest, TheAuctionOrderInTheTraceIsCoalitionsFirstUnderAConcurrentNode) {
+  Scenario sc = four_place_scenario({{"camera"}, {"relay"}, {"relay"}}, {"L0", "L1", "L3"},
+                                    {{0, 5, 5, 5}, {5, 0, 5, 5}, {5, 5, 5, 0}});
+  const tst::NodeId root = sc.tst.add_root(tst::NodeKind::kConcurrent);
+  const tst::NodeId a = action(sc, root, "L1", {"fly", "carry-box"});
+  const tst::NodeId b = action(sc, root, "L3", {"fly", "carry-box"});
+  const tst::NodeId c = coalition(sc, root, "L2", {"camera", "relay"});
+  const tst::NodeId s = sc.tst.add_node(root, tst::NodeKind::kSequence);
+  const tst::NodeId x = action(sc, s, "L1", {"fly", "carry-box"});
+  const tst::NodeId y = coalition(sc, s, "L3", {"relay"});
+  sc.tst.rename(a, "A");
+  sc.tst.rename(b, "B");
+  sc.tst.rename(c, "C");
+  sc.tst.rename(x, "X");
+  sc.tst.rename(y, "Y");
+  sc.tst.add_tree_constraint(tst::TemporalConstraint{tst::TimeRef::te(b), tst::TimeRef::origin(),
+                                                     tst::Relation::kLessEq, 500 * kS});
+  const std::vector<std::string> names{"A", "B", "C", "X", "Y"};
+  using Order = std::vector<std::string>;
+  const std::vector<std::pair<BidRule, Order>> expected{
+      {BidRule::kMarginal, {"A", "B", "C", "X", "Y"}},
+      {BidRule::kNetwork, {"C", "A", "B", "X", "Y"}},
+      {BidRule::kTrial, {"C", "A", "B", "X", "Y"}},
+      {BidRule::kOrdered, {"C", "B", "A", "X", "Y"}}};
+  for (const auto& [rule, order] : expected)
+    for (Backtracking bt : {Backtracking::kBackjump, Backtracking::kChronological}) {
+      SCOPED_TRACE(std::string(to_string(rule)) + " " + std::string(to_string(bt)));
+      AllocationConfig cfg = test_config(Strategy::kAuction, bt, 1);
+      cfg.bid = rule;
+      cfg.record_trace = true;
+      const AllocationResult r = allocate_mission(sc.tst, sc.team, one_operator(), sc.model(), cfg);
+      ASSERT_EQ(r.status, AllocationStatus::kAllocated);
+      const verify::Verdict v = testing::verify_answer(sc, r);
+      EXPECT_TRUE(v.ok()) << v.text;
+      EXPECT_EQ(r.backtracks + r.backjumps, 0U) << "each node auctioned once, in order";
+      EXPECT_EQ(auction_order(r, names), order);
+    }
+}
+
 // The operator's in-place repair with a coalition node. C at L2 is auctioned first: priced as
 // a whole, {P1, P2} (C 5..15 s) beats {P1, P3} (8..18 s). G at L1 needs relay and goes to P2,
 // which starts there, before C: G 0..10 s, C 15..25 s. The operator adds a 20 s deadline and
@@ -224,8 +289,9 @@ TEST(CoalitionCheckTest, APositionBeforeACoalitionPredecessorIsRefusedWithoutACh
 /// A rich scenario (test_scenarios.h: precedences, synchronizations, time bounds, deadlines)
 /// whose deliver-box actions of one parity of their pre-order index are coalition nodes
 /// covering x and y (the platforms' random extra capabilities).
-Scenario coalition_rich_scenario(std::uint64_t seed) {
-  Scenario sc = testing::rich_scenario(seed, testing::Family::kMetric, 6, 3, true);
+Scenario coalition_rich_scenario(std::uint64_t seed,
+                                 testing::Family family = testing::Family::kMetric) {
+  Scenario sc = testing::rich_scenario(seed, family, 6, 3, true);
   int index = 0;
   for (tst::NodeId id : sc.tst.preorder()) {
     tst::Node& nd = sc.tst.node(id);
@@ -257,7 +323,8 @@ struct Run {
 /// nodes, every check against the oracle, audited, against the brute force and the verifier.
 /// Returns how many instances the runs allocated in the coalition-first order (coalition.h,
 /// allocation_order) that differs from the pre-order.
-std::uint64_t check_against_the_oracle(const std::vector<Run>& runs) {
+std::uint64_t check_against_the_oracle(const std::vector<Run>& runs,
+                                       testing::Family family = testing::Family::kMetric) {
   constexpr std::uint64_t kFull = 300;
   const std::uint64_t n = test::scaled_count(kFull);
   const char* only = std::getenv("TSTSIM_TEST_SEED");
@@ -267,7 +334,7 @@ std::uint64_t check_against_the_oracle(const std::vector<Run>& runs) {
   for (std::uint64_t seed = 1; seed <= n; ++seed) {
     if (only && std::to_string(seed) != only) continue;
     SCOPED_TRACE("seed " + std::to_string(seed));
-    const Scenario sc = coalition_rich_scenario(seed);
+    const Scenario sc = coalition_rich_scenario(seed, family);
     bool any = false;
     for (tst::NodeId id : sc.tst.preorder()) any = any || sc.tst.node(id).coalition.has_value();
     if (!any) continue;
@@ -275,6 +342,11 @@ std::uint64_t check_against_the_oracle(const std::vector<Run>& runs) {
     EXPECT_FALSE(bf.budget_hit);
     if (bf.budget_hit) continue;
     (bf.feasible ? feasible : infeasible) += 1;
+    // Off the metric family the search may be sound only (guarantee.h): then an allocation
+    // exists when one is found, and the exhaustive answer is at least the optimum.
+    const bool complete =
+        family == testing::Family::kMetric ||
+        analyze_guarantee(sc.tst, sc.team, sc.model()).level == Guarantee::Level::kComplete;
     for (const Run& run : runs) {
       const Strategy s = run.strategy;
       SCOPED_TRACE(std::string(to_string(s)) + " " + std::string(to_string(run.bid)));
@@ -299,9 +371,13 @@ std::uint64_t check_against_the_oracle(const std::vector<Run>& runs) {
       EXPECT_EQ(a.allocation, r.allocation);
       EXPECT_EQ(a.members, r.members);
       EXPECT_EQ(a.makespan_ns, r.makespan_ns);
-      EXPECT_EQ(r.status == AllocationStatus::kAllocated, bf.feasible);
+      if (complete) {
+        EXPECT_EQ(r.status == AllocationStatus::kAllocated, bf.feasible);
+      } else if (r.status == AllocationStatus::kAllocated) {
+        EXPECT_TRUE(bf.feasible);
+      }
       if (bf.feasible && r.status == AllocationStatus::kAllocated) {
-        if (s == Strategy::kExhaustive) {
+        if (s == Strategy::kExhaustive && complete) {
           EXPECT_EQ(r.makespan_ns, bf.best);
         } else {
           EXPECT_GE(r.makespan_ns, bf.best);
@@ -318,17 +394,17 @@ std::uint64_t check_against_the_oracle(const std::vector<Run>& runs) {
     }
   }
   std::printf(
-      "coalition checks: %llu instances (%llu feasible), %llu coalition nodes of 2+ members; "
+      "coalition checks (%s): %llu instances (%llu feasible), %llu coalition nodes of 2+ members; "
       "%llu checks (%llu from scratch, %llu restored, %llu incremental), %llu positions refused "
       "by precedence (%llu audited), %llu constraint messages; %llu checks seen by the oracle\n",
-      static_cast<unsigned long long>(feasible + infeasible),
+      testing::to_string(family), static_cast<unsigned long long>(feasible + infeasible),
       static_cast<unsigned long long>(feasible), static_cast<unsigned long long>(joint),
       static_cast<unsigned long long>(checks), static_cast<unsigned long long>(full),
       static_cast<unsigned long long>(restored),
       static_cast<unsigned long long>(checks - full - restored),
       static_cast<unsigned long long>(prerefused), static_cast<unsigned long long>(audited),
       static_cast<unsigned long long>(messages), static_cast<unsigned long long>(observed));
-  if (only) return reordered;
+  if (only || family != testing::Family::kMetric) return reordered;
   EXPECT_GT(feasible, test::scaled_threshold(std::uint64_t{50}, n, kFull));
   // 52 at full scale; the first fifth of the seeds (TSTSIM_TEST_SCALE=0.2) has 8, so the
   // threshold is set where the scaled prefix still clears it.
@@ -338,6 +414,94 @@ std::uint64_t check_against_the_oracle(const std::vector<Run>& runs) {
   EXPECT_GT(prerefused, test::scaled_threshold(std::uint64_t{20}, n, kFull));
   EXPECT_GT(audited, test::scaled_threshold(std::uint64_t{20}, n, kFull));
   return reordered;
+}
+
+// A repair with a coalition node pinned to its members (times free) while one member is out
+// of the team (unavailable: out of radio contact), the leader or another. That member owns no
+// node and is in no team list, yet its timeline constrains its copies of the node's ts/te and
+// its links tie them to the node's: a check from scratch or a restore must reach it too
+// (run_check's holders: every member a repair pinned). On the rich scenarios with coalition
+// nodes: the first allocation's joint coalition nodes, each pinned in turn with all its
+// members, the cut-off member's other nodes pinned to it, re-allocated by the auction (four
+// bid rules) and the exhaustive search; every check's verdict and earliest times (the cut-off
+// member's copies among them) against tst::oracle_check, the verdict the brute force's under
+// the pins, the exhaustive answer its optimum, every answer verified. Mutation caught:
+// run_check leaving the pinned members out of its holders (seed 27, N3 without P3, under
+// network and trial: a trial insertion raised the cut-off member's copies and the restore
+// that undid it left them raised; the oracle's earliest time differs). Leaving them out of
+// a check from scratch only survives: the reset still reaches the member by values (the
+// leader's te, or the other members' copies, rise from the reset labels and carry the check's
+// reset flag to it), so that half of the rule is a guard the tests cannot tell from that path.
+TEST(CoalitionCheckTest, ChecksReachAPinnedMemberOutsideTheTeam) {
+  constexpr std::uint64_t kFull = 300;
+  const std::uint64_t n = test::scaled_count(kFull);
+  std::uint64_t repairs = 0, full = 0, restored = 0, observed = 0, allocated = 0;
+  for (std::uint64_t seed = 1; seed <= n; ++seed) {
+    SCOPED_TRACE("seed " + std::to_string(seed));
+    const Scenario base = coalition_rich_scenario(seed);
+    const AllocationResult first =
+        run(base, Strategy::kAuction, Backtracking::kBackjump, BidRule::kMarginal);
+    if (first.status != AllocationStatus::kAllocated) continue;
+    for (const auto& [node, who] : first.members) {
+      if (who.size() < 2) continue;
+      for (const bool leader_cut_off : {false, true}) {
+        const std::string cut = leader_cut_off ? who.front() : who.back();
+        SCOPED_TRACE(base.tst.node(node).name + " without " + cut);
+        Scenario sc = coalition_rich_scenario(seed);
+        testing::InForce in_force;
+        FixedNode pin;
+        pin.platform = who.front();
+        pin.times = false;
+        pin.members = who;
+        in_force.fixed[node] = pin;
+        for (const auto& [other, p] : first.allocation) {
+          if (other == node || p != cut || sc.tst.node(other).is_composite()) continue;
+          if (first.members.count(other) != 0) continue;
+          FixedNode own;
+          own.platform = cut;
+          own.times = false;
+          in_force.fixed[other] = own;
+        }
+        for (auto& m : sc.team) m.available = m.model.name != cut;
+        const testing::BruteForce bf = testing::brute_force(sc, in_force);
+        if (bf.budget_hit) continue;
+        for (const auto& [s, bid] : {std::pair{Strategy::kAuction, BidRule::kMarginal},
+                                     std::pair{Strategy::kAuction, BidRule::kNetwork},
+                                     std::pair{Strategy::kAuction, BidRule::kTrial},
+                                     std::pair{Strategy::kAuction, BidRule::kOrdered},
+                                     std::pair{Strategy::kExhaustive, BidRule::kMarginal}}) {
+          SCOPED_TRACE(std::string(to_string(s)) + " " + std::string(to_string(bid)));
+          AllocationConfig cfg = test_config(s, Backtracking::kBackjump, seed);
+          cfg.bid = bid;
+          cfg.on_check = testing::oracle_observer(observed);
+          des::Simulator sim;
+          des::Network net(sim, des::RandomStream(seed), cfg.link);
+          const AllocationResult r = reallocate(sim, net, sc.tst, in_force.fixed, des::Time{},
+                                                sc.team, one_operator(), sc.model(), cfg);
+          ++repairs;
+          full += r.full_checks;
+          restored += r.restored_checks;
+          EXPECT_EQ(r.status == AllocationStatus::kAllocated, bf.feasible);
+          if (r.status != AllocationStatus::kAllocated) continue;
+          ++allocated;
+          const verify::Verdict v = testing::verify_answer(sc, r, in_force);
+          EXPECT_TRUE(v.ok()) << v.text;
+          EXPECT_EQ(r.members.at(node), who);
+          if (s == Strategy::kExhaustive && bf.feasible) {
+            EXPECT_EQ(r.makespan_ns, bf.best);
+          }
+        }
+      }
+    }
+  }
+  std::printf(
+      "pinned-member repairs: %llu runs (%llu allocated), %llu checks from scratch, "
+      "%llu restored, %llu checks seen by the oracle\n",
+      static_cast<unsigned long long>(repairs), static_cast<unsigned long long>(allocated),
+      static_cast<unsigned long long>(full), static_cast<unsigned long long>(restored),
+      static_cast<unsigned long long>(observed));
+  EXPECT_GT(repairs, test::scaled_threshold(std::uint64_t{20}, n, kFull));
+  EXPECT_GT(full, test::scaled_threshold(std::uint64_t{100}, n, kFull));
 }
 
 TEST(CoalitionCheckTest, ChecksGoOnFromTheLabelsAndRefusePrecedenceAsTheOracleSays) {
@@ -357,6 +521,22 @@ TEST(CoalitionCheckTest, UnderTheTrialPricedOrderTooTheChecksAreTheOracles) {
   if (std::getenv("TSTSIM_TEST_SEED")) return;
   EXPECT_GT(reordered, test::scaled_threshold(std::uint64_t{50}, test::scaled_count(300), 300))
       << "the coalition-first order is not exercised";
+}
+
+// The same where a member's join can loosen its chain (docs/delegation.md, "The check"): with
+// travel that breaks the triangle inequality (non-metric) or a platform slower with a box
+// (loaded), the chain through a member's copies of a coalition node need not imply the steps
+// it replaces, and such a join's check starts from scratch; the others go on from the labels.
+// Every check's verdict and earliest times against tst::oracle_check, audited, the verdicts
+// the brute force's, exhaustive its optimum, answers verified.
+TEST(CoalitionCheckTest, AJoinThatLoosensTheChainIsCheckedFromScratch) {
+  for (const testing::Family family : {testing::Family::kNonMetric, testing::Family::kLoaded}) {
+    SCOPED_TRACE(testing::to_string(family));
+    check_against_the_oracle({{Strategy::kAuction, BidRule::kMarginal},
+                              {Strategy::kAuction, BidRule::kTrial},
+                              {Strategy::kExhaustive, BidRule::kMarginal}},
+                             family);
+  }
 }
 
 }  // namespace
