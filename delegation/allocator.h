@@ -112,7 +112,7 @@ struct AllocationConfig {
   Strategy strategy = Strategy::kAuction;
   Backtracking backtracking = Backtracking::kBackjump;
   /// The node auctions' bid rule (bid_rules.h); kMarginal is the paper's.
-  BidRule bid = BidRule::kMarginal;
+  BidRule bid = BidRule::kOrdered;
   /// After the first allocation: the branch and bound's budget (improve.h; kNone: stop there).
   ImproveBudget improve;
   /// Look-ahead bids for sub-TSTs (docs/delegation.md "Look-ahead bids"): a composite node's
@@ -248,7 +248,7 @@ struct AllocationResult {
   std::uint64_t seed = 0;
   Strategy strategy = Strategy::kAuction;
   Backtracking backtracking = Backtracking::kBackjump;
-  BidRule bid = BidRule::kMarginal;
+  BidRule bid = BidRule::kOrdered;
   ImproveBudget improve;
   bool lookahead = false;
   /// With lookahead: sub-TSTs whose whole-group bids were compared with their node-by-node

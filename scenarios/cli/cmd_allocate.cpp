@@ -36,8 +36,10 @@ void add_allocate_command(CLI::App& app) {
   auto* bt = cmd->add_option("--backtracking", o->backtracking, "backjump | chronological")
                  ->check(CLI::IsMember({"backjump", "chronological"}));
   auto* bid =
-      cmd->add_option("--bid", o->bid,
-                      "node auction bid: marginal | makespan | scarce | network | trial | ordered")
+      cmd->add_option(
+             "--bid", o->bid,
+             "node auction bid: marginal (the paper's) | makespan | scarce | network | trial | "
+             "ordered (default: the scenario's, else ordered)")
           ->check(CLI::IsMember({"marginal", "makespan", "scarce", "network", "trial", "ordered"}));
   auto* improve = cmd->add_option("--improve", o->improve,
                                   "after the first allocation, branch and bound within "

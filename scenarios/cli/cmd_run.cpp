@@ -44,8 +44,10 @@ void add_run_command(CLI::App& app) {
       "report.json, mission.jsonl and gantt.svg");
   cmd->add_option("scenario", a->scenario, "scenario file (JSON)")->required();
   add_seed_option(cmd, a->seed, "run seed (default: the scenario's)");
-  cmd->add_option("--bid", a->bid,
-                  "node auction bid: marginal | makespan | scarce | network | trial | ordered")
+  cmd->add_option(
+         "--bid", a->bid,
+         "node auction bid: marginal (the paper's) | makespan | scarce | network | trial | "
+         "ordered (default: the scenario's, else ordered)")
       ->check(CLI::IsMember({"marginal", "makespan", "scarce", "network", "trial", "ordered"}));
   cmd->add_option("--improve", a->improve,
                   "after the first allocation, branch and bound within messages=N | checks=N | "

@@ -2,7 +2,8 @@
 // Log5/Log17 x 2P/4P x auction/random rows beside the paper's Table 1. A thin wrapper over the
 // shipped study scenarios/studies/table1.json (its repeat, seeds and cost model set from the
 // options), run with `tstsim study`'s runner.
-// `--bid RULE`: docs/delegation.md, "Bids" (a one-value factor /allocation/bid); `--lookahead`:
+// `--bid RULE`: docs/delegation.md, "Bids" (the one-value factor /allocation/bid, marginal in
+// table1.json: the paper's bid, whatever the default; --bid replaces it); `--lookahead`:
 // "Look-ahead bids" (a one-value factor /allocation/lookahead).
 #include <algorithm>
 #include <cstdio>
@@ -61,9 +62,10 @@ void add_table1_command(CLI::App& app) {
                 "look-ahead bids for sub-TSTs (docs/delegation.md, Look-ahead bids)");
   cmd->add_option("--jobs,-j", o->jobs, "runs at once (default: the number of cores)")
       ->check(CLI::Range(1, 1024));
-  cmd->add_option(
-         "--bid", o->bid,
-         "node auction bid: marginal (the paper's) | makespan | scarce | network | trial | ordered")
+  cmd->add_option("--bid", o->bid,
+                  "node auction bid: marginal (the paper's; the default here) | makespan | scarce "
+                  "| network | "
+                  "trial | ordered")
       ->check(CLI::IsMember({"marginal", "makespan", "scarce", "network", "trial", "ordered"}));
   cmd->callback([o] {
     const std::string path = TSTSIM_STUDIES_DIR "/table1.json";
@@ -76,6 +78,7 @@ void add_table1_command(CLI::App& app) {
     doc["seed"] = o->seed.value_or(1);
     doc["base"]["seed"] = o->seed.value_or(1);
     doc["base"]["cost"] = o->cost;
+    // table1.json pins the paper's bid (marginal) as a one-value factor; --bid replaces it.
     if (!o->bid.empty()) doc["factors"]["/allocation/bid"] = {o->bid};  // one value: same grid
     if (o->lookahead) doc["factors"]["/allocation/lookahead"] = {true};
     if (o->cost == "physics") doc["base"]["heightmap"] = TSTSIM_DATA_DIR "/case-study-terrain.png";

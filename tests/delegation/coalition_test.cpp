@@ -360,11 +360,15 @@ TEST(CoalitionTest, UnderAConcurrentNodeTheCoalitionNodesAreAuctionedFirst) {
   EXPECT_EQ(bf.best, 30 * kS);
   // The paper's rule keeps the TST's order (only the rules that price by trials reorder): the
   // greedy choice of S blocks C.
-  const AllocationResult paper = run(h.sc);
+  AllocationConfig paper_cfg = test_config(Strategy::kAuction, Backtracking::kBackjump, 1);
+  paper_cfg.bid = BidRule::kMarginal;  // the premise: the paper's bid, in the TST's order
+  const AllocationResult paper =
+      allocate_mission(h.sc.tst, h.sc.team, one_operator(), h.sc.model(), paper_cfg);
   ASSERT_EQ(paper.status, AllocationStatus::kAllocated);
+  EXPECT_TRUE(testing::verify_answer(h.sc, paper).ok());
   EXPECT_EQ(paper.allocation.at(s), "P1");
   EXPECT_EQ(paper.makespan_ns, 50 * kS);
-  for (const BidRule rule : {BidRule::kNetwork, BidRule::kTrial})
+  for (const BidRule rule : {BidRule::kNetwork, BidRule::kTrial, BidRule::kOrdered})
     for (Backtracking b : kBacktracking) {
       AllocationConfig cfg = test_config(Strategy::kAuction, b, 1);
       cfg.bid = rule;

@@ -69,9 +69,14 @@ Scenario carrier_group_scenario() {
   return sc;
 }
 
+// The carrier-group tests' premise is the paper's node-by-node auction (BidRule::kMarginal):
+// it splits the group at 230 s. The trial-priced default (kOrdered) reaches the 200 s optimum
+// node by node (KeepsACarrierGroupTogetherThatTheNodeByNodeAuctionSplits checks that too), so
+// there the group has nothing to win.
 AllocationResult allocate(const Scenario& sc, bool lookahead, Strategy strategy,
-                          std::uint64_t* checks_seen = nullptr) {
+                          std::uint64_t* checks_seen = nullptr, BidRule bid = BidRule::kMarginal) {
   AllocationConfig c = testing::test_config(strategy, Backtracking::kBackjump, 1);
+  c.bid = bid;
   c.lookahead = lookahead;
   if (checks_seen) c.on_check = testing::oracle_observer(*checks_seen);
   return allocate_mission(sc.tst, sc.team, testing::one_operator(), sc.model(), c);
@@ -111,6 +116,19 @@ TEST(LookaheadTest, KeepsACarrierGroupTogetherThatTheNodeByNodeAuctionSplits) {
   EXPECT_GT(ahead.consistency_checks, plain.consistency_checks);
   EXPECT_GT(ahead.delegation.messages, plain.delegation.messages);
 
+  // The trial-priced default bid (kOrdered) prices each node by the mission makespan after its
+  // insertion: node by node it reaches the optimum already (200 s), and the look-ahead, which
+  // compares, keeps that allocation (the group is not strictly shorter).
+  for (const bool on : {false, true}) {
+    const AllocationResult o = allocate(sc, on, Strategy::kAuction, nullptr, BidRule::kOrdered);
+    ASSERT_EQ(o.status, AllocationStatus::kAllocated);
+    const verify::Verdict vo = testing::verify_answer(sc, o);
+    EXPECT_TRUE(vo.ok()) << vo.text;
+    EXPECT_EQ(o.makespan_ns, bf.best) << "lookahead " << on;
+    EXPECT_EQ(o.lookahead_groups, on ? 1u : 0u);
+    EXPECT_EQ(o.lookahead_taken, 0u);
+  }
+
   // The exhaustive strategy finds the same optimum with and without it.
   for (const bool on : {false, true}) {
     const AllocationResult x = allocate(sc, on, Strategy::kExhaustive);
@@ -129,6 +147,7 @@ TEST(LookaheadTest, TheGroupBidsGoOverLossyReorderingLinks) {
   ASSERT_EQ(clean.status, AllocationStatus::kAllocated);
   for (std::uint64_t seed = 1; seed <= 5; ++seed) {
     AllocationConfig c = testing::test_config(Strategy::kAuction, Backtracking::kBackjump, seed);
+    c.bid = BidRule::kMarginal;  // the premise: the group wins (see allocate())
     c.lookahead = true;
     c.link.jitter = des::Time::ms(3);
     c.link.loss = 0.4;
@@ -162,7 +181,12 @@ TEST(LookaheadTest, KeepsTheNodeByNodeAllocationWhenItIsNotWorse) {
   EXPECT_EQ(ahead.lookahead_taken, 0u);
 }
 
-TEST(LookaheadTest, AnswersAreVerifiedTheVerdictIsBruteForcesAndTheExhaustiveOptimumHolds) {
+// Under the paper's bid and under the default (trial-priced, ordered) bid: the look-ahead's
+// answers verify, its verdict is the brute force's and the exhaustive optimum holds. Only under
+// the paper's bid must some group win: the trial-priced node-by-node auction is at most as long
+// as the group on every sub-TST of these instances (0 taken of 45 at full scale).
+void check_lookahead_answers(BidRule bid) {
+  SCOPED_TRACE("bid " + std::string(to_string(bid)));
   int compared = 0, infeasible = 0, exhaustive_compared = 0, groups = 0, taken = 0;
   int better = 0, worse = 0;
   std::uint64_t checks_seen = 0;
@@ -172,6 +196,7 @@ TEST(LookaheadTest, AnswersAreVerifiedTheVerdictIsBruteForcesAndTheExhaustiveOpt
       const testing::BruteForce bf = testing::brute_force(sc, {}, 50'000);
       if (bf.budget_hit) continue;
       AllocationConfig c = testing::test_config(Strategy::kAuction, Backtracking::kBackjump, seed);
+      c.bid = bid;
       c.lookahead = true;
       c.max_checks = 60'000;
       c.on_check = testing::oracle_observer(checks_seen);
@@ -224,14 +249,23 @@ TEST(LookaheadTest, AnswersAreVerifiedTheVerdictIsBruteForcesAndTheExhaustiveOpt
     }
   }
   std::printf(
-      "lookahead: %d feasible instances (%d infeasible confirmed), %d sub-TSTs compared, group "
+      "lookahead (bid %s): %d feasible instances (%d infeasible confirmed), %d sub-TSTs compared, "
+      "group "
       "taken on %d; against the plain auction %d better, %d worse; exhaustive compared on %d\n",
-      compared, infeasible, groups, taken, better, worse, exhaustive_compared);
+      std::string(to_string(bid)).c_str(), compared, infeasible, groups, taken, better, worse,
+      exhaustive_compared);
   EXPECT_GE(compared, test::scaled_threshold(40, n, 25));
   EXPECT_GT(groups, 0);
-  EXPECT_GT(taken, 0);
+  if (bid == BidRule::kMarginal) {
+    EXPECT_GT(taken, 0);
+  }
   EXPECT_GT(checks_seen, 0u);
   EXPECT_GE(exhaustive_compared, test::scaled_threshold(20, n, 25));
+}
+
+TEST(LookaheadTest, AnswersAreVerifiedTheVerdictIsBruteForcesAndTheExhaustiveOptimumHolds) {
+  check_lookahead_answers(BidRule::kMarginal);
+  check_lookahead_answers(BidRule::kOrdered);
 }
 
 }  // namespace

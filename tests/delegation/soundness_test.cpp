@@ -83,9 +83,10 @@ void expect_valid(const Scenario& final_sc, const AllocationResult& r,
 
 // Counterexample 1 of issue 16. A concurrent root over a, b, d on P1, P2 (zero travel); the
 // first proposal is P1[a], P2[b, d] (70 s). The operator adds a 60 s deadline and a.te <= b.ts,
-// then rejects. The in-place post of the new constraint used to wait in the poster's pending
-// posts and be dropped when the first repair check failed: the agents then answered
-// "allocated, 55 s" with b at [0, 50] and a at [0, 30].
+// then rejects (under the paper's bid; the default bid's first proposal is P1[a, d], P2[b],
+// 55 s, and the same script must end the same way). The in-place post of the new constraint used to
+// wait in the poster's pending posts and be dropped when the first repair check failed: the agents
+// then answered "allocated, 55 s" with b at [0, 50] and a at [0, 30].
 struct LostConstraintCase {
   Scenario sc;
   tst::NodeId a = tst::kNoNode, b = tst::kNoNode, d = tst::kNoNode;
@@ -122,18 +123,25 @@ TEST(SoundnessTest, OperatorConstraintAddedDuringInPlaceRepairIsNeverLost) {
   Scenario final_sc = c.sc;
   final_sc.tst.add_tree_constraint(c.prec);
   ASSERT_FALSE(testing::brute_force(final_sc, 60 * kS).feasible);
-  for (Strategy s : {Strategy::kAuction, Strategy::kRandom, Strategy::kExhaustive})
-    for (Backtracking b : {Backtracking::kBackjump, Backtracking::kChronological}) {
-      SCOPED_TRACE(std::string(to_string(s)) + "/" + std::string(to_string(b)));
-      const AllocationResult r = allocate_mission(c.sc.tst, c.sc.team, add_and_reject(c, 60 * kS),
-                                                  c.sc.cost, config(s, b));
-      ASSERT_GE(r.proposals.size(), 2u);
-      if (s == Strategy::kAuction) {
-        EXPECT_EQ(r.proposals[0].makespan_ns, 70 * kS);  // P1[a], P2[b, d]
+  // The counterexample's first proposal is the paper's bid's (kMarginal); the default bid
+  // (kOrdered, trial-priced) proposes P1[a, d], P2[b] (55 s) first, and its repair must not
+  // lose the constraint either.
+  for (BidRule bid : {BidRule::kMarginal, BidRule::kOrdered})
+    for (Strategy s : {Strategy::kAuction, Strategy::kRandom, Strategy::kExhaustive})
+      for (Backtracking b : {Backtracking::kBackjump, Backtracking::kChronological}) {
+        SCOPED_TRACE(std::string(to_string(bid)) + "/" + std::string(to_string(s)) + "/" +
+                     std::string(to_string(b)));
+        AllocationConfig cfg = config(s, b);
+        cfg.bid = bid;
+        const AllocationResult r =
+            allocate_mission(c.sc.tst, c.sc.team, add_and_reject(c, 60 * kS), c.sc.cost, cfg);
+        ASSERT_GE(r.proposals.size(), 2u);
+        if (s == Strategy::kAuction) {
+          EXPECT_EQ(r.proposals[0].makespan_ns, (bid == BidRule::kMarginal ? 70 : 55) * kS);
+        }
+        EXPECT_EQ(r.status, AllocationStatus::kNoAllocation)
+            << "makespan " << r.makespan_ns / kS << " s";
       }
-      EXPECT_EQ(r.status, AllocationStatus::kNoAllocation)
-          << "makespan " << r.makespan_ns / kS << " s";
-    }
 }
 
 // The same repair with a looser deadline has an answer: the new constraint holds in it, and
@@ -145,17 +153,21 @@ TEST(SoundnessTest, OperatorConstraintAddedDuringInPlaceRepairHoldsInTheAnswer) 
   const testing::BruteForce bf = testing::brute_force(final_sc, 90 * kS);
   ASSERT_TRUE(bf.feasible);
   EXPECT_EQ(bf.best, 80 * kS);
-  for (Strategy s : {Strategy::kAuction, Strategy::kRandom, Strategy::kExhaustive})
-    for (Backtracking b : {Backtracking::kBackjump, Backtracking::kChronological}) {
-      SCOPED_TRACE(std::string(to_string(s)) + "/" + std::string(to_string(b)));
-      const AllocationResult r = allocate_mission(c.sc.tst, c.sc.team, add_and_reject(c, 90 * kS),
-                                                  c.sc.cost, config(s, b));
-      ASSERT_EQ(r.status, AllocationStatus::kAllocated);
-      expect_valid(final_sc, r, 90 * kS);
-      if (s == Strategy::kExhaustive) {
-        EXPECT_EQ(r.makespan_ns, bf.best);
+  for (BidRule bid : {BidRule::kMarginal, BidRule::kOrdered})
+    for (Strategy s : {Strategy::kAuction, Strategy::kRandom, Strategy::kExhaustive})
+      for (Backtracking b : {Backtracking::kBackjump, Backtracking::kChronological}) {
+        SCOPED_TRACE(std::string(to_string(bid)) + "/" + std::string(to_string(s)) + "/" +
+                     std::string(to_string(b)));
+        AllocationConfig cfg = config(s, b);
+        cfg.bid = bid;
+        const AllocationResult r =
+            allocate_mission(c.sc.tst, c.sc.team, add_and_reject(c, 90 * kS), c.sc.cost, cfg);
+        ASSERT_EQ(r.status, AllocationStatus::kAllocated);
+        expect_valid(final_sc, r, 90 * kS);
+        if (s == Strategy::kExhaustive) {
+          EXPECT_EQ(r.makespan_ns, bf.best);
+        }
       }
-    }
 }
 
 // Counterexample 2 of issue 16: the root must end at 200 s or later (a tree constraint), its only
