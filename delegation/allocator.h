@@ -111,7 +111,8 @@ struct BidObservation {
 struct AllocationConfig {
   Strategy strategy = Strategy::kAuction;
   Backtracking backtracking = Backtracking::kBackjump;
-  /// The node auctions' bid rule (bid_rules.h); kMarginal is the paper's.
+  /// The node auctions' bid rule (bid_rules.h): kOrdered by default (docs/delegation.md
+  /// "Bids"); kMarginal is the paper's (Table 1), and far cheaper in messages at scale.
   BidRule bid = BidRule::kOrdered;
   /// After the first allocation: the branch and bound's budget (improve.h; kNone: stop there).
   ImproveBudget improve;

@@ -1,8 +1,8 @@
 #pragma once
 // Which bid a platform sends in a node auction (docs/delegation.md, "Bids"):
-//  - kMarginal (the paper's rule, the default): the increase of the bidder's
-//  own completion
-//    estimate when the node is inserted at its best timeline position;
+//  - kMarginal (the paper's rule; `tstsim table1` and the case-study scenarios pin it): the
+//    increase of the bidder's own completion estimate when the node is inserted at its best
+//    timeline position;
 //  - kMakespan: the bidder's completion estimate after the insertion (absolute, so an idle
 //    platform no longer bids its whole route against a busy one's small increment), plus a
 //    quarter of the marginal increase to break near ties toward the platform that spends less;
@@ -20,12 +20,12 @@
 //    the mission makespan (then by the contractor's own completion label, which includes the
 //    waits for other platforms) and undone; the positions are then tried in that order. On a
 //    node with one capable platform (every MRTA node) this is the only thing that differs;
-//  - kOrdered: kTrial, and the nodes are auctioned most constrained first: the
-//    children of every concurrent node (whose order means nothing) in decreasing number of the
-//    TST's tree constraints that reach into their sub-TSTs, ties in the TST's order
-//    (most_constrained_first). A synchronized multi-skill task and the ends of precedence
-//    pairs are placed before the tasks that can fit around them. Sequence children keep their
-//    order; a TST without tree constraints is searched in its own pre-order.
+//  - kOrdered (the default, AllocationConfig::bid): kTrial, and the nodes are auctioned most
+//    constrained first: the children of every concurrent node (whose order means nothing) in
+//    decreasing number of the TST's tree constraints that reach into their sub-TSTs, ties in
+//    the TST's order (most_constrained_first). A synchronized multi-skill task and the ends of
+//    precedence pairs are placed before the tasks that can fit around them. Sequence children keep
+//    their order; a TST without tree constraints is searched in its own pre-order.
 
 #include <string>
 #include <string_view>
