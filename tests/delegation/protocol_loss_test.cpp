@@ -238,40 +238,47 @@ TEST(UnreachableTest, APlatformDownForGoodIsLeftOut) {
 }
 
 // Random scenarios where one platform's links go down for good in the middle of the search
-// (while others wait for it): the run ends, and an allocation it returns is valid.
+// (while others wait for it): the run ends, and an allocation it returns is valid. Under the
+// paper's bid and under the default (trial-priced, ordered) bid, whose trials wait for more
+// answers from the lost platform.
 TEST(UnreachableTest, APlatformLostDuringTheSearchNeverMakesAnInvalidAnswer) {
-  int allocated = 0, with_unreachable = 0;
-  for (std::uint64_t seed = 1; seed <= 60; ++seed) {
-    SCOPED_TRACE("seed " + std::to_string(seed));
-    const Scenario sc = testing::random_scenario(seed);
-    if (sc.team.size() < 2) continue;
-    const testing::BruteForce bf = testing::brute_force(sc);
-    for (Strategy s : {Strategy::kAuction, Strategy::kRandom}) {
-      AllocationConfig cfg = config(s, Backtracking::kBackjump, seed);
-      cfg.link.loss = 0.05;
-      cfg.transport_max_tries = 30;
-      cfg.probe_period = des::Time::ms(200);
-      des::Simulator sim;
-      des::Network net(sim, des::RandomStream(seed), cfg.link);
-      const auto gone = net.add_endpoint(sc.team[seed % sc.team.size()].model.name);
-      net.set_endpoint_down(gone, des::Time::ms(static_cast<std::int64_t>(20 + 7 * (seed % 11))),
-                            des::Time::max());
-      const AllocationResult r =
-          allocate_mission(sim, net, sc.tst, sc.team, testing::one_operator(), sc.cost, cfg);
-      with_unreachable += r.unreachable.empty() ? 0 : 1;
-      EXPECT_TRUE(r.no_answer.empty()) << r.no_answer;  // the operator's patience never ends it
-      if (r.status != AllocationStatus::kAllocated) continue;
-      ++allocated;
-      EXPECT_TRUE(bf.feasible);
-      const verify::Verdict v = testing::verify_answer(sc, r);
-      ASSERT_TRUE(v.ok()) << v.text;
-      for (const auto& p : r.unreachable) EXPECT_EQ(r.timelines.count(p), 0u) << p;
+  for (const BidRule bid : {BidRule::kMarginal, BidRule::kOrdered}) {
+    SCOPED_TRACE("bid " + std::string(to_string(bid)));
+    int allocated = 0, with_unreachable = 0;
+    for (std::uint64_t seed = 1; seed <= 60; ++seed) {
+      SCOPED_TRACE("seed " + std::to_string(seed));
+      const Scenario sc = testing::random_scenario(seed);
+      if (sc.team.size() < 2) continue;
+      const testing::BruteForce bf = testing::brute_force(sc);
+      for (Strategy s : {Strategy::kAuction, Strategy::kRandom}) {
+        AllocationConfig cfg = config(s, Backtracking::kBackjump, seed);
+        cfg.bid = bid;
+        cfg.link.loss = 0.05;
+        cfg.transport_max_tries = 30;
+        cfg.probe_period = des::Time::ms(200);
+        des::Simulator sim;
+        des::Network net(sim, des::RandomStream(seed), cfg.link);
+        const auto gone = net.add_endpoint(sc.team[seed % sc.team.size()].model.name);
+        net.set_endpoint_down(gone, des::Time::ms(static_cast<std::int64_t>(20 + 7 * (seed % 11))),
+                              des::Time::max());
+        const AllocationResult r =
+            allocate_mission(sim, net, sc.tst, sc.team, testing::one_operator(), sc.cost, cfg);
+        with_unreachable += r.unreachable.empty() ? 0 : 1;
+        EXPECT_TRUE(r.no_answer.empty()) << r.no_answer;  // the operator's patience never ends it
+        if (r.status != AllocationStatus::kAllocated) continue;
+        ++allocated;
+        EXPECT_TRUE(bf.feasible);
+        const verify::Verdict v = testing::verify_answer(sc, r);
+        ASSERT_TRUE(v.ok()) << v.text;
+        for (const auto& p : r.unreachable) EXPECT_EQ(r.timelines.count(p), 0u) << p;
+      }
     }
+    std::printf(
+        "platform lost mid-search (bid %s): %d allocated, %d runs with an unreachable platform\n",
+        std::string(to_string(bid)).c_str(), allocated, with_unreachable);
+    EXPECT_GT(allocated, 20);
+    EXPECT_GT(with_unreachable, 20);
   }
-  std::printf("platform lost mid-search: %d allocated, %d runs with an unreachable platform\n",
-              allocated, with_unreachable);
-  EXPECT_GT(allocated, 20);
-  EXPECT_GT(with_unreachable, 20);
 }
 
 // The random strategy hands a composite node to a platform it has never heard from, over a link
