@@ -112,8 +112,9 @@ struct BidObservation {
 struct AllocationConfig {
   Strategy strategy = Strategy::kAuction;
   Backtracking backtracking = Backtracking::kBackjump;
-  /// The node auctions' bid rule (bid_rules.h); kMarginal is the paper's.
-  BidRule bid = BidRule::kMarginal;
+  /// The node auctions' bid rule (bid_rules.h): kOrdered by default (docs/delegation.md
+  /// "Bids"); kMarginal is the paper's (Table 1), and far cheaper in messages at scale.
+  BidRule bid = BidRule::kOrdered;
   /// After the first allocation: the branch and bound's budget (improve.h; kNone: stop there).
   ImproveBudget improve;
   /// Under BidRule::kOrdered with the auction strategy, in a mission with coalition nodes: the
@@ -255,7 +256,7 @@ struct AllocationResult {
   std::uint64_t seed = 0;
   Strategy strategy = Strategy::kAuction;
   Backtracking backtracking = Backtracking::kBackjump;
-  BidRule bid = BidRule::kMarginal;
+  BidRule bid = BidRule::kOrdered;
   ImproveBudget improve;
   bool lookahead = false;
   /// With lookahead: sub-TSTs whose whole-group bids were compared with their node-by-node
