@@ -16,6 +16,35 @@
 
 namespace tstsim::scenarios::execution {
 
+namespace {
+
+/// `path` as the helicopter will fly it from `here`: its first point moved there when it is
+/// close (within 2 m), or `here` put before it.
+void fly_from_here(std::vector<Eigen::Vector3d>& path, const Eigen::Vector3d& here) {
+  if ((path.front() - here).norm() < 2.0) {
+    path.front() = here;
+  } else {
+    path.insert(path.begin(), here);
+  }
+}
+
+/// The largest speed up to `own` whose part (`part_ns(speed)`, falling as the speed grows)
+/// lasts at least `slowest`: `own` when its part already does, else found by bisection; a
+/// thousandth of `own` when even that ends earlier.
+template <typename PartNs>
+double paced_speed(double own, std::int64_t slowest, const PartNs& part_ns) {
+  if (part_ns(own) >= slowest) return own;
+  double lo = own / 1000.0, hi = own;
+  if (part_ns(lo) >= slowest)
+    for (int i = 0; i < 80 && part_ns(lo) != slowest; ++i) {
+      const double mid = 0.5 * (lo + hi);
+      (part_ns(mid) >= slowest ? lo : hi) = mid;
+    }
+  return lo;
+}
+
+}  // namespace
+
 void Executor::pace_escort(Agent& escort, const Agent& leader, NodeId n) {
   // The leader's load on the action's flights: the carrier for fly-carrier, the box for the
   // box actions (picked before the flight, dropped after it).
@@ -62,12 +91,7 @@ void Executor::pace_joint_scan(NodeId n) {
     p.ag = a;
     p.scan = &a->program.front();
     for (const auto& q : p.scan->points) p.path.push_back(to_eigen(q));
-    const Eigen::Vector3d here = a->heli->position();
-    if ((p.path.front() - here).norm() < 2.0) {
-      p.path.front() = here;
-    } else {
-      p.path.insert(p.path.begin(), here);
-    }
+    fly_from_here(p.path, a->heli->position());
     p.settle_ns = vehicles::seconds_to_ns_ceil(a->model->hover_settle_s);
     parts.push_back(std::move(p));
   }
@@ -78,22 +102,9 @@ void Executor::pace_joint_scan(NodeId n) {
   };
   std::int64_t slowest = 0;
   for (const Part& p : parts) slowest = std::max(slowest, part_ns(p, p.scan->speed_override_mps));
-  for (Part& p : parts) {
-    const double own = p.scan->speed_override_mps;
-    if (part_ns(p, own) >= slowest) continue;
-    // The largest speed whose part lasts at least the slowest's (the duration falls as the
-    // speed grows).
-    double lo = own / 1000.0, hi = own;
-    if (part_ns(p, lo) < slowest) {
-      p.scan->speed_override_mps = lo;
-      continue;
-    }
-    for (int i = 0; i < 80 && part_ns(p, lo) != slowest; ++i) {
-      const double mid = 0.5 * (lo + hi);
-      (part_ns(p, mid) >= slowest ? lo : hi) = mid;
-    }
-    p.scan->speed_override_mps = lo;
-  }
+  for (Part& p : parts)
+    p.scan->speed_override_mps =
+        paced_speed(p.scan->speed_override_mps, slowest, [&](double v) { return part_ns(p, v); });
 }
 
 void Executor::repace_joint_scan(NodeId n) {
@@ -130,12 +141,7 @@ void Executor::repace_joint_scan(NodeId n) {
     }
     if (p.rest.empty()) p.rest.push_back(wp.back());
     p.path = p.rest;
-    const Eigen::Vector3d here = a->heli->position();
-    if ((p.path.front() - here).norm() < 2.0) {
-      p.path.front() = here;
-    } else {
-      p.path.insert(p.path.begin(), here);
-    }
+    fly_from_here(p.path, a->heli->position());
     p.settle_ns = vehicles::seconds_to_ns_ceil(a->model->hover_settle_s);
     parts.push_back(std::move(p));
   }
@@ -147,17 +153,8 @@ void Executor::repace_joint_scan(NodeId n) {
   std::int64_t slowest = 0;
   for (const Part& p : parts) slowest = std::max(slowest, part_ns(p, p.ag->model->scan_speed_mps));
   for (Part& p : parts) {
-    const double own = p.ag->model->scan_speed_mps;
-    double speed = own;
-    if (part_ns(p, own) < slowest) {
-      double lo = own / 1000.0, hi = own;
-      if (part_ns(p, lo) >= slowest)
-        for (int i = 0; i < 80 && part_ns(p, lo) != slowest; ++i) {
-          const double mid = 0.5 * (lo + hi);
-          (part_ns(p, mid) >= slowest ? lo : hi) = mid;
-        }
-      speed = lo;
-    }
+    const double speed =
+        paced_speed(p.ag->model->scan_speed_mps, slowest, [&](double v) { return part_ns(p, v); });
     Agent& a = *p.ag;
     a.program.front().speed_override_mps = speed;
     a.fly_profile = profile_for(a, a.nominal, speed);
