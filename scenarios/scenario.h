@@ -60,9 +60,9 @@ struct AllocationSettings {
   /// auction | random | exhaustive in the file (delegation::to_string / strategy_from_string).
   delegation::Strategy strategy = delegation::Strategy::kAuction;
   std::string backtracking = "backjump";  ///< backjump | chronological
-  std::string bid =
-      "ordered";        ///< marginal | makespan | scarce | network | trial | ordered (bid_rules.h)
-  std::string improve;  ///< --improve budget text (empty: none; improve.h)
+  /// marginal | makespan | scarce | network | trial | ordered (bid_rules.h; ordered by default)
+  std::string bid = "ordered";
+  std::string improve;     ///< --improve budget text (empty: none; improve.h)
   bool lookahead = false;  ///< look-ahead bids for sub-TSTs (--lookahead)
 };
 

@@ -63,9 +63,8 @@ void add_table1_command(CLI::App& app) {
   cmd->add_option("--jobs,-j", o->jobs, "runs at once (default: the number of cores)")
       ->check(CLI::Range(1, 1024));
   cmd->add_option("--bid", o->bid,
-                  "node auction bid: marginal (the paper's; the default here) | makespan | scarce "
-                  "| network | "
-                  "trial | ordered")
+                  "node auction bid: marginal (the paper's; the default here) | makespan | "
+                  "scarce | network | trial | ordered")
       ->check(CLI::IsMember({"marginal", "makespan", "scarce", "network", "trial", "ordered"}));
   cmd->callback([o] {
     const std::string path = TSTSIM_STUDIES_DIR "/table1.json";
