@@ -415,6 +415,20 @@ TEST(CoalitionTest, TheAllocationOrderPutsCoalitionNodesFirstOnlyUnderConcurrent
 // ---------------------------------------------------------------------------------------------
 // Generated MRTA instances with coalition nodes against a naive enumeration
 
+/// The generated MRTA instances of this file's coalition tests: 3 robots, 3 skills, `tasks`
+/// tasks, `precedence` pairs, each task multi-skill with probability `multi_skill`.
+mrta::MrtaInstance generated(std::uint64_t seed, int tasks, int precedence = 3,
+                             double multi_skill = 0.6) {
+  mrta::MrtaGeneratorSpec spec;
+  spec.tasks = tasks;
+  spec.robots = 3;
+  spec.skills = 3;
+  spec.precedence = precedence;
+  spec.multi_skill = multi_skill;
+  spec.seed = seed;
+  return mrta::generate_mrta(spec);
+}
+
 /// An MRTA instance as a scenario: robot r is "R<r+1>" with capabilities "s<k>", airborne at
 /// "start", home "end"; task i an action "T<i>" at its place lasting T_e[i] on every robot,
 /// a coalition covering its skills when it needs several; precedence pairs as tree constraints.
@@ -562,14 +576,7 @@ TEST(CoalitionPropertyTest, ExhaustiveEqualsBruteForceAndEveryAnswerVerifies) {
   const std::uint64_t count = test::scaled_count(full);
   int allocated = 0, none = 0, with_coalition_member_pairs = 0, single_covers_two = 0;
   for (std::uint64_t seed = 1; seed <= count; ++seed) {
-    mrta::MrtaGeneratorSpec spec;
-    spec.tasks = 3 + static_cast<int>(seed % 2);
-    spec.robots = 3;
-    spec.skills = 3;
-    spec.precedence = 3;
-    spec.multi_skill = 0.6;
-    spec.seed = seed;
-    const mrta::MrtaInstance in = mrta::generate_mrta(spec);
+    const mrta::MrtaInstance in = generated(seed, 3 + static_cast<int>(seed % 2));
     Scenario sc = coalition_scenario(in);
     std::optional<std::int64_t> deadline;
     if (seed % 3 == 0) {
@@ -661,14 +668,7 @@ TEST(CoalitionPropertyTest, TheOrderedPortfolioKeepsTheBetterOfItsTwoOrdersAndSt
   const std::uint64_t count = test::scaled_count(full);
   int allocated = 0, none = 0, second_better = 0, optimal = 0, with_coalitions = 0;
   for (std::uint64_t seed = 1; seed <= count; ++seed) {
-    mrta::MrtaGeneratorSpec spec;
-    spec.tasks = 3 + static_cast<int>(seed % 3);
-    spec.robots = 3;
-    spec.skills = 3;
-    spec.precedence = 3;
-    spec.multi_skill = 0.6;
-    spec.seed = seed;
-    const mrta::MrtaInstance in = mrta::generate_mrta(spec);
+    const mrta::MrtaInstance in = generated(seed, 3 + static_cast<int>(seed % 3));
     Scenario sc = coalition_scenario(in);
     if (seed % 4 == 0) {
       // A deadline below some instances' optimum: some have no allocation left.
@@ -727,14 +727,7 @@ TEST(CoalitionPropertyTest, TheOrderedPortfolioKeepsTheBetterOfItsTwoOrdersAndSt
 TEST(CoalitionTest, TheOrderedPortfolioRunsOnlyWhereItCanChangeTheAnswer) {
   // Without coalition nodes the two orders are one: the portfolio is a single run. With an
   // operator script other than approvals (a reject), likewise.
-  mrta::MrtaGeneratorSpec spec;
-  spec.tasks = 4;
-  spec.robots = 3;
-  spec.skills = 3;
-  spec.precedence = 2;
-  spec.multi_skill = 1.0;
-  spec.seed = 5;
-  const Scenario sc = coalition_scenario(mrta::generate_mrta(spec));
+  const Scenario sc = coalition_scenario(generated(5, 4, 2, 1.0));
   const std::vector<tst::NodeId> nodes = sc.tst.preorder();
   ASSERT_EQ(std::count_if(nodes.begin(), nodes.end(),
                           [&](tst::NodeId id) { return sc.tst.node(id).coalition.has_value(); }),

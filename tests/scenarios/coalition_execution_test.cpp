@@ -26,6 +26,22 @@ using nlohmann::json;
 
 const std::string kData = std::string(TSTSIM_SOURCE_DIR) + "/scenarios/data";
 
+/// A TST of one scan of A2 under a concurrent root; with `coalition` the scan needs P1's
+/// fly-carrier and P2's relay together.
+json scan_tst(bool coalition) {
+  json t = {{"format", "tstsim-tst/1"},
+            {"nodes",
+             {{{"id", 0}, {"name", "N0"}, {"kind", "concurrent"}, {"children", {"N1"}}},
+              {{"id", 1},
+               {"name", "N1"},
+               {"kind", "action"},
+               {"action", "scan-area"},
+               {"params", {{"area", "A2"}}}}}},
+            {"constraints", json::array()}};
+  if (coalition) t["nodes"][1]["coalition"] = {{"covers", {"fly-carrier", "relay"}}};
+  return t;
+}
+
 // The case-study world with P1 and P2 (different start places) and one scan of area A2;
 // `coalition`: the scan declares a coalition that needs P1's fly-carrier and P2's relay.
 std::unique_ptr<Scenario> scan_scenario(bool coalition = false) {
@@ -33,16 +49,7 @@ std::unique_ptr<Scenario> scan_scenario(bool coalition = false) {
   if (coalition)
     for (auto& p : j["fleet"])
       if (p["name"] == "P2") p["capabilities"].push_back("relay");
-  j["tst"] = {{"format", "tstsim-tst/1"},
-              {"nodes",
-               {{{"id", 0}, {"name", "N0"}, {"kind", "concurrent"}, {"children", {"N1"}}},
-                {{"id", 1},
-                 {"name", "N1"},
-                 {"kind", "action"},
-                 {"action", "scan-area"},
-                 {"params", {{"area", "A2"}}}}}},
-              {"constraints", json::array()}};
-  if (coalition) j["tst"]["nodes"][1]["coalition"] = {{"covers", {"fly-carrier", "relay"}}};
+  j["tst"] = scan_tst(coalition);
   return scenario_from_json(j, "test.json#", kData);
 }
 
@@ -189,16 +196,7 @@ std::unique_ptr<Scenario> paced_scan_scenario() {
     p["scan_speed_mps"] = 3.0;
     p["sensor_footprint_m"] = 45.0;
   });
-  j["tst"] = {{"format", "tstsim-tst/1"},
-              {"nodes",
-               {{{"id", 0}, {"name", "N0"}, {"kind", "concurrent"}, {"children", {"N1"}}},
-                {{"id", 1},
-                 {"name", "N1"},
-                 {"kind", "action"},
-                 {"action", "scan-area"},
-                 {"params", {{"area", "A2"}}},
-                 {"coalition", {{"covers", {"fly-carrier", "relay"}}}}}}},
-              {"constraints", json::array()}};
+  j["tst"] = scan_tst(true);
   return scenario_from_json(j, "test.json#", kData);
 }
 
