@@ -191,6 +191,7 @@ AllocationResult run(des::Simulator& sim, des::Network& net, const tst::Tst& tst
   r.replaced_implied = rt.stats.replaced_implied;
   r.replaced_not_implied = rt.stats.replaced_not_implied;
   r.prerefused_positions = rt.stats.prerefused;
+  r.quick_trial_positions = rt.stats.quick_trials;
   for (const auto& p : rt.platforms) r.anchor_proofs += p->anchor_proofs();
   r.trace = std::move(rt.trace);
   r.performative_of_message = std::move(rt.performative_of);
@@ -302,6 +303,7 @@ AllocationResult better_of(AllocationResult first, AllocationResult second) {
   kept.replaced_implied += other.replaced_implied;
   kept.replaced_not_implied += other.replaced_not_implied;
   kept.prerefused_positions += other.prerefused_positions;
+  kept.quick_trial_positions += other.quick_trial_positions;
   kept.anchor_proofs += other.anchor_proofs;
   kept.protocol_time = std::max(first.protocol_time, second.protocol_time);
   kept.cpu_time_s = first.cpu_time_s + second.cpu_time_s;

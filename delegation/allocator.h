@@ -150,6 +150,10 @@ struct AllocationConfig {
   /// Tests only: positions the precedence rule refuses (docs/delegation.md, consistency
   /// check) are checked anyway, and on_check is told (CheckObservation::prerefused).
   bool audit_prerefusals = false;
+  /// Tests only: false walks every refused or infeasible trial position in full (its estimates,
+  /// the chain built and put back) instead of deciding it from the estimates in place
+  /// (PlatformAgent::quick_trial); the answers, messages and counters are the same either way.
+  bool quick_trials = true;
   /// Keep the protocol trace lines in the result.
   bool record_trace = true;
   /// Called after every distributed consistency check with the global network (tests re-check
@@ -248,6 +252,10 @@ struct AllocationResult {
   /// Timeline positions refused without a check: a TST predecessor of the node would come
   /// after it (docs/delegation.md, consistency check).
   std::uint64_t prerefused_positions = 0;
+  /// Trial positions (refused by precedence, or an estimate failing) decided from the
+  /// timeline's estimates in place, without walking the new timeline
+  /// (AllocationConfig::quick_trials; not in the JSON report).
+  std::uint64_t quick_trial_positions = 0;
   /// Checks a platform proved inconsistent by a raise coming back to an anchor of the new
   /// node, within a lap (docs/delegation.md, consistency check).
   std::uint64_t anchor_proofs = 0;

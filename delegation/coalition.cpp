@@ -327,10 +327,10 @@ bool PlatformAgent::try_join(int k, int pos) {
     const TConstraint to_main{copy, main, 0, k, -1};  // main <= copy, stored by the leader
     const TConstraint to_copy{main, copy, 0, k, -1};  // copy <= main, stored here
     if (leader == pid_)
-      (void)store_.add(to_main, pid_, false);
+      (void)store_.add(to_main, pid_);
     else
       check_.post(leader, to_main, pid_);
-    (void)store_.add(to_copy, leader, false);
+    (void)store_.add(to_copy, leader);
   }
   if (loosened(before, after)) tok_.dirty = true;  // a step no longer implied: from scratch
   // Every new constraint has an end point at a copy (chain and links) or at k's ts/te (the

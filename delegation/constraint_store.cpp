@@ -6,9 +6,9 @@
 namespace tstsim::delegation::detail {
 
 ConstraintStore::ConstraintStore(int num_vars, const std::vector<char>& disc)
-    : disc_(disc), adj_(num_vars), dead_into_(num_vars, 0) {}
+    : disc_(disc), adj_(num_vars), dead_into_(num_vars, 0), chain_into_(num_vars) {}
 
-int ConstraintStore::add(const TConstraint& c, int from_owner, bool chain) {
+int ConstraintStore::add(const TConstraint& c, int from_owner) {
   Stored s;
   s.from = c.from;
   s.to = c.to;
@@ -16,7 +16,6 @@ int ConstraintStore::add(const TConstraint& c, int from_owner, bool chain) {
   s.tag0 = c.n0;
   s.tag1 = c.n1;
   s.from_owner = from_owner;
-  s.chain = chain;
   const int sid = static_cast<int>(store_.size());
   store_.push_back(s);
   index(sid);
@@ -40,9 +39,35 @@ void ConstraintStore::index(int sid) {
   adj_[s.to].push_back(e);
 }
 
+void ConstraintStore::replace_chain(const std::vector<TConstraint>& edges, int owner) {
+  for (int v : chain_vars_) chain_into_[v].clear();
+  chain_vars_.clear();
+  chain_.clear();
+  for (const TConstraint& c : edges) {
+    Stored s;
+    s.from = c.from;
+    s.to = c.to;
+    s.w = c.w;
+    s.tag0 = c.n0;
+    s.tag1 = c.n1;
+    s.from_owner = owner;
+    s.chain = true;
+    chain_.push_back(s);
+    if (c.to == kOriginVar) continue;
+    std::vector<StoredEdge>& into = chain_into_[c.to];
+    if (into.empty()) chain_vars_.push_back(c.to);
+    into.push_back({-1, c.from, owner, c.n0, c.n1, c.w});
+  }
+  touch_chain();
+}
+
+void ConstraintStore::touch_chain() {
+  chain_pos_ = static_cast<int>(store_.size());
+  chain_touched_ = static_cast<int>(touched_.size());
+  touched_.push_back(kChainMark);
+}
+
 const std::vector<StoredEdge>& ConstraintStore::live_into(int v) {
-  // A timeline rebuild kills and re-adds every chain constraint: without this the index of a
-  // busy variable grows by one dead entry per rebuild until compact().
   std::vector<StoredEdge>& a = adj_[v];
   if (dead_into_[v] == 0) return a;
   a.erase(std::remove_if(a.begin(), a.end(),
@@ -65,7 +90,7 @@ void ConstraintStore::kill(int sid) {
 
 void ConstraintStore::drop_tagged(int node) {
   for (Stored& c : store_) {
-    if (c.dead || c.chain) continue;
+    if (c.dead) continue;
     if (c.tag0 == node || c.tag1 == node) mark_dead(c);
   }
 }
@@ -73,23 +98,37 @@ void ConstraintStore::drop_tagged(int node) {
 std::vector<int> ConstraintStore::compact() {
   if (dead_count_ < 512 || dead_count_ * 2 < store_.size()) return {};
   std::vector<int> remap(store_.size(), -1);
-  // In place (the store keeps its capacity: a busy store is compacted again and again).
+  // In place (the store keeps its capacity: a busy store is compacted again and again). The
+  // chain's place follows the ids below it.
   std::size_t kept = 0;
+  int chain_pos = 0;
   for (std::size_t i = 0; i < store_.size(); ++i) {
     if (store_[i].dead) continue;
     remap[i] = static_cast<int>(kept);
     if (kept != i) store_[kept] = store_[i];
     ++kept;
+    if (static_cast<int>(i) < chain_pos_) chain_pos = static_cast<int>(kept);
   }
   store_.resize(kept);
+  chain_pos_ = chain_pos;
   for (auto& a : adj_) a.clear();
   std::fill(dead_into_.begin(), dead_into_.end(), 0);
   floor_ids_.clear();
   for (std::size_t i = 0; i < store_.size(); ++i) index(static_cast<int>(i));
   std::vector<int> t2;
-  for (int sid : touched_)
-    if (remap[sid] >= 0) t2.push_back(remap[sid]);
+  int chain_touched = -1;
+  for (std::size_t i = 0; i < touched_.size(); ++i) {
+    const int sid = touched_[i];
+    if (sid == kChainMark) {
+      if (static_cast<int>(i) != chain_touched_) continue;
+      chain_touched = static_cast<int>(t2.size());
+      t2.push_back(kChainMark);
+    } else if (remap[sid] >= 0) {
+      t2.push_back(remap[sid]);
+    }
+  }
   touched_ = std::move(t2);
+  chain_touched_ = chain_touched;
   dead_count_ = 0;
   return remap;
 }

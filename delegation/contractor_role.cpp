@@ -114,7 +114,18 @@ bool PlatformAgent::try_insert(int k, int pos) {
     // The path of the timeline as it is (rebuild_chain(&after) replaces whatever chain the store
     // holds, so this one need not be stored first).
     ChainPath before, after;
-    (void)chain_path(&before);
+    const bool before_ok = chain_path(&before);
+    if (before_ok && rt_.cfg.quick_trials && !rt_.cfg.audit_prerefusals) {
+      const QuickTrial q = quick_trial(k, pos, before);
+      if (q != QuickTrial::kUnknown) {
+        // What the walk below and put_back leave: the chain as it was, touched again.
+        if (q == QuickTrial::kRefused) ++rt_.stats.prerefused;
+        ++rt_.stats.quick_trials;
+        store_.touch_chain();
+        tok_.owner[k] = -1;
+        return false;
+      }
+    }
     // k goes in at connected index pos: the estimates from there on are taken out, so that
     // putting the timeline back without k needs none of them again (an entry's estimate
     // depends only on the entries before it).
@@ -201,7 +212,7 @@ void PlatformAgent::post_constraint(int k, const TConstraint& c) {
   const int from_owner = owner_of_var(c.from);
   TSTSIM_DEMAND(store_pid >= 0);
   if (store_pid == pid_) {
-    (void)store_.add(c, from_owner, false);
+    (void)store_.add(c, from_owner);
   } else {
     // Sent with my next check message (every holder takes part in a check from scratch).
     check_.post(store_pid, c, from_owner);
@@ -223,7 +234,7 @@ void PlatformAgent::adopt_posted(const TConstraint& c) {
     if (node >= 0 && tok_.owner[node] < 0) return;  // posted when `node` is allocated
   const int store_pid = c.to == kOriginVar ? owner_of_var(c.from) : owner_of_var(c.to);
   TSTSIM_DEMAND(store_pid >= 0);
-  if (store_pid == pid_) (void)store_.add(c, owner_of_var(c.from), false);
+  if (store_pid == pid_) (void)store_.add(c, owner_of_var(c.from));
   if (tok_.owner[k] == pid_ && store_pid != pid_) posted_to_[k].insert(store_pid);
 }
 
@@ -232,7 +243,7 @@ void PlatformAgent::store_root_deadline() {
   if (root_deadline_sid_ >= 0) store_.kill(root_deadline_sid_);
   root_deadline_sid_ = -1;
   if (!deadline_ || tok_.owner[0] != pid_) return;
-  root_deadline_sid_ = store_.add({kOriginVar, rt_.pb.var_te(0), *deadline_, 0, -1}, -1, false);
+  root_deadline_sid_ = store_.add({kOriginVar, rt_.pb.var_te(0), *deadline_, 0, -1}, -1);
 }
 
 void PlatformAgent::drop_pending(int node) { (void)check_.drop_posts(node); }

@@ -18,26 +18,20 @@ DistributedCheck::DistributedCheck(int self, int hop_bound, ConstraintStore& sto
       hop_bound_(hop_bound),
       store_(store),
       ports_(std::move(ports)),
-      lb_(store.num_vars(), 0),
-      hops_(store.num_vars(), 0),
-      tag_(store.num_vars(), 0),
-      hop_stamp_(store.num_vars(), 0),
-      anchor_bit_(store.num_vars(), 0),
-      anchor_stamp_(store.num_vars(), 0),
-      journal_stamp_(store.num_vars(), 0),
-      in_queue_(store.num_vars(), 0) {}
+      vars_(store.num_vars()) {}
 
 void DistributedCheck::push(int v) {
-  if (!in_queue_[v]) {
-    in_queue_[v] = 1;
+  if (!vars_[v].in_queue) {
+    vars_[v].in_queue = true;
     queue_.push_back(v);
   }
 }
 
 void DistributedCheck::relax_local(int v, std::int64_t cand, int h, std::uint32_t t) {
-  if (cand <= lb_[v]) return;
-  // The chain behind `cand` left anchor v with v's label then, a value at most lb_[v] (labels
-  // only rise during a check), and comes back above lb_[v]: the constraints it went along form
+  Var& x = vars_[v];
+  if (cand <= x.lb) return;
+  // The chain behind `cand` left anchor v with v's label then, a value at most its label (labels
+  // only rise during a check), and comes back above it: the constraints it went along form
   // a cycle of positive weight in lower-bound form, a negative cycle (docs/delegation.md).
   if ((t & anchor_bit(v)) != 0) {
     ++anchor_proofs_;
@@ -45,14 +39,14 @@ void DistributedCheck::relax_local(int v, std::int64_t cand, int h, std::uint32_
     return;
   }
   ++raises_;
-  if (journal_id_ != 0 && journal_stamp_[v] != cs_.id) {
-    journal_stamp_[v] = cs_.id;
-    journal_.push_back({v, lb_[v]});
+  if (journal_id_ != 0 && x.journal_stamp != cs_.id) {
+    x.journal_stamp = cs_.id;
+    journal_.push_back({v, x.lb});
   }
-  lb_[v] = cand;
-  hops_[v] = h;
-  tag_[v] = t;
-  hop_stamp_[v] = cs_.id;
+  x.lb = cand;
+  x.hops = h;
+  x.tag = t;
+  x.hop_stamp = cs_.id;
   if (h > hop_bound_) {
     fail();
     return;
@@ -61,26 +55,24 @@ void DistributedCheck::relax_local(int v, std::int64_t cand, int h, std::uint32_
 }
 
 void DistributedCheck::apply_touched() {
-  for (int sid : store_.touched()) {
-    const Stored& c = store_.at(sid);
-    if (!store_.active(c)) continue;
+  store_.visit_touched([this](const Stored& c) {
+    if (!store_.active(c)) return true;
     if (c.to == kOriginVar)
       relax_local(c.from, -c.w, 1, 0);
     else
       push(c.to);
-    if (cs_.failed) break;
-  }
+    return !cs_.failed;
+  });
   store_.clear_touched();
 }
 
 void DistributedCheck::reset_labels() {
-  std::fill(lb_.begin(), lb_.end(), 0);
+  clear_labels();
   for (int v = 0; v < store_.num_vars(); ++v)
-    if (!store_.into(v).empty()) push(v);
-  for (int sid : store_.floors()) {
-    const Stored& c = store_.at(sid);
+    if (store_.has_into(v)) push(v);
+  store_.visit_floors([this](const Stored& c) {
     if (store_.active(c)) relax_local(c.from, -c.w, 1, 0);
-  }
+  });
   store_.clear_touched();
 }
 
@@ -88,28 +80,29 @@ void DistributedCheck::propagate() {
   std::size_t head = 0;
   while (head < queue_.size() && !cs_.failed) {
     const int v = queue_[head++];
-    in_queue_[v] = 0;
+    vars_[v].in_queue = false;
     const int h = hops(v) + 1;
-    const std::uint32_t t = tag(v) | anchor_bit(v);    // the chain now leaves v too
-    for (const StoredEdge& c : store_.live_into(v)) {  // no dead entry: active() is connected()
-      if (!store_.connected(c)) continue;
-      const std::int64_t cand = lb_[v] - c.w;
+    const std::uint32_t t = tag(v) | anchor_bit(v);  // the chain now leaves v too
+    store_.visit_into(v, [&](const StoredEdge& c) {  // live entries: active() is connected()
+      if (!store_.connected(c)) return true;
+      const std::int64_t cand = vars_[v].lb - c.w;
       if (c.from == kOriginVar) {
         if (cand > 0) {
           fail();
-          break;
+          return false;
         }
       } else if (c.from_owner == self_) {
         relax_local(c.from, cand, h, t);
-        if (cs_.failed) break;
+        if (cs_.failed) return false;
       } else {
         auto& slot = out_[c.from_owner];
         auto it = slot.find(c.from);
         if (it == slot.end() || it->second.cand < cand) slot[c.from] = {cand, h, t};
       }
-    }
+      return true;
+    });
   }
-  for (int v : queue_) in_queue_[v] = 0;
+  for (int v : queue_) vars_[v].in_queue = false;
   queue_.clear();
 }
 
@@ -193,7 +186,7 @@ void DistributedCheck::begin(std::uint32_t id, int initiator, bool reset, std::u
   // replayed later (it would lower labels below the earliest times: found by the allocator's
   // oracle test, seed 5).
   if (!reset && restore != 0 && journal_id_ == restore)
-    for (const auto& [v, old] : journal_) lb_[v] = old;
+    for (const auto& [v, old] : journal_) vars_[v].lb = old;
   journal_.clear();
   // A restoring check starts from the same labels as the one it restores: it keeps that id as
   // the journal's, so a later restore of the same state finds it (also on a platform whose
@@ -214,9 +207,9 @@ void DistributedCheck::initiate(std::uint32_t id, bool reset, std::uint32_t rest
   int bit = 0;
   for (int v : anchors) {
     if (bit == kMaxAnchors) break;  // the rest is left to the hop bound
-    if (v == kOriginVar || anchor_stamp_[v] == id) continue;
-    anchor_stamp_[v] = id;
-    anchor_bit_[v] = 1U << bit++;
+    if (v == kOriginVar || vars_[v].anchor_stamp == id) continue;
+    vars_[v].anchor_stamp = id;
+    vars_[v].anchor_bit = static_cast<std::uint8_t>(1U << bit++);
   }
   apply_touched();
   propagate();
@@ -234,7 +227,7 @@ void DistributedCheck::on_values(int from, const Msg& m) {
   // or a check that already failed here. They stay until their node is retracted or removed,
   // which the poster says after this message on the same (in-order) link.
   const CheckPayload payload = read_check_payload(m);
-  for (const PostedConstraint& x : payload.posts) (void)store_.add(x.c, x.from_owner, false);
+  for (const PostedConstraint& x : payload.posts) (void)store_.add(x.c, x.from_owner);
   if (id < cs_.id || cs_.failed) return;  // a stale message, or a check that failed here
   const bool first = !cs_.engaged && !cs_.is_initiator;
   if (first) {

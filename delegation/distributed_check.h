@@ -79,11 +79,13 @@ class DistributedCheck {
   /// dropped for (a flush sends all of a platform's posts at once: those never got any).
   std::set<int> drop_posts(int node);
 
-  [[nodiscard]] std::int64_t label(int var) const { return lb_[var]; }
+  [[nodiscard]] std::int64_t label(int var) const { return vars_[var].lb; }
   /// Lowers a label back to 0 (a variable whose node was taken afresh).
-  void clear_label(int var) { lb_[var] = 0; }
+  void clear_label(int var) { vars_[var].lb = 0; }
   /// Lowers every label back to 0 (0 is a valid lower bound of every variable).
-  void clear_labels() { std::fill(lb_.begin(), lb_.end(), 0); }
+  void clear_labels() {
+    for (Var& x : vars_) x.lb = 0;
+  }
   [[nodiscard]] bool done() const { return cs_.done; }
   [[nodiscard]] bool failed() const { return cs_.failed; }
   /// Checks this platform proved inconsistent by a raise coming back to an anchor.
@@ -115,33 +117,39 @@ class DistributedCheck {
   void fail();
   void flush();
   void maybe_release();
-  [[nodiscard]] int hops(int v) const { return hop_stamp_[v] == cs_.id ? hops_[v] : 0; }
+  [[nodiscard]] int hops(int v) const { return vars_[v].hop_stamp == cs_.id ? vars_[v].hops : 0; }
   /// The anchors the chain behind v's label passed through (0: not raised in this check).
-  [[nodiscard]] std::uint32_t tag(int v) const { return hop_stamp_[v] == cs_.id ? tag_[v] : 0; }
+  [[nodiscard]] std::uint32_t tag(int v) const {
+    return vars_[v].hop_stamp == cs_.id ? vars_[v].tag : 0;
+  }
   /// v's own anchor bit in the current check (0: not an anchor).
   [[nodiscard]] std::uint32_t anchor_bit(int v) const {
-    return anchor_stamp_[v] == cs_.id ? anchor_bit_[v] : 0;
+    return vars_[v].anchor_stamp == cs_.id ? vars_[v].anchor_bit : 0;
   }
 
   int self_;
   int hop_bound_;
   ConstraintStore& store_;
   CheckPorts ports_;
-  std::vector<std::int64_t> lb_;
-  std::vector<int> hops_;
-  std::vector<std::uint32_t> tag_;        // valid where hop_stamp_ is the check's id
-  std::vector<std::uint32_t> hop_stamp_;  // the check that last raised the label
-  std::vector<std::uint32_t> anchor_bit_;
-  std::vector<std::uint32_t> anchor_stamp_;  // the check whose anchor the variable is
+  // One variable's state, in one place (a propagation reads and writes most of it together).
+  struct Var {
+    std::int64_t lb = 0;              // its lower-bound label
+    int hops = 0;                     // valid where hop_stamp is the check's id
+    std::uint32_t tag = 0;            // valid where hop_stamp is the check's id
+    std::uint32_t hop_stamp = 0;      // the check that last raised the label
+    std::uint32_t anchor_stamp = 0;   // the check whose anchor the variable is
+    std::uint32_t journal_stamp = 0;  // the check whose journal holds its first raise
+    std::uint8_t anchor_bit = 0;
+    bool in_queue = false;
+  };
+  std::vector<Var> vars_;
   std::uint64_t anchor_proofs_ = 0;
   std::uint64_t raises_ = 0;
   // The labels' values before the current check raised them (one entry per variable, first
   // raise only; not kept for a check from scratch): what a later restore of it lowers them to.
   std::vector<std::pair<int, std::int64_t>> journal_;
   std::uint32_t journal_id_ = 0;  // the check journal_ belongs to (0: none)
-  std::vector<std::uint32_t> journal_stamp_;
   std::vector<int> queue_;
-  std::vector<char> in_queue_;
   struct Out {
     std::int64_t cand = 0;
     int hops = 0;

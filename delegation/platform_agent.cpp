@@ -167,13 +167,15 @@ int PlatformAgent::owner_of_var(int v) const {
 }
 
 void PlatformAgent::collect_active(const wire::Token& view, std::vector<Stored>& out) const {
-  for (const Stored& c : store_.all()) {
-    if (c.dead) continue;
+  const auto keep = [&](const Stored& c) {
+    if (c.dead) return;
     bool ok = true;
     for (int t : {c.tag0, c.tag1})
       if (t >= 0 && (view.owner[t] < 0 || view.disc[t])) ok = false;
     if (ok) out.push_back(c);
-  }
+  };
+  for (const Stored& c : store_.all()) keep(c);
+  for (const Stored& c : store_.chain()) keep(c);
 }
 
 // ------------------------------------------------------------------------------------------
@@ -306,7 +308,7 @@ void PlatformAgent::set_extra(const std::vector<std::int64_t>& ints,
   deadline_sid_ = -1;
   deadline_ = deadline;
   if (deadline) {
-    deadline_sid_ = store_.add({kOriginVar, rt_.pb.var_done(pid_), *deadline, -1, -1}, -1, false);
+    deadline_sid_ = store_.add({kOriginVar, rt_.pb.var_done(pid_), *deadline, -1, -1}, -1);
   }
   store_root_deadline();
 }
@@ -483,7 +485,6 @@ CheckPorts PlatformAgent::check_ports() {
 void PlatformAgent::compact() {
   const std::vector<int> remap = store_.compact();
   if (remap.empty()) return;
-  for (int& sid : chain_sids_) sid = remap[sid];
   if (deadline_sid_ >= 0) deadline_sid_ = remap[deadline_sid_];
   if (root_deadline_sid_ >= 0) root_deadline_sid_ = remap[root_deadline_sid_];
 }

@@ -203,6 +203,17 @@ class PlatformAgent final : public RpcAgent {
   /// entry after ts(k) by a positive sum of lower bounds. Every solution would satisfy both,
   /// so the check would find the network inconsistent (docs/delegation.md, consistency check).
   [[nodiscard]] bool refused_by_precedence(int k, const ChainPath& after);
+  /// What try_insert(k, pos)'s walk of the new timeline would end in, decided without it.
+  enum class QuickTrial {
+    kUnknown,    ///< cannot tell here (or the position passes): walk it
+    kWalkFails,  ///< an estimate of the new timeline fails
+    kRefused,    ///< refused_by_precedence
+  };
+  /// Decides a trial from the timeline's estimates in place (est_prefix_, as the walk of
+  /// `before` left them, which succeeded) and two new ones, k's and its successor's: with an
+  /// energy-blind cost model whose successor ends in the state it ended in before, every later
+  /// estimate is the old one but for energy, which the path does not read.
+  QuickTrial quick_trial(int k, int pos, const ChainPath& before);
   [[nodiscard]] std::int64_t completion_estimate(int k, int pos, bool* feasible);
   /// completion_estimate(k, pos) for every connected position pos (0..entries), nullopt where
   /// infeasible; in time linear in the timeline (k >= 0).
@@ -385,8 +396,7 @@ class PlatformAgent final : public RpcAgent {
   int root_deadline_sid_ = -1;  // te(root) <= deadline (when I own the root)
   std::optional<std::int64_t> deadline_;
   // Timeline.
-  std::vector<int> tl_;  // node indices in execution order (connected or not)
-  std::vector<int> chain_sids_;
+  std::vector<int> tl_;                // node indices in execution order (connected or not)
   std::vector<ChainInfo> chain_info_;  // per connected entry
   // rebuild_chain's estimates by connected entry (node, estimate), valid for their prefix.
   std::vector<std::pair<int, vehicles::ActionEstimate>> est_prefix_;

@@ -27,7 +27,8 @@ namespace tstsim::delegation::detail {
 struct Stats {
   std::uint64_t backtracks = 0, backjumps = 0, skipped = 0, checks = 0, full_checks = 0,
                 restored_checks = 0, replaced_implied = 0, replaced_not_implied = 0;
-  std::uint64_t prerefused = 0;  ///< positions refused by precedence, without a check
+  std::uint64_t prerefused = 0;    ///< positions refused by precedence, without a check
+  std::uint64_t quick_trials = 0;  ///< trial positions decided without their walk (quick_trial)
   std::uint64_t lookahead_groups = 0, lookahead_taken = 0;  ///< sub-TSTs priced / group taken
 };
 

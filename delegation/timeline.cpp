@@ -86,8 +86,6 @@ bool PlatformAgent::walk_chain(ChainPath* path, ChainWalk* walk) {
 bool PlatformAgent::chain_path(ChainPath* path) { return walk_chain(path, nullptr); }
 
 bool PlatformAgent::rebuild_chain(ChainPath* path) {
-  for (int sid : chain_sids_) store_.kill(sid);
-  chain_sids_.clear();
   ChainWalk walk;
   walk.info = std::move(chain_info_);  // reuses its capacity
   walk.info.clear();
@@ -98,14 +96,13 @@ bool PlatformAgent::rebuild_chain(ChainPath* path) {
   // return is kept as it came.
   chain_home_ = walk.home;
   if (!ok) {
+    store_.replace_chain({}, pid_);
     chain_info_.clear();
     chain_end_state_.reset();
     return false;
   }
   chain_end_state_ = std::move(walk.end_state);
-  for (const TConstraint& c : walk.edges) {
-    chain_sids_.push_back(store_.add(c, pid_, true));
-  }
+  store_.replace_chain(walk.edges, pid_);
   return true;
 }
 
@@ -200,6 +197,55 @@ bool PlatformAgent::refused_by_precedence(int k, const ChainPath& after) {
       return true;
   }
   return false;
+}
+
+PlatformAgent::QuickTrial PlatformAgent::quick_trial(int k, int pos, const ChainPath& before) {
+  const Problem& pb = rt_.pb;
+  if (!costs_->energy_blind() || before.steps.size() < 2) return QuickTrial::kUnknown;
+  // The connected entries and their estimates, as the walk of `before` left them.
+  std::size_t m = 0;
+  for (int i : tl_) {
+    if (disc_[i]) continue;
+    if (m >= est_prefix_.size() || est_prefix_[m].first != i || !est_prefix_[m].second.ok())
+      return QuickTrial::kUnknown;
+    ++m;
+  }
+  const std::size_t at = std::min(static_cast<std::size_t>(pos), m);
+  const vehicles::PlatformState& s0 = at == 0 ? member_.start : est_prefix_[at - 1].second.after;
+  const vehicles::ActionEstimate ek = costs_->estimate(s0, k);
+  if (!ek.ok()) return QuickTrial::kWalkFails;
+  std::optional<vehicles::ActionEstimate> next;
+  std::int64_t home = 0;
+  if (at < m) {
+    next = costs_->estimate(ek.after, est_prefix_[at].first);
+    if (!next->ok()) return QuickTrial::kWalkFails;
+    if (!vehicles::same_but_energy(next->after, est_prefix_[at].second.after))
+      return QuickTrial::kUnknown;
+    home = before.steps.back().w;  // from the same last state, energy aside
+  } else {
+    const vehicles::TravelEstimate tr = costs_->return_home(ek.after);
+    if (tr.status != vehicles::EstimateStatus::kOk) return QuickTrial::kWalkFails;
+    home = tr.duration_ns;
+  }
+  // The path walk_chain would give (its steps and max edges, in its order).
+  ChainPath after;
+  after.steps.reserve(before.steps.size() + 2);
+  after.steps.push_back({kOriginVar, 0});
+  const auto step = [&](int i, const vehicles::ActionEstimate& e) {
+    const std::int64_t travel = e.travel.duration_ns;
+    after.steps.push_back({tl_ts(i), after.steps.size() == 1 ? pb.t0 + travel : travel});
+    after.steps.push_back({tl_te(i), e.duration_ns});
+    if (e.max_duration_ns) after.max_edges.push_back({i, *e.max_duration_ns});
+  };
+  for (std::size_t j = 0; j < at; ++j) step(est_prefix_[j].first, est_prefix_[j].second);
+  step(k, ek);
+  if (next) step(est_prefix_[at].first, *next);
+  for (std::size_t j = at + 1; j < m; ++j) step(est_prefix_[j].first, est_prefix_[j].second);
+  after.steps.push_back({pb.var_done(pid_), home});
+  insert_at_position(k, pos);
+  const bool refused = refused_by_precedence(k, after);
+  tl_.erase(std::find(tl_.begin(), tl_.end(), k));
+  return refused ? QuickTrial::kRefused : QuickTrial::kUnknown;
 }
 
 std::int64_t PlatformAgent::completion_estimate(int k, int pos, bool* feasible) {

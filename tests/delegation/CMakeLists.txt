@@ -1,5 +1,6 @@
 tstsim_add_test(delegation_tests
   SOURCES allocator_test.cpp property_test.cpp distributed_check_test.cpp constraint_store_test.cpp
+          quick_trial_test.cpp
   UNITY_APART property_test.cpp
   LIBS tstsim::delegation tstsim::verify tstsim::tst tstsim::vehicles_cost tstsim::des)
 tstsim_add_test(guarantee_tests

@@ -53,7 +53,7 @@ class Team {
 
   /// Stores `e` directly at its store owner (`tag`: the node it depends on, -1 or 0).
   void store(const Edge& e, int tag = -1) {
-    (void)stores_[store_of(e)]->add({e.from, e.to, e.w, tag, -1}, owner_of(e.from), false);
+    (void)stores_[store_of(e)]->add({e.from, e.to, e.w, tag, -1}, owner_of(e.from));
   }
   /// Platform `poster` posts `e` to its store owner with its next check message.
   void post(int poster, const Edge& e, int tag = -1) {

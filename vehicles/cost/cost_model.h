@@ -117,6 +117,12 @@ class PlatformCosts {
   [[nodiscard]] virtual ActionEstimate estimate(const PlatformState& before, std::size_t request);
   /// cost.return_home(model, from).
   [[nodiscard]] virtual TravelEstimate return_home(const PlatformState& from);
+  /// Whether estimate() and return_home() read a state's energy_used_j only to add to it: every
+  /// other field of their answers (times, statuses, places, positions) is the same for two
+  /// states that differ in energy alone (same_but_energy). A timeline's estimates after an
+  /// insertion whose state matches the old one are then the old ones (the allocator's trials
+  /// use it). False unless a model says so.
+  [[nodiscard]] virtual bool energy_blind() const { return false; }
 
   [[nodiscard]] const PlatformModel& model() const { return model_; }
   [[nodiscard]] const std::vector<ActionRequest>& requests() const { return requests_; }

@@ -90,6 +90,12 @@ struct PlatformState {
   }
 };
 
+/// Whether two states are equal in every field but energy_used_j.
+[[nodiscard]] inline bool same_but_energy(const PlatformState& a, const PlatformState& b) {
+  return a.position == b.position && a.airborne == b.airborne && a.place == b.place &&
+         a.box == b.box && a.carrier == b.carrier;
+}
+
 /// Landed at `place` located at `ground` (mission start).
 [[nodiscard]] PlatformState landed_at(std::string place, Vec3 ground);
 

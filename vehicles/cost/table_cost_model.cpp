@@ -632,6 +632,9 @@ class TableCostModel::Costs final : public PlatformCosts {
     return table_.estimate_prepared(model_, before, requests_[request], *p, cc_);
   }
 
+  // estimate_prepared and travel_at read before.energy_used_j only to add the energy used.
+  [[nodiscard]] bool energy_blind() const override { return true; }
+
   TravelEstimate return_home(const PlatformState& from) override {
     if (!model_.home_place) {
       TravelEstimate t;

@@ -1,0 +1,114 @@
+// Tests the contractor's trials decided in place (PlatformAgent::quick_trial, on by default)
+// against the same search with every trial position walked in full
+// (AllocationConfig::quick_trials = false): a refused or infeasible position decided from the
+// timeline's estimates must leave everything as the full walk, its chain built and put back,
+// does. Both runs must give the same answer, the same messages and bytes, the same checks and
+// counters and the same protocol trace, line for line; the answers also pass the verifier.
+
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <string>
+#include <utility>
+
+#include "delegation/allocator.h"
+#include "delegation/verify/verifier.h"
+#include "tests/delegation/test_scenarios.h"
+#include "tests/test_scale.h"
+
+namespace tstsim::delegation {
+namespace {
+
+using testing::Family;
+using testing::Scenario;
+
+// Actions of no duration on every second seed (as the precedence rule's test): a chain of lower
+// bounds through them can weigh 0, which must not be refused.
+void zero_durations(Scenario& sc) {
+  for (const TeamMember& m : sc.team)
+    for (int a = 0; a < 10; ++a) {
+      const std::string pa = "L" + std::to_string(a);
+      sc.cost.set_duration(m.model.name, "scan-area@" + pa, 0.0);
+      for (int b = 0; b < 10; ++b) {
+        const std::string pb = "L" + std::to_string(b);
+        sc.cost.set_duration(m.model.name, "load-box@" + pa + ">" + pb, 0.0);
+        sc.cost.set_duration(m.model.name, "deliver-box@" + pa + ">" + pb, 0.0);
+      }
+    }
+}
+
+void expect_same_run(const AllocationResult& a, const AllocationResult& b) {
+  EXPECT_EQ(a.allocation, b.allocation);
+  EXPECT_EQ(a.timelines, b.timelines);
+  ASSERT_EQ(a.schedule.size(), b.schedule.size());
+  for (std::size_t i = 0; i < a.schedule.size(); ++i) {
+    EXPECT_EQ(a.schedule[i].node, b.schedule[i].node);
+    EXPECT_EQ(a.schedule[i].start_ns, b.schedule[i].start_ns);
+    EXPECT_EQ(a.schedule[i].end_ns, b.schedule[i].end_ns);
+  }
+  EXPECT_EQ(a.makespan_ns, b.makespan_ns);
+  for (const auto& [x, y] :
+       {std::pair{&a.auction, &b.auction}, std::pair{&a.delegation, &b.delegation},
+        std::pair{&a.constraint, &b.constraint}}) {
+    EXPECT_EQ(x->messages, y->messages);
+    EXPECT_EQ(x->bytes, y->bytes);
+  }
+  EXPECT_EQ(a.total_bytes, b.total_bytes);
+  EXPECT_EQ(a.performative_of_message, b.performative_of_message);
+  EXPECT_EQ(a.consistency_checks, b.consistency_checks);
+  EXPECT_EQ(a.full_checks, b.full_checks);
+  EXPECT_EQ(a.restored_checks, b.restored_checks);
+  EXPECT_EQ(a.replaced_implied, b.replaced_implied);
+  EXPECT_EQ(a.replaced_not_implied, b.replaced_not_implied);
+  EXPECT_EQ(a.prerefused_positions, b.prerefused_positions);
+  EXPECT_EQ(a.anchor_proofs, b.anchor_proofs);
+  EXPECT_EQ(a.backtracks, b.backtracks);
+  EXPECT_EQ(a.backjumps, b.backjumps);
+  EXPECT_EQ(a.protocol_time, b.protocol_time);
+  EXPECT_EQ(a.trace, b.trace);
+}
+
+TEST(QuickTrialTest, DecidesEveryTrialAsTheFullWalkDoes) {
+  const std::uint64_t n = test::scaled_count(60);
+  std::uint64_t quick = 0, prerefused = 0, runs = 0, loaded_quick = 0;
+  for (const Family family : {Family::kMetric, Family::kNonMetric, Family::kLoaded}) {
+    for (std::uint64_t seed = 1; seed <= n; ++seed) {
+      SCOPED_TRACE(std::string(testing::to_string(family)) + " seed " + std::to_string(seed));
+      Scenario sc = testing::rich_scenario(seed, family, 10, 3, seed % 2 == 0);
+      if (seed % 3 == 0) zero_durations(sc);
+      for (const Strategy s : {Strategy::kAuction, Strategy::kExhaustive}) {
+        for (const BidRule bid : {BidRule::kMarginal, BidRule::kOrdered}) {
+          AllocationConfig cfg = testing::test_config(s, Backtracking::kBackjump, seed);
+          if (s == Strategy::kExhaustive) cfg.max_checks = 3000;
+          cfg.bid = bid;
+          cfg.record_trace = true;
+          const AllocationResult fast =
+              allocate_mission(sc.tst, sc.team, testing::one_operator(), sc.model(), cfg);
+          cfg.quick_trials = false;
+          const AllocationResult full =
+              allocate_mission(sc.tst, sc.team, testing::one_operator(), sc.model(), cfg);
+          expect_same_run(fast, full);
+          EXPECT_EQ(full.quick_trial_positions, 0U);
+          if (!fast.schedule.empty()) {
+            const verify::Verdict v = testing::verify_answer(sc, fast);
+            EXPECT_TRUE(v.ok()) << "verifier: " << v.text;
+          }
+          ++runs;
+          prerefused += fast.prerefused_positions;
+          (family == Family::kLoaded ? loaded_quick : quick) += fast.quick_trial_positions;
+          if (HasFatalFailure()) return;
+        }
+      }
+    }
+  }
+  std::printf("%llu runs: %llu positions decided in place, %llu refused by precedence\n",
+              static_cast<unsigned long long>(runs), static_cast<unsigned long long>(quick),
+              static_cast<unsigned long long>(prerefused));
+  // The table families' cost model is energy-blind, the loaded family's (a generic CostModel)
+  // is not: there every trial is walked.
+  EXPECT_GT(quick, 10 * n);
+  EXPECT_EQ(loaded_quick, 0U);
+}
+
+}  // namespace
+}  // namespace tstsim::delegation
