@@ -67,9 +67,8 @@ void ConstraintStore::touch_chain() {
   touched_.push_back(kChainMark);
 }
 
-const std::vector<StoredEdge>& ConstraintStore::live_into(int v) {
+const std::vector<StoredEdge>& ConstraintStore::drop_dead_into(int v) {
   std::vector<StoredEdge>& a = adj_[v];
-  if (dead_into_[v] == 0) return a;
   a.erase(std::remove_if(a.begin(), a.end(),
                          [this](const StoredEdge& e) { return store_[e.sid].dead; }),
           a.end());

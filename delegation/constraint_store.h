@@ -132,7 +132,10 @@ class ConstraintStore {
   /// Enters store id `sid` in its target's index (or the floors).
   void index(int sid);
   /// adj_[v] less the dead constraints, which it drops (the others keep their order).
-  const std::vector<StoredEdge>& live_into(int v);
+  const std::vector<StoredEdge>& live_into(int v) {
+    return dead_into_[v] == 0 ? adj_[v] : drop_dead_into(v);
+  }
+  const std::vector<StoredEdge>& drop_dead_into(int v);
 
   const std::vector<char>& disc_;
   std::vector<Stored> store_;

@@ -92,6 +92,7 @@ void DistributedCheck::propagate() {
           return false;
         }
       } else if (c.from_owner == self_) {
+        if (cand <= vars_[c.from].lb) return true;  // relax_local's first test, inline
         relax_local(c.from, cand, h, t);
         if (cs_.failed) return false;
       } else {
