@@ -439,30 +439,38 @@ TravelEstimate TableCostModel::travel_at(const PlatformModel& model, const Platf
                                          const std::string& place, int place_i,
                                          ClosureCache& cc) const {
   TravelEstimate t;
+  travel_into(model, from, place, place_i, cc, &t);
+  return t;
+}
+
+void TableCostModel::travel_into(const PlatformModel& model, const PlatformState& from,
+                                 const std::string& place, int place_i, ClosureCache& cc,
+                                 TravelEstimate* out) const {
+  TravelEstimate& t = *out;
   t.after = from;
   if (!from.place) {
     t.status = EstimateStatus::kBadState;
-    return t;
+    return;
   }
   std::int64_t ns = 0;
   double s = 0.0;
-  if (*from.place != place) {
+  const bool moves = *from.place != place;
+  if (moves) {
     const int i = place_index(*from.place, cc), j = place_i;
     const Closure* c = i >= 0 && j >= 0 ? travel_closure(model, cc) : nullptr;
     const std::size_t k = c ? static_cast<std::size_t>(i) * c->n + j : 0;
     if (c == nullptr || c->ns[k] < 0) {
       t.status = EstimateStatus::kUnknownPlace;
-      return t;
+      return;
     }
     ns = c->ns[k];
     s = c->seconds[k];
+    t.after.place = place;
   }
   t.duration_ns = ns;
   t.energy_j = s * model.power_hover_w;
-  t.after.place = place;
-  t.after.airborne = *from.place != place || from.airborne;
+  t.after.airborne = moves || from.airborne;
   t.after.energy_used_j += t.energy_j;
-  return t;
 }
 
 TravelEstimate TableCostModel::travel_to(const PlatformModel&, const PlatformState& from,
@@ -500,6 +508,11 @@ struct TableCostModel::Prepared {
   int start_i = -1, end_i = -1;    // place indices of the fixed start and end (-1: none)
   std::vector<std::string> keys;   // the duration keys, most specific first
   std::optional<double> tabled_s;  // the tabled duration under them
+  // fix_duration(): when the start and end are fixed, the duration does not depend on the
+  // state; resolved once (duration_ns nullopt: none, kUnknownAction). Else per estimate.
+  bool fixed = false;
+  std::optional<std::int64_t> duration_ns;
+  double duration_s = 0.0;
 };
 
 TableCostModel::Prepared TableCostModel::prepare(const PlatformModel& model,
@@ -540,44 +553,21 @@ TableCostModel::Prepared TableCostModel::prepare(const PlatformModel& model,
   return p;
 }
 
-ActionEstimate TableCostModel::estimate(const PlatformModel& model, const PlatformState& before,
-                                        const ActionRequest& req) const {
-  ClosureCache cc;
-  return estimate_prepared(model, before, req, prepare(model, req), cc);
+void TableCostModel::fix_duration(const PlatformModel& model, Prepared& p, ClosureCache& cc) const {
+  if (p.start_here || p.end_at_start || p.end.empty()) return;  // the state's place matters
+  std::optional<double> d;
+  p.duration_ns = duration(model, p, p.start, p.start_i, p.end, p.end_i, cc, &d);
+  if (d) p.duration_s = *d;
+  p.fixed = true;
 }
 
-ActionEstimate TableCostModel::estimate_prepared(const PlatformModel& model,
-                                                 const PlatformState& before,
-                                                 const ActionRequest& req, const Prepared& p,
-                                                 ClosureCache& cc) const {
-  ActionEstimate e;
-  auto fail = [&](EstimateStatus s, std::string why) {
-    ActionEstimate f;
-    f.status = s;
-    f.reason = std::move(why);
-    return f;
-  };
-  if (p.missing)
-    return fail(EstimateStatus::kIncapable,
-                model.name + " lacks capability '" + *p.missing + "' for " + req.type);
-  if (!before.place)
-    return fail(EstimateStatus::kBadState, "table model: platform not at a named place");
-  const std::string& start = p.start_here ? *before.place : p.start;
-  const std::string& end = p.end_at_start ? start : p.end;
-  if (end.empty()) return fail(EstimateStatus::kUnknownPlace, req.type + ": needs a destination");
-  const int start_i = p.start_here ? place_index(start, cc) : p.start_i;
-  const int end_i = p.end_at_start ? start_i : p.end_i;
-  e.start_place = start;
-  e.end_place = end;
-  if (p.fly_to) {
-    e.travel.after = before;
-  } else {
-    e.travel = travel_at(model, before, start, start_i, cc);
-    if (e.travel.status != EstimateStatus::kOk)
-      return fail(e.travel.status, req.type + ": no tabled travel (nor a route) from '" +
-                                       *before.place + "' to '" + start + "'");
-  }
-  std::optional<double> d = p.tabled_s;
+std::optional<std::int64_t> TableCostModel::duration(const PlatformModel& model, const Prepared& p,
+                                                     const std::string& start, int start_i,
+                                                     const std::string& end, int end_i,
+                                                     ClosureCache& cc,
+                                                     std::optional<double>* seconds) const {
+  std::optional<double>& d = *seconds;
+  d = p.tabled_s;
   std::optional<std::int64_t> d_ns;
   if (d) d_ns = seconds_to_ns_ceil(*d);
   if (!d && p.known && !p.scan) {
@@ -593,14 +583,73 @@ ActionEstimate TableCostModel::estimate_prepared(const PlatformModel& model,
       }
     }
   }
+  return d_ns;
+}
+
+ActionEstimate TableCostModel::estimate(const PlatformModel& model, const PlatformState& before,
+                                        const ActionRequest& req) const {
+  ClosureCache cc;
+  return estimate_prepared(model, before, req, prepare(model, req), cc);
+}
+
+ActionEstimate TableCostModel::estimate_prepared(const PlatformModel& model,
+                                                 const PlatformState& before,
+                                                 const ActionRequest& req, const Prepared& p,
+                                                 ClosureCache& cc) const {
+  // One object returned on every path (no copy or move of the answer); a refusal carries its
+  // status and reason alone.
+  ActionEstimate e;
+  auto refuse = [&e](EstimateStatus s, std::string why) {
+    e = ActionEstimate{};
+    e.status = s;
+    e.reason = std::move(why);
+  };
+  if (p.missing) {
+    refuse(EstimateStatus::kIncapable,
+           model.name + " lacks capability '" + *p.missing + "' for " + req.type);
+    return e;
+  }
+  if (!before.place) {
+    refuse(EstimateStatus::kBadState, "table model: platform not at a named place");
+    return e;
+  }
+  const std::string& start = p.start_here ? *before.place : p.start;
+  const std::string& end = p.end_at_start ? start : p.end;
+  if (end.empty()) {
+    refuse(EstimateStatus::kUnknownPlace, req.type + ": needs a destination");
+    return e;
+  }
+  const int start_i = p.start_here ? place_index(start, cc) : p.start_i;
+  const int end_i = p.end_at_start ? start_i : p.end_i;
+  if (p.fly_to) {
+    e.travel.after = before;
+  } else {
+    travel_into(model, before, start, start_i, cc, &e.travel);
+    if (e.travel.status != EstimateStatus::kOk) {
+      refuse(e.travel.status, req.type + ": no tabled travel (nor a route) from '" + *before.place +
+                                  "' to '" + start + "'");
+      return e;
+    }
+  }
+  std::optional<double> d;
+  std::optional<std::int64_t> d_ns;
+  if (p.fixed) {
+    d_ns = p.duration_ns;
+    if (d_ns) d = p.duration_s;
+  } else {
+    d_ns = duration(model, p, start, start_i, end, end_i, cc, &d);
+  }
   if (!d_ns) {
     std::string looked;
     for (const auto& k : p.keys) looked += (looked.empty() ? "" : ", ") + k;
-    return fail(EstimateStatus::kUnknownAction,
-                "no tabled duration of action type '" + req.type + "' for " + model.name +
-                    " (looked up " + looked + " under " + model.name + ", " + model.type + ", *" +
-                    (p.known && !p.scan ? "; no travel either" : "") + ")");
+    refuse(EstimateStatus::kUnknownAction,
+           "no tabled duration of action type '" + req.type + "' for " + model.name +
+               " (looked up " + looked + " under " + model.name + ", " + model.type + ", *" +
+               (p.known && !p.scan ? "; no travel either" : "") + ")");
+    return e;
   }
+  e.start_place = start;
+  e.end_place = end;
   e.duration_ns = *d_ns;
   e.energy_j = *d * model.power_hover_w;
   e.after = e.travel.after;
@@ -628,7 +677,10 @@ class TableCostModel::Costs final : public PlatformCosts {
   ActionEstimate estimate(const PlatformState& before, std::size_t request) override {
     TSTSIM_DEMAND(request < requests_.size());
     std::optional<Prepared>& p = prepared_[request];
-    if (!p) p = table_.prepare(model_, requests_[request]);
+    if (!p) {
+      p = table_.prepare(model_, requests_[request]);
+      table_.fix_duration(model_, *p, cc_);
+    }
     return table_.estimate_prepared(model_, before, requests_[request], *p, cc_);
   }
 

@@ -143,7 +143,20 @@ class TableCostModel final : public CostModel {
   [[nodiscard]] TravelEstimate travel_at(const PlatformModel& model, const PlatformState& from,
                                          const std::string& place, int place_i,
                                          ClosureCache& cc) const;
+  /// travel_at() into `*out` (default-constructed).
+  void travel_into(const PlatformModel& model, const PlatformState& from, const std::string& place,
+                   int place_i, ClosureCache& cc, TravelEstimate* out) const;
   [[nodiscard]] Prepared prepare(const PlatformModel& model, const ActionRequest& req) const;
+  /// Resolve `p`'s duration once when it does not depend on the state (a fixed start and end):
+  /// for_platform's estimates then skip duration() (Prepared::fixed).
+  void fix_duration(const PlatformModel& model, Prepared& p, ClosureCache& cc) const;
+  /// The duration (ns; nullopt: none) of prepared `p` from `start` to `end` (indices given),
+  /// its seconds in `*seconds`: tabled, else the (loaded) closed travel of a moving action.
+  [[nodiscard]] std::optional<std::int64_t> duration(const PlatformModel& model, const Prepared& p,
+                                                     const std::string& start, int start_i,
+                                                     const std::string& end, int end_i,
+                                                     ClosureCache& cc,
+                                                     std::optional<double>* seconds) const;
   /// estimate() once `req` is prepared for `model`.
   [[nodiscard]] ActionEstimate estimate_prepared(const PlatformModel& model,
                                                  const PlatformState& before,

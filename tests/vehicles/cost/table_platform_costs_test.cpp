@@ -2,9 +2,15 @@
 // string-keyed estimate() / return_home() on a table with several platforms (by name, by type and
 // "*"), a loaded table, home places, every action type, unknown types, unknown places, missing
 // capabilities and states at every place, an unknown one and none: every field equal, errors
-// included; and the durations it gives against the test's own closure of the cells.
+// included; and the durations it gives against the test's own closure of the cells. Random
+// question sequences (states drawn at random, chained, and asked again with another energy or
+// another position, airborne flag, box or carrier) against estimate(), bit for bit, and the
+// energy sums against the test's own arithmetic.
+#include <bit>
 #include <cmath>
+#include <cstdint>
 #include <optional>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -279,6 +285,145 @@ TEST(TablePlatformCosts, MovingActionsLastTheClosedTravel) {
   ASSERT_TRUE(e.ok()) << e.reason;
   EXPECT_EQ(e.duration_ns, 170'000'000'000);
   EXPECT_EQ(e.end_place, "S1");
+}
+
+// Bit patterns: == on doubles would let 0.0 stand for -0.0.
+std::uint64_t bits(double v) { return std::bit_cast<std::uint64_t>(v); }
+
+void expect_bits_state(const PlatformState& a, const PlatformState& b, const std::string& what) {
+  EXPECT_EQ(bits(a.position.x), bits(b.position.x)) << what;
+  EXPECT_EQ(bits(a.position.y), bits(b.position.y)) << what;
+  EXPECT_EQ(bits(a.position.z), bits(b.position.z)) << what;
+  EXPECT_EQ(a.place, b.place) << what;
+  EXPECT_EQ(a.airborne, b.airborne) << what;
+  EXPECT_EQ(a.box, b.box) << what;
+  EXPECT_EQ(a.carrier, b.carrier) << what;
+  EXPECT_EQ(bits(a.energy_used_j), bits(b.energy_used_j)) << what;
+}
+
+// Every field of two estimates, doubles by their bits.
+void expect_bits(const ActionEstimate& a, const ActionEstimate& b, const std::string& what) {
+  EXPECT_EQ(a.status, b.status) << what;
+  EXPECT_EQ(a.reason, b.reason) << what;
+  EXPECT_EQ(a.travel.status, b.travel.status) << what;
+  EXPECT_EQ(a.travel.duration_ns, b.travel.duration_ns) << what;
+  EXPECT_EQ(bits(a.travel.distance_m), bits(b.travel.distance_m)) << what;
+  EXPECT_EQ(bits(a.travel.energy_j), bits(b.travel.energy_j)) << what;
+  expect_bits_state(a.travel.after, b.travel.after, what + " (travel after)");
+  EXPECT_EQ(a.duration_ns, b.duration_ns) << what;
+  EXPECT_EQ(a.max_duration_ns, b.max_duration_ns) << what;
+  EXPECT_EQ(bits(a.energy_j), bits(b.energy_j)) << what;
+  EXPECT_EQ(a.start_place, b.start_place) << what;
+  EXPECT_EQ(a.end_place, b.end_place) << what;
+  EXPECT_EQ(bits(a.distance_m), bits(b.distance_m)) << what;
+  expect_bits_state(a.after, b.after, what + " (after)");
+}
+
+// An energy whose sums round differently when added in another order: random mantissas over
+// many magnitudes, and the signed zeros.
+double random_energy(std::mt19937_64& rng) {
+  switch (rng() % 8) {
+    case 0:
+      return 0.0;
+    case 1:
+      return -0.0;
+    default: {
+      std::uniform_real_distribution<double> mant(1.0, 2.0);
+      std::uniform_int_distribution<int> exp(-30, 40);
+      return std::ldexp(mant(rng), exp(rng));
+    }
+  }
+}
+
+PlatformState random_state(std::mt19937_64& rng) {
+  static const std::vector<std::string> places = {"depot", "C", "S1", "S2", "A1", "far", "nowhere"};
+  static const std::vector<std::optional<std::string>> loads = {std::nullopt, "B1", "K2"};
+  PlatformState s;
+  if (rng() % 16 != 0) s.place = places[rng() % places.size()];
+  s.airborne = rng() % 2 == 0;
+  s.box = loads[rng() % loads.size()];
+  s.carrier = loads[rng() % loads.size()];
+  std::uniform_real_distribution<double> xy(-500.0, 500.0);
+  s.position = {xy(rng), xy(rng), rng() % 4 == 0 ? -0.0 : xy(rng)};
+  s.energy_used_j = random_energy(rng);
+  return s;
+}
+
+// Random questions to for_platform's estimates and to estimate() for each platform: fresh
+// random states, the state the last answer left (the allocator's timelines), and earlier
+// questions asked again with only the energy changed or with one other field changed (a memo
+// keyed on too little answers those wrongly). Every answer equal bit for bit; and the energy
+// sums the test's own: travel.after = before + travel (before itself for fly-to, which starts
+// where the platform is), after = (before + travel) + action, in that order.
+TEST(TablePlatformCosts, RandomQuestionsAgreeBitForBit) {
+  const TableCostModel t = TableCostModel::parse(nlohmann::json::parse(kTable), "x");
+  const std::vector<ActionRequest> rs = requests();
+  std::mt19937_64 rng(20261217);
+  int repeated = 0, ok = 0, refused = 0, sums_differ = 0;
+  for (const PlatformModel& m : fleet()) {
+    const std::unique_ptr<PlatformCosts> costs = t.for_platform(m, rs);
+    std::vector<std::pair<std::size_t, PlatformState>> asked;
+    PlatformState chained = at("depot");
+    for (int q = 0; q < 6000; ++q) {
+      std::size_t r = rng() % rs.size();
+      PlatformState s;
+      const unsigned kind = rng() % 8;
+      if (kind < 3 && !asked.empty()) {  // an earlier question again
+        std::tie(r, s) = asked[rng() % asked.size()];
+        s.energy_used_j = random_energy(rng);
+        switch (rng() % 6) {  // and, mostly, one other field changed too
+          case 0:
+            s.airborne = !s.airborne;
+            break;
+          case 1:
+            s.box = s.box ? std::nullopt : std::optional<std::string>("B9");
+            break;
+          case 2:
+            s.carrier = s.carrier ? std::nullopt : std::optional<std::string>("K9");
+            break;
+          case 3:
+            s.position.x = -s.position.x;
+            break;
+          case 4:
+            s.place = s.place == std::optional<std::string>("S1") ? "C" : "S1";
+            break;
+          default:
+            break;
+        }
+        ++repeated;
+      } else if (kind < 6) {
+        s = chained;
+        s.energy_used_j = random_energy(rng);
+      } else {
+        s = random_state(rng);
+      }
+      const std::string what = m.name + " q" + std::to_string(q) + " request " + std::to_string(r) +
+                               " from " + s.place.value_or("(none)");
+      const ActionEstimate want = t.estimate(m, s, rs[r]);
+      const ActionEstimate got = costs->estimate(s, r);
+      expect_bits(got, want, what);
+      if (HasFailure()) return;  // the first difference says it all
+      asked.emplace_back(r, s);
+      if (!got.ok()) {
+        ++refused;
+        continue;
+      }
+      ++ok;
+      const double travel_after =
+          rs[r].type == "fly-to" ? s.energy_used_j : s.energy_used_j + got.travel.energy_j;
+      EXPECT_EQ(bits(got.travel.after.energy_used_j), bits(travel_after)) << what;
+      const double after = s.energy_used_j + got.travel.energy_j + got.energy_j;
+      EXPECT_EQ(bits(got.after.energy_used_j), bits(after)) << what;
+      if (bits(after) != bits(s.energy_used_j + (got.travel.energy_j + got.energy_j)))
+        ++sums_differ;
+      if (rng() % 2 == 0) chained = got.after;
+    }
+  }
+  // Both answers, many repeats, and sums whose order shows.
+  EXPECT_GT(ok, 5000);
+  EXPECT_GT(refused, 2000);
+  EXPECT_GT(repeated, 5000);
+  EXPECT_GT(sums_differ, 100);
 }
 
 }  // namespace
