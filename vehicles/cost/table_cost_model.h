@@ -23,10 +23,11 @@
 //
 // for_platform() answers one platform's estimates by request index: the request's places,
 // tabled duration and capability check are resolved once per (platform, request) and the
-// platform's closed matrices once, so an estimate looks up the state's place and reads the
-// matrices (strings only at the edge). Both paths run the same code after the resolution
-// (estimate_prepared), so they agree exactly; tests/vehicles/cost/table_cost_model_test.cpp
-// compares them.
+// platform's closed matrices once, and the duration of a request with a fixed start and end
+// once, so an estimate looks up the state's place and reads the travel to the start (strings
+// only at the edge; docs/world.md, "What for_platform remembers"). Both paths run the same code
+// after the resolution (estimate_prepared), so they agree exactly, bit for bit;
+// tests/vehicles/cost/table_platform_costs_test.cpp compares them.
 
 #include <map>
 #include <memory>
