@@ -23,10 +23,11 @@
 //
 // for_platform() answers one platform's estimates by request index: the request's places,
 // tabled duration and capability check are resolved once per (platform, request) and the
-// platform's closed matrices once, so an estimate looks up the state's place and reads the
-// matrices (strings only at the edge). Both paths run the same code after the resolution
-// (estimate_prepared), so they agree exactly; tests/vehicles/cost/table_cost_model_test.cpp
-// compares them.
+// platform's closed matrices once, and the duration of a request with a fixed start and end
+// once, so an estimate looks up the state's place and reads the travel to the start (strings
+// only at the edge; docs/world.md, "What for_platform remembers"). Both paths run the same code
+// after the resolution (estimate_prepared), so they agree exactly, bit for bit;
+// tests/vehicles/cost/table_platform_costs_test.cpp compares them.
 
 #include <map>
 #include <memory>
@@ -143,7 +144,20 @@ class TableCostModel final : public CostModel {
   [[nodiscard]] TravelEstimate travel_at(const PlatformModel& model, const PlatformState& from,
                                          const std::string& place, int place_i,
                                          ClosureCache& cc) const;
+  /// travel_at() into `*out` (default-constructed).
+  void travel_into(const PlatformModel& model, const PlatformState& from, const std::string& place,
+                   int place_i, ClosureCache& cc, TravelEstimate* out) const;
   [[nodiscard]] Prepared prepare(const PlatformModel& model, const ActionRequest& req) const;
+  /// Resolve `p`'s duration once when it does not depend on the state (a fixed start and end):
+  /// for_platform's estimates then skip duration() (Prepared::fixed).
+  void fix_duration(const PlatformModel& model, Prepared& p, ClosureCache& cc) const;
+  /// The duration (ns; nullopt: none) of prepared `p` from `start` to `end` (indices given),
+  /// its seconds in `*seconds`: tabled, else the (loaded) closed travel of a moving action.
+  [[nodiscard]] std::optional<std::int64_t> duration(const PlatformModel& model, const Prepared& p,
+                                                     const std::string& start, int start_i,
+                                                     const std::string& end, int end_i,
+                                                     ClosureCache& cc,
+                                                     std::optional<double>* seconds) const;
   /// estimate() once `req` is prepared for `model`.
   [[nodiscard]] ActionEstimate estimate_prepared(const PlatformModel& model,
                                                  const PlatformState& before,
