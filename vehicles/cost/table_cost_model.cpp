@@ -29,6 +29,31 @@ bool carries_load(const std::string& type) {
          type == action::kUnloadDeliver || type == action::kFlyCarrier;
 }
 
+// Whether Floyd-Warshall would change no cell of the n*n matrix w (a cell >= no_route: none):
+// the same loop in doubles with a minimum in place of its test, which the compiler vectorizes,
+// then a comparison with w. Exact when every sum the loop forms is below 2^53 (the caller's
+// bound): a cell of the double matrix ends below w's exactly when some route through the
+// pivots is strictly shorter, which is when the integer loop would have replaced a cell.
+bool already_closed(const std::vector<std::int64_t>& w, int n, std::int64_t no_route) {
+  const double inf = std::numeric_limits<double>::infinity();
+  std::vector<double> d(w.size());
+  for (std::size_t q = 0; q < w.size(); ++q)
+    d[q] = w[q] >= no_route ? inf : static_cast<double>(w[q]);
+  const auto un = static_cast<std::size_t>(n);
+  for (std::size_t k = 0; k < un; ++k) {
+    const double* row_k = &d[k * un];
+    for (std::size_t i = 0; i < un; ++i) {
+      double* row_i = &d[i * un];
+      const double ik = row_i[k];
+      if (ik == inf || i == k) continue;
+      for (std::size_t j = 0; j < un; ++j) row_i[j] = std::min(row_i[j], ik + row_k[j]);
+    }
+  }
+  for (std::size_t q = 0; q < w.size(); ++q)
+    if (d[q] != (w[q] >= no_route ? inf : static_cast<double>(w[q]))) return false;
+  return true;
+}
+
 }  // namespace
 
 // The closed matrix of one key chain (the table keys in force for a platform, most specific
@@ -270,11 +295,16 @@ const TableCostModel::Closure* TableCostModel::closure(const Tables& tables,
   std::int64_t longest = 0;
   for (const std::int64_t v : c->ns) longest = std::max(longest, v);
   const bool fast = n > 0 && longest < kInf / (2 * static_cast<std::int64_t>(n));
+  // A table that is already closed (a metric one, typically) is common and costs the loop
+  // n^3 tests for nothing: a vectorized pass in doubles says so first, when its sums are exact.
+  const bool exact_in_doubles =
+      n > 0 && longest < (std::int64_t{1} << 53) / (2 * static_cast<std::int64_t>(n));
   if (fast) {
     std::vector<std::int64_t> w(c->ns);
     for (std::int64_t& v : w)
       if (v < 0) v = kInf;
-    for (int k = 0; k < n; ++k) {
+    const bool closed = exact_in_doubles && already_closed(w, n, kInf);
+    for (int k = 0; k < n && !closed; ++k) {
       const std::int64_t* row_k = &w[at(k, 0)];
       for (int i = 0; i < n; ++i) {
         std::int64_t* row_i = &w[at(i, 0)];

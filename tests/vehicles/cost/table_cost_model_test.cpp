@@ -92,10 +92,12 @@ TEST(TableCostModel, TravelIsTheClosureOfTheGivenCells) {
 // closed time, its seconds and the places a changed entry lists as its route match the test's own
 // Floyd-Warshall with next-place tracking (same strict "shorter" rule, so ties keep the earlier
 // route). Seeds with cells of 1e8 s take the model's general loop (its kInf bound), the others
-// its working-copy loop.
+// its working-copy loop. Seeds 61-100 are metric tables (places in a plane, 20 s per leg on top
+// of the distance, as `tstsim generate` makes them), which the model's first pass finds closed;
+// on the even ones P1 has one cell 500 s longer, which a route through another place replaces.
 TEST(TableCostModel, ClosureAgreesWithAPlainFloydWarshallOnRandomTables) {
-  int routes_changed = 0, unreachable = 0;
-  for (std::uint64_t seed = 1; seed <= 60; ++seed) {
+  int routes_changed = 0, unreachable = 0, metric_changed = 0, metric_inflated = 0;
+  for (std::uint64_t seed = 1; seed <= 100; ++seed) {
     std::uint64_t x = seed * 0x9E3779B97F4A7C15ULL;
     auto next_rand = [&x](int mod) {
       x ^= x << 13;
@@ -103,7 +105,9 @@ TEST(TableCostModel, ClosureAgreesWithAPlainFloydWarshallOnRandomTables) {
       x ^= x << 17;
       return static_cast<int>(x % static_cast<std::uint64_t>(mod));
     };
-    const int n = 2 + next_rand(11);
+    // Three places on some metric seeds: the inflated cell's only other route is through the
+    // last place.
+    const int n = seed > 60 && seed % 10 == 2 ? 3 : 2 + next_rand(11);
     const bool huge = seed % 5 == 0;
     std::vector<std::string> places;
     for (int i = 0; i < n; ++i) places.push_back("L" + std::to_string(i));
@@ -127,8 +131,31 @@ TEST(TableCostModel, ClosureAgreesWithAPlainFloydWarshallOnRandomTables) {
     };
     nlohmann::json j;
     j["places"] = places;
-    j["travel_s"]["*"] = random_matrix(45);
-    j["travel_s"]["P1"] = random_matrix(70);
+    const bool metric = seed > 60;
+    if (metric) {
+      std::vector<std::pair<int, int>> xy;
+      for (int i = 0; i < n; ++i) xy.push_back({next_rand(1000), next_rand(1000)});
+      nlohmann::json mat = nlohmann::json::array(), p1 = nlohmann::json::array();
+      for (int i = 0; i < n; ++i) {
+        nlohmann::json row = nlohmann::json::array(), none = nlohmann::json::array();
+        for (int k = 0; k < n; ++k) {
+          const double dist = std::hypot(xy[i].first - xy[k].first, xy[i].second - xy[k].second);
+          row.push_back(i == k ? 0.0 : std::round(dist / 10.0 + 20.0));
+          none.push_back(nullptr);
+        }
+        mat.push_back(row);
+        p1.push_back(none);
+      }
+      if (seed % 2 == 0 && n > 2) {
+        p1[0][1] = mat[0][1].get<double>() + 500.0;
+        ++metric_inflated;
+      }
+      j["travel_s"]["*"] = mat;
+      j["travel_s"]["P1"] = p1;
+    } else {
+      j["travel_s"]["*"] = random_matrix(45);
+      j["travel_s"]["P1"] = random_matrix(70);
+    }
     const TableCostModel t = TableCostModel::parse(j, "x");
     for (const std::string plat : {"P1", "P2"}) {
       const PlatformModel m = rmax_model(plat);
@@ -188,6 +215,7 @@ TEST(TableCostModel, ClosureAgreesWithAPlainFloydWarshallOnRandomTables) {
           ASSERT_EQ(it != by.end(), changed) << what;
           if (!changed) continue;
           ++routes_changed;
+          if (metric) ++metric_changed;
           std::vector<std::string> via;
           for (int v = nxt[q]; v != c; v = nxt[static_cast<std::size_t>(v) * n + c])
             via.push_back(places[v]);
@@ -198,6 +226,9 @@ TEST(TableCostModel, ClosureAgreesWithAPlainFloydWarshallOnRandomTables) {
   }
   EXPECT_GT(routes_changed, 100);
   EXPECT_GT(unreachable, 0);
+  // Only the inflated cells change in the metric tables (one route each, on P1 only).
+  EXPECT_GT(metric_inflated, 10);
+  EXPECT_EQ(metric_changed, metric_inflated);
 }
 
 // Counterexample 3 of issue 16 at the model: B -> C is tabled 1000 s, B -> D -> C is 3 s.
