@@ -110,5 +110,53 @@ TEST(QuickTrialTest, DecidesEveryTrialAsTheFullWalkDoes) {
   EXPECT_EQ(loaded_quick, 0U);
 }
 
+// A hand-built timeline where the shortcut must step aside. P1 (at L0) takes, in this order
+// (a sequence), H (a hover, an action type of no place: it starts and ends where P1 is), Z
+// (deliver from L1 to L0) and K (deliver from L0 to L2, a place no travel leaves). K must end
+// within 15 s of the start, so its place at the end fails the check, and the search tries the
+// other two: between H and Z an estimate of the new timeline fails (Z from L2; decided in
+// place: not a refusal), and before H, H now ends at L2 instead of L0, so the old estimates
+// after it do not hold (Z from L2 fails there too): the full walk must decide, and it finds an
+// estimate failing, not a refused position. No allocation exists. Both runs must agree on every
+// count (the refusals above all).
+TEST(QuickTrialTest, AMovedSuccessorOrAFailingEstimateIsNoRefusal) {
+  Scenario sc;
+  TeamMember p1 = testing::airborne_member("P1", {"fly", "carry-box", "hover"}, "L0");
+  sc.team = {p1};
+  for (const auto& [a, b] : std::vector<std::pair<std::string, std::string>>{
+           {"L0", "L1"}, {"L1", "L0"}, {"L0", "L2"}, {"L1", "L2"}})
+    sc.cost.set_travel("*", a, b, 10);
+  sc.cost.set_duration("*", "hover", 5);
+  sc.cost.set_duration("*", "deliver-box@L1>L0", 10);
+  sc.cost.set_duration("*", "deliver-box@L0>L2", 10);
+  tst::Tst& t = sc.tst;
+  t.add_root(tst::NodeKind::kSequence);
+  (void)t.add_action(t.root(), "hover");
+  const tst::NodeId z = t.add_action(t.root(), "deliver-box");
+  t.set_param(z, "from", tst::Param::of_text("L1"));
+  t.set_param(z, "to", tst::Param::of_text("L0"));
+  const tst::NodeId k = t.add_action(t.root(), "deliver-box");
+  t.set_param(k, "from", tst::Param::of_text("L0"));
+  t.set_param(k, "to", tst::Param::of_text("L2"));
+  t.add_tree_constraint(tst::TemporalConstraint::max_gap(tst::TimeRef::ts(t.root()),
+                                                         tst::TimeRef::te(k), 15'000'000'000));
+  for (const BidRule bid : {BidRule::kMarginal, BidRule::kOrdered}) {
+    AllocationConfig cfg = testing::test_config(Strategy::kAuction, Backtracking::kBackjump, 1);
+    cfg.bid = bid;
+    cfg.record_trace = true;
+    const AllocationResult fast =
+        allocate_mission(sc.tst, sc.team, testing::one_operator(), sc.model(), cfg);
+    cfg.quick_trials = false;
+    const AllocationResult full =
+        allocate_mission(sc.tst, sc.team, testing::one_operator(), sc.model(), cfg);
+    expect_same_run(fast, full);
+    EXPECT_TRUE(fast.schedule.empty());
+    EXPECT_TRUE(testing::brute_force(sc).feasible == false);
+    // K between H and Z is decided in place (a failing estimate), and so is Z before H when the
+    // search backs up (refused: H precedes it); K before H is walked.
+    EXPECT_GE(fast.quick_trial_positions, 2U);
+  }
+}
+
 }  // namespace
 }  // namespace tstsim::delegation
