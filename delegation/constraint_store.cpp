@@ -8,7 +8,9 @@ namespace tstsim::delegation::detail {
 ConstraintStore::ConstraintStore(int num_vars, const std::vector<char>& disc)
     : disc_(disc), adj_(num_vars), dead_into_(num_vars, 0), chain_into_(num_vars) {}
 
-int ConstraintStore::add(const TConstraint& c, int from_owner) {
+namespace {
+
+Stored stored(const TConstraint& c, int from_owner, bool chain) {
   Stored s;
   s.from = c.from;
   s.to = c.to;
@@ -16,6 +18,14 @@ int ConstraintStore::add(const TConstraint& c, int from_owner) {
   s.tag0 = c.n0;
   s.tag1 = c.n1;
   s.from_owner = from_owner;
+  s.chain = chain;
+  return s;
+}
+
+}  // namespace
+
+int ConstraintStore::add(const TConstraint& c, int from_owner) {
+  const Stored s = stored(c, from_owner, false);
   const int sid = static_cast<int>(store_.size());
   store_.push_back(s);
   index(sid);
@@ -44,15 +54,7 @@ void ConstraintStore::replace_chain(const std::vector<TConstraint>& edges, int o
   chain_vars_.clear();
   chain_.clear();
   for (const TConstraint& c : edges) {
-    Stored s;
-    s.from = c.from;
-    s.to = c.to;
-    s.w = c.w;
-    s.tag0 = c.n0;
-    s.tag1 = c.n1;
-    s.from_owner = owner;
-    s.chain = true;
-    chain_.push_back(s);
+    chain_.push_back(stored(c, owner, true));
     if (c.to == kOriginVar) continue;
     std::vector<StoredEdge>& into = chain_into_[c.to];
     if (into.empty()) chain_vars_.push_back(c.to);

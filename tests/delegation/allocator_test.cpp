@@ -196,20 +196,8 @@ TEST(AllocatorTest, PositionsRefusedByPrecedenceAreOnesTheOracleRejects) {
       if (only && std::to_string(seed) != only) continue;
       SCOPED_TRACE(std::string(testing::to_string(family)) + " seed " + std::to_string(seed));
       Scenario sc = testing::rich_scenario(seed, family, 10, 3, seed % 2 == 0);
-      if (seed % 3 == 0) {
-        // Actions of no duration: a cycle of lower bounds through them can weigh 0 (consistent,
-        // every time equal), which the rule must not refuse.
-        for (const TeamMember& m : sc.team)
-          for (int a = 0; a < 10; ++a) {
-            const std::string pa = "L" + std::to_string(a);
-            sc.cost.set_duration(m.model.name, "scan-area@" + pa, 0.0);
-            for (int b = 0; b < 10; ++b) {
-              const std::string pb = "L" + std::to_string(b);
-              sc.cost.set_duration(m.model.name, "load-box@" + pa + ">" + pb, 0.0);
-              sc.cost.set_duration(m.model.name, "deliver-box@" + pa + ">" + pb, 0.0);
-            }
-          }
-      }
+      // Actions of no duration: a zero-weight cycle must not be refused.
+      if (seed % 3 == 0) testing::zero_durations(sc);
       for (Strategy s : {Strategy::kAuction, Strategy::kExhaustive}) {
         AllocationConfig cfg = config(s, Backtracking::kBackjump, seed);
         cfg.audit_prerefusals = true;

@@ -22,21 +22,6 @@ namespace {
 using testing::Family;
 using testing::Scenario;
 
-// Actions of no duration on every second seed (as the precedence rule's test): a chain of lower
-// bounds through them can weigh 0, which must not be refused.
-void zero_durations(Scenario& sc) {
-  for (const TeamMember& m : sc.team)
-    for (int a = 0; a < 10; ++a) {
-      const std::string pa = "L" + std::to_string(a);
-      sc.cost.set_duration(m.model.name, "scan-area@" + pa, 0.0);
-      for (int b = 0; b < 10; ++b) {
-        const std::string pb = "L" + std::to_string(b);
-        sc.cost.set_duration(m.model.name, "load-box@" + pa + ">" + pb, 0.0);
-        sc.cost.set_duration(m.model.name, "deliver-box@" + pa + ">" + pb, 0.0);
-      }
-    }
-}
-
 void expect_same_run(const AllocationResult& a, const AllocationResult& b) {
   EXPECT_EQ(a.allocation, b.allocation);
   EXPECT_EQ(a.timelines, b.timelines);
@@ -68,6 +53,18 @@ void expect_same_run(const AllocationResult& a, const AllocationResult& b) {
   EXPECT_EQ(a.trace, b.trace);
 }
 
+// The allocation with the shortcut (cfg as given) and without it.
+std::pair<AllocationResult, AllocationResult> run_both(const Scenario& sc, AllocationConfig cfg) {
+  cfg.record_trace = true;
+  cfg.quick_trials = true;
+  AllocationResult fast =
+      allocate_mission(sc.tst, sc.team, testing::one_operator(), sc.model(), cfg);
+  cfg.quick_trials = false;
+  AllocationResult full =
+      allocate_mission(sc.tst, sc.team, testing::one_operator(), sc.model(), cfg);
+  return {std::move(fast), std::move(full)};
+}
+
 TEST(QuickTrialTest, DecidesEveryTrialAsTheFullWalkDoes) {
   const std::uint64_t n = test::scaled_count(60);
   std::uint64_t quick = 0, prerefused = 0, runs = 0, loaded_quick = 0;
@@ -75,18 +72,13 @@ TEST(QuickTrialTest, DecidesEveryTrialAsTheFullWalkDoes) {
     for (std::uint64_t seed = 1; seed <= n; ++seed) {
       SCOPED_TRACE(std::string(testing::to_string(family)) + " seed " + std::to_string(seed));
       Scenario sc = testing::rich_scenario(seed, family, 10, 3, seed % 2 == 0);
-      if (seed % 3 == 0) zero_durations(sc);
+      if (seed % 3 == 0) testing::zero_durations(sc);  // zero-weight cycles: no refusal
       for (const Strategy s : {Strategy::kAuction, Strategy::kExhaustive}) {
         for (const BidRule bid : {BidRule::kMarginal, BidRule::kOrdered}) {
           AllocationConfig cfg = testing::test_config(s, Backtracking::kBackjump, seed);
           if (s == Strategy::kExhaustive) cfg.max_checks = 3000;
           cfg.bid = bid;
-          cfg.record_trace = true;
-          const AllocationResult fast =
-              allocate_mission(sc.tst, sc.team, testing::one_operator(), sc.model(), cfg);
-          cfg.quick_trials = false;
-          const AllocationResult full =
-              allocate_mission(sc.tst, sc.team, testing::one_operator(), sc.model(), cfg);
+          const auto [fast, full] = run_both(sc, cfg);
           expect_same_run(fast, full);
           EXPECT_EQ(full.quick_trial_positions, 0U);
           if (!fast.schedule.empty()) {
@@ -143,12 +135,7 @@ TEST(QuickTrialTest, AMovedSuccessorOrAFailingEstimateIsNoRefusal) {
   for (const BidRule bid : {BidRule::kMarginal, BidRule::kOrdered}) {
     AllocationConfig cfg = testing::test_config(Strategy::kAuction, Backtracking::kBackjump, 1);
     cfg.bid = bid;
-    cfg.record_trace = true;
-    const AllocationResult fast =
-        allocate_mission(sc.tst, sc.team, testing::one_operator(), sc.model(), cfg);
-    cfg.quick_trials = false;
-    const AllocationResult full =
-        allocate_mission(sc.tst, sc.team, testing::one_operator(), sc.model(), cfg);
+    const auto [fast, full] = run_both(sc, cfg);
     expect_same_run(fast, full);
     EXPECT_TRUE(fast.schedule.empty());
     EXPECT_TRUE(testing::brute_force(sc).feasible == false);

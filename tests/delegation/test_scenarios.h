@@ -482,6 +482,22 @@ inline std::vector<Scenario> seed_scenarios(std::uint64_t seed) {
   return scs;
 }
 
+/// Every scan, load and delivery of rich_scenario's places L0..L9 lasts 0 s for every team
+/// member: a cycle of lower bounds through such actions can weigh 0 (consistent, every time
+/// equal), which the precedence rule must not refuse.
+inline void zero_durations(Scenario& sc) {
+  for (const TeamMember& m : sc.team)
+    for (int a = 0; a < 10; ++a) {
+      const std::string pa = "L" + std::to_string(a);
+      sc.cost.set_duration(m.model.name, "scan-area@" + pa, 0.0);
+      for (int b = 0; b < 10; ++b) {
+        const std::string pb = "L" + std::to_string(b);
+        sc.cost.set_duration(m.model.name, "load-box@" + pa + ">" + pb, 0.0);
+        sc.cost.set_duration(m.model.name, "deliver-box@" + pa + ">" + pb, 0.0);
+      }
+    }
+}
+
 /// A platform of operator OP1 with `capabilities`, starting airborne at `place` (also its
 /// model's start place), for the hand-built scenarios.
 inline TeamMember airborne_member(const std::string& name,
