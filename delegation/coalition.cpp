@@ -386,7 +386,7 @@ void PlatformAgent::kill_member_links(int k, int member) {
   const std::vector<Stored>& all = store_.all();
   for (std::size_t sid = 0; sid < all.size(); ++sid) {
     const Stored& c = all[sid];
-    if (c.dead || c.chain || (c.tag0 != k && c.tag1 != k)) continue;
+    if (c.dead || (c.tag0 != k && c.tag1 != k)) continue;  // (the chain is not in all())
     if (c.from == cts || c.from == cte || c.to == cts || c.to == cte)
       store_.kill(static_cast<int>(sid));
   }

@@ -74,37 +74,40 @@ void Executor::pace_joint_scan(NodeId n) {
   // slowed, by bisection on the cruise speed of their pattern, so that their reference plus
   // settle lasts as long as the slowest's. Their sweep is then a slower flight over the same
   // lines, and every member ends together.
-  struct Part {
-    Agent* ag = nullptr;
-    Step* scan = nullptr;
-    std::vector<Eigen::Vector3d> path;  // as the helicopter will fly it (from where it is)
-    std::int64_t settle_ns = 0;
-  };
-  std::vector<Part> parts;
+  std::vector<JointPart> parts;
+  std::vector<Step*> scans;
   for (const auto& m : members(n)) {
     Agent* a = agent(m);
     if (a == nullptr || !a->alive || a->current != n || a->program.size() != 1 ||
         a->program.front().kind != Step::Kind::kFly || a->program.front().points.size() < 2 ||
         !a->nominal.airborne)
       return;  // not a plain joint scan from the air: each flies its own
-    Part p;
+    JointPart p;
     p.ag = a;
-    p.scan = &a->program.front();
-    for (const auto& q : p.scan->points) p.path.push_back(to_eigen(q));
+    Step* scan = &a->program.front();
+    for (const auto& q : scan->points) p.path.push_back(to_eigen(q));
     fly_from_here(p.path, a->heli->position());
     p.settle_ns = vehicles::seconds_to_ns_ceil(a->model->hover_settle_s);
+    p.own_mps = scan->speed_override_mps;
     parts.push_back(std::move(p));
+    scans.push_back(scan);
   }
   if (parts.size() < 2) return;
-  auto part_ns = [&](const Part& p, double override_mps) {
+  const std::vector<double> speeds = paced_speeds(parts);
+  for (std::size_t i = 0; i < parts.size(); ++i) scans[i]->speed_override_mps = speeds[i];
+}
+
+std::vector<double> Executor::paced_speeds(const std::vector<JointPart>& parts) const {
+  auto part_ns = [&](const JointPart& p, double override_mps) {
     const vehicles::SpeedProfile prof = profile_for(*p.ag, p.ag->nominal, override_mps);
     return vehicles::seconds_to_ns_ceil(vehicles::reference_time_s(p.path, prof)) + p.settle_ns;
   };
   std::int64_t slowest = 0;
-  for (const Part& p : parts) slowest = std::max(slowest, part_ns(p, p.scan->speed_override_mps));
-  for (Part& p : parts)
-    p.scan->speed_override_mps =
-        paced_speed(p.scan->speed_override_mps, slowest, [&](double v) { return part_ns(p, v); });
+  for (const JointPart& p : parts) slowest = std::max(slowest, part_ns(p, p.own_mps));
+  std::vector<double> speeds;
+  for (const JointPart& p : parts)
+    speeds.push_back(paced_speed(p.own_mps, slowest, [&](double v) { return part_ns(p, v); }));
+  return speeds;
 }
 
 void Executor::repace_joint_scan(NodeId n) {
@@ -115,13 +118,8 @@ void Executor::repace_joint_scan(NodeId n) {
   // it); every member is set to the largest speed whose part ends no earlier, by bisection as
   // at the start (pace_joint_scan), and its path re-issued at it.
   if (tst_.node(n).action != action::kScanArea || members(n).size() < 2) return;
-  struct Part {
-    Agent* ag = nullptr;
-    std::vector<Eigen::Vector3d> rest;  // what fly_path gets
-    std::vector<Eigen::Vector3d> path;  // as the helicopter will fly it (from where it is)
-    std::int64_t settle_ns = 0;
-  };
-  std::vector<Part> parts;
+  std::vector<JointPart> parts;
+  std::vector<std::vector<Eigen::Vector3d>> rests;  // what fly_path gets, by part
   for (const auto& m : members(n)) {
     Agent* a = agent(m);
     if (a == nullptr || !a->alive || a->current != n || a->phase != Phase::kAction) return;
@@ -129,37 +127,33 @@ void Executor::repace_joint_scan(NodeId n) {
     if (a->program.size() != 1 || a->program.front().kind != Step::Kind::kFly ||
         a->heli->status() != vehicles::FlightStatus::kInProgress)
       return;  // not a plain joint scan: each flies its own
-    Part p;
-    p.ag = a;
     const auto& ctl = a->heli->controller();
     const std::vector<Eigen::Vector3d>& wp = ctl.path().waypoints();
     const double done_m = ctl.last_reference().arc_length_m;
+    std::vector<Eigen::Vector3d> rest;
     double acc = 0;
     for (std::size_t i = 1; i < wp.size(); ++i) {
       acc += (wp[i] - wp[i - 1]).norm();
-      if (acc > done_m) p.rest.push_back(wp[i]);
+      if (acc > done_m) rest.push_back(wp[i]);
     }
-    if (p.rest.empty()) p.rest.push_back(wp.back());
-    p.path = p.rest;
+    if (rest.empty()) rest.push_back(wp.back());
+    JointPart p;
+    p.ag = a;
+    p.path = rest;
     fly_from_here(p.path, a->heli->position());
     p.settle_ns = vehicles::seconds_to_ns_ceil(a->model->hover_settle_s);
+    p.own_mps = a->model->scan_speed_mps;
     parts.push_back(std::move(p));
+    rests.push_back(std::move(rest));
   }
   if (parts.size() < 2) return;
-  auto part_ns = [&](const Part& p, double override_mps) {
-    const vehicles::SpeedProfile prof = profile_for(*p.ag, p.ag->nominal, override_mps);
-    return vehicles::seconds_to_ns_ceil(vehicles::reference_time_s(p.path, prof)) + p.settle_ns;
-  };
-  std::int64_t slowest = 0;
-  for (const Part& p : parts) slowest = std::max(slowest, part_ns(p, p.ag->model->scan_speed_mps));
-  for (Part& p : parts) {
-    const double speed =
-        paced_speed(p.ag->model->scan_speed_mps, slowest, [&](double v) { return part_ns(p, v); });
-    Agent& a = *p.ag;
-    a.program.front().speed_override_mps = speed;
-    a.fly_profile = profile_for(a, a.nominal, speed);
-    a.fly_points = p.rest;
-    if (a.heli->fly_path(p.rest, a.fly_profile) == vehicles::CommandResult::kAccepted)
+  const std::vector<double> speeds = paced_speeds(parts);
+  for (std::size_t i = 0; i < parts.size(); ++i) {
+    Agent& a = *parts[i].ag;
+    a.program.front().speed_override_mps = speeds[i];
+    a.fly_profile = profile_for(a, a.nominal, speeds[i]);
+    a.fly_points = rests[i];
+    if (a.heli->fly_path(rests[i], a.fly_profile) == vehicles::CommandResult::kAccepted)
       a.ref_end_ns = now() + vehicles::seconds_to_ns_ceil(a.heli->controller().path().duration_s());
   }
 }

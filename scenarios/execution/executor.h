@@ -184,6 +184,18 @@ class Executor {
   /// speed factor) setting no member's end before the slowest's, so that they all end together
   /// again. Members already done hold; one settling is left to end.
   void repace_joint_scan(NodeId n);
+  /// One member's part of a joint scan, as the pacing reads it: the path the helicopter will fly
+  /// from where it is, the settle after it, and the speed it would fly at unpaced.
+  struct JointPart {
+    Agent* ag = nullptr;
+    std::vector<Eigen::Vector3d> path;
+    std::int64_t settle_ns = 0;
+    double own_mps = 0.0;
+  };
+  /// Each part's paced speed: a part lasts its reference path at a speed plus its settle; the
+  /// slowest part at its own speed sets the common end, and every part gets the largest speed
+  /// up to its own whose part ends no earlier.
+  [[nodiscard]] std::vector<double> paced_speeds(const std::vector<JointPart>& parts) const;
   void run_program(Agent& ag);
   void step_done(Agent& ag);
   void start_fly(Agent& ag, const Step& st);

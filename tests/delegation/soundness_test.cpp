@@ -118,6 +118,20 @@ std::vector<OperatorSpec> add_and_reject(const LostConstraintCase& c, std::int64
   return {op};
 }
 
+// Calls f(cfg, strategy, bid) under every bid rule, strategy and backtracking mode (traced).
+template <typename F>
+void for_every_config(const F& f) {
+  for (BidRule bid : {BidRule::kMarginal, BidRule::kOrdered})
+    for (Strategy s : {Strategy::kAuction, Strategy::kRandom, Strategy::kExhaustive})
+      for (Backtracking b : {Backtracking::kBackjump, Backtracking::kChronological}) {
+        SCOPED_TRACE(std::string(to_string(bid)) + "/" + std::string(to_string(s)) + "/" +
+                     std::string(to_string(b)));
+        AllocationConfig cfg = config(s, b);
+        cfg.bid = bid;
+        f(cfg, s, bid);
+      }
+}
+
 TEST(SoundnessTest, OperatorConstraintAddedDuringInPlaceRepairIsNeverLost) {
   const LostConstraintCase c = lost_constraint_case();
   Scenario final_sc = c.sc;
@@ -126,22 +140,16 @@ TEST(SoundnessTest, OperatorConstraintAddedDuringInPlaceRepairIsNeverLost) {
   // The counterexample's first proposal is the paper's bid's (kMarginal); the default bid
   // (kOrdered, trial-priced) proposes P1[a, d], P2[b] (55 s) first, and its repair must not
   // lose the constraint either.
-  for (BidRule bid : {BidRule::kMarginal, BidRule::kOrdered})
-    for (Strategy s : {Strategy::kAuction, Strategy::kRandom, Strategy::kExhaustive})
-      for (Backtracking b : {Backtracking::kBackjump, Backtracking::kChronological}) {
-        SCOPED_TRACE(std::string(to_string(bid)) + "/" + std::string(to_string(s)) + "/" +
-                     std::string(to_string(b)));
-        AllocationConfig cfg = config(s, b);
-        cfg.bid = bid;
-        const AllocationResult r =
-            allocate_mission(c.sc.tst, c.sc.team, add_and_reject(c, 60 * kS), c.sc.cost, cfg);
-        ASSERT_GE(r.proposals.size(), 2u);
-        if (s == Strategy::kAuction) {
-          EXPECT_EQ(r.proposals[0].makespan_ns, (bid == BidRule::kMarginal ? 70 : 55) * kS);
-        }
-        EXPECT_EQ(r.status, AllocationStatus::kNoAllocation)
-            << "makespan " << r.makespan_ns / kS << " s";
-      }
+  for_every_config([&](const AllocationConfig& cfg, Strategy s, BidRule bid) {
+    const AllocationResult r =
+        allocate_mission(c.sc.tst, c.sc.team, add_and_reject(c, 60 * kS), c.sc.cost, cfg);
+    ASSERT_GE(r.proposals.size(), 2u);
+    if (s == Strategy::kAuction) {
+      EXPECT_EQ(r.proposals[0].makespan_ns, (bid == BidRule::kMarginal ? 70 : 55) * kS);
+    }
+    EXPECT_EQ(r.status, AllocationStatus::kNoAllocation)
+        << "makespan " << r.makespan_ns / kS << " s";
+  });
 }
 
 // The same repair with a looser deadline has an answer: the new constraint holds in it, and
@@ -153,21 +161,15 @@ TEST(SoundnessTest, OperatorConstraintAddedDuringInPlaceRepairHoldsInTheAnswer) 
   const testing::BruteForce bf = testing::brute_force(final_sc, 90 * kS);
   ASSERT_TRUE(bf.feasible);
   EXPECT_EQ(bf.best, 80 * kS);
-  for (BidRule bid : {BidRule::kMarginal, BidRule::kOrdered})
-    for (Strategy s : {Strategy::kAuction, Strategy::kRandom, Strategy::kExhaustive})
-      for (Backtracking b : {Backtracking::kBackjump, Backtracking::kChronological}) {
-        SCOPED_TRACE(std::string(to_string(bid)) + "/" + std::string(to_string(s)) + "/" +
-                     std::string(to_string(b)));
-        AllocationConfig cfg = config(s, b);
-        cfg.bid = bid;
-        const AllocationResult r =
-            allocate_mission(c.sc.tst, c.sc.team, add_and_reject(c, 90 * kS), c.sc.cost, cfg);
-        ASSERT_EQ(r.status, AllocationStatus::kAllocated);
-        expect_valid(final_sc, r, 90 * kS);
-        if (s == Strategy::kExhaustive) {
-          EXPECT_EQ(r.makespan_ns, bf.best);
-        }
-      }
+  for_every_config([&](const AllocationConfig& cfg, Strategy s, BidRule /*bid*/) {
+    const AllocationResult r =
+        allocate_mission(c.sc.tst, c.sc.team, add_and_reject(c, 90 * kS), c.sc.cost, cfg);
+    ASSERT_EQ(r.status, AllocationStatus::kAllocated);
+    expect_valid(final_sc, r, 90 * kS);
+    if (s == Strategy::kExhaustive) {
+      EXPECT_EQ(r.makespan_ns, bf.best);
+    }
+  });
 }
 
 // Counterexample 2 of issue 16: the root must end at 200 s or later (a tree constraint), its only
